@@ -1,0 +1,50 @@
+"""shapeblend: morphs between 3D models with different meshes and parts.
+
+As a Python package (no Blender needed)::
+
+    import shapeblend
+    seq = shapeblend.morph(shapeblend.Shape(V1, F1), shapeblend.Shape(V2, F2), weights=[0, 0.5, 1])
+    seq.keys            # (K, N, 3) float32, one row of positions per key
+
+As a Blender add-on it adds ``bpy.ops.shapeblend.morph`` and a "Shapeblend" tab in the 3D
+view's sidebar that writes the morph as shape keys driven by one ``morph`` slider.
+"""
+
+bl_info = {
+    "name": "Shapeblend",
+    "author": "shapeblend developers",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "View3D > Sidebar > Shapeblend",
+    "description": "Morph between models with different meshes and parts, written as shape keys",
+    "category": "Animation",
+}
+
+try:
+    from . import _core
+except ImportError as error:  # pragma: no cover - depends on the installation
+    raise ImportError(
+        f"shapeblend's native engine (shapeblend._core) could not be loaded: {error}. It is built for "
+        "CPython 3.11 on 64-bit Linux; rebuild it with `./dev.sh demo` from the project's folder."
+    ) from error
+
+from ._core import CancelledError, Error, InvalidInputError, UnsupportedError
+from .morph import METHODS, MorphSequence, morph
+from .shape import Shape, read_mesh
+
+__all__ = [
+    "Shape", "read_mesh", "morph", "MorphSequence", "METHODS",
+    "Error", "InvalidInputError", "UnsupportedError", "CancelledError",
+]
+__version__ = ".".join(map(str, bl_info["version"]))
+
+
+def register():
+    """Blender entry point (imports bpy only here, so the package works without Blender)."""
+    from . import blender
+    blender.register()
+
+
+def unregister():
+    from . import blender
+    blender.unregister()

@@ -1,0 +1,285 @@
+"""Blender objects -> shapeblend.Shape: what the user picked, read as the user sees it.
+
+A *model* is one mesh object, or several (a collection, or an object with its mesh
+descendants). Geometry is read in world space from the evaluated mesh (modifiers and shape
+keys applied) or from the base mesh, with numpy and ``foreach_get``; the user's objects are
+never modified.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import bmesh
+import bpy
+import numpy as np
+
+from ._core import InvalidInputError
+from .shape import Shape
+
+#: Where the parts come from (the panel's "Parts" choice).
+PART_SOURCES = (
+    ('AUTO', "Auto", "Objects for a collection or hierarchy, loose parts for one object"),
+    ('LOOSE', "Loose Parts", "Connected pieces of the mesh"),
+    ('OBJECTS', "Objects", "Each object of a collection or hierarchy is a part"),
+    ('MATERIALS', "Materials", "Faces with the same material slot form a part"),
+    ('VERTEX_GROUPS', "Vertex Groups", "Each face joins the vertex group most of its vertices belong to"),
+)
+
+
+@dataclass
+class Model:
+    """What the user picked: `objects` are mesh objects (the picked one first)."""
+    name: str
+    objects: list
+    is_group: bool  # a collection or a hierarchy: parts default to objects, the result has no transform
+
+
+@dataclass
+class ReadModel:
+    """A model read into the engine's input plus the data the result object is built from."""
+    model: Model
+    shape: Shape
+    mesh: bpy.types.Mesh  # a new mesh (local coordinates of `matrix_world`); remove it when unused
+    matrix_world: np.ndarray  # (4, 4) local -> world of the result object
+    part_names: dict = field(default_factory=dict)  # label -> name
+
+
+# ---- picking --------------------------------------------------------------------------
+
+def _mesh_descendants(ob) -> list:
+    return [child for child in ob.children_recursive if child.type == 'MESH']
+
+
+def find_model(name: str, role: str) -> Model:
+    """The object or collection called `name` (an object wins when both exist)."""
+    ob = bpy.data.objects.get(name)
+    if ob is not None:
+        return model_of_object(ob, role)
+    collection = bpy.data.collections.get(name)
+    if collection is not None:
+        objects = [o for o in collection.all_objects if o.type == 'MESH']
+        if not objects:
+            raise InvalidInputError(f"{role} collection '{name}' holds no mesh objects")
+        return Model(name, objects, True)
+    raise InvalidInputError(f"there is no object or collection named '{name}' (given as {role})")
+
+
+def model_of_object(ob, role: str) -> Model:
+    descendants = _mesh_descendants(ob)
+    if ob.type == 'MESH':
+        return Model(ob.name, [ob] + descendants, bool(descendants))
+    if descendants:  # an empty (or any non-mesh parent) with mesh children
+        return Model(ob.name, descendants, True)
+    raise InvalidInputError(f"{role} '{ob.name}' is a {ob.type.lower()} object, not a mesh; "
+                            "pick a mesh object, a parent of meshes or a collection")
+
+
+def pick_models(context, source: str = "", target: str = "") -> tuple[Model, Model]:
+    """Models by name; without names the active object is the source and the other selected
+    object the target."""
+    selected = [ob for ob in (context.selected_objects or [])]
+    active = context.active_object
+    if not source:
+        if active is None:
+            raise InvalidInputError("nothing is selected: select the source (active) and the target object, "
+                                    "or give their names")
+        source_model = model_of_object(active, "source")
+    else:
+        source_model = find_model(source, "source")
+    if not target:
+        others = [ob for ob in selected if ob not in source_model.objects and ob != active]
+        if len(others) != 1:
+            raise InvalidInputError(f"select exactly one target object besides the active source "
+                                    f"'{source_model.name}' (found {len(others)}), or give the target's name")
+        target_model = model_of_object(others[0], "target")
+    else:
+        target_model = find_model(target, "target")
+    if set(source_model.objects) & set(target_model.objects):
+        raise InvalidInputError(f"source '{source_model.name}' and target '{target_model.name}' share objects; "
+                                "pick two different models")
+    return source_model, target_model
+
+
+# ---- reading --------------------------------------------------------------------------
+
+def _matrix(m) -> np.ndarray:
+    return np.array(m, dtype=np.float64).reshape(4, 4)
+
+
+def _new_mesh(ob, depsgraph, evaluated: bool):
+    """A new mesh of `ob` in its local coordinates (evaluated: modifiers and shape keys applied)."""
+    if evaluated:
+        return bpy.data.meshes.new_from_object(ob.evaluated_get(depsgraph), preserve_all_data_layers=True,
+                                               depsgraph=depsgraph)
+    return bpy.data.meshes.new_from_object(ob, preserve_all_data_layers=True)
+
+
+def _arrays(mesh):
+    """(V, 3) float64 positions, flat int64 polygon indices and (F+1,) offsets of `mesh`."""
+    co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", co)
+    sizes = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("loop_total", sizes)
+    indices = np.empty(int(sizes.sum()), dtype=np.int32)
+    mesh.polygons.foreach_get("vertices", indices)
+    offsets = np.zeros(len(sizes) + 1, dtype=np.int64)
+    np.cumsum(sizes, out=offsets[1:])
+    return co.reshape(-1, 3).astype(np.float64), indices.astype(np.int64), offsets
+
+
+def _reversed_polygons(indices, offsets):
+    """Each polygon's indices in reverse order (the winding a mirroring transform needs)."""
+    sizes = np.diff(offsets)
+    starts = np.repeat(offsets[:-1], sizes)
+    ends = np.repeat(offsets[1:], sizes)
+    position = np.arange(len(indices)) - starts
+    return indices[ends - 1 - position]
+
+
+def _material_labels(mesh, ob):
+    labels = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("material_index", labels)
+    names = {i: (slot.material.name if slot.material else f"slot {i}") for i, slot in enumerate(ob.material_slots)}
+    return labels.astype(np.int64), names
+
+
+def _vertex_group_labels(mesh, ob, indices, offsets, group_ids: dict):
+    """Each face's part: the vertex group (by name) most of its vertices belong to most strongly;
+    faces of ungrouped vertices get label -1 ("no group")."""
+    best = np.full(len(mesh.vertices), -1, dtype=np.int64)
+    for v in mesh.vertices:
+        if v.groups:
+            g = max(v.groups, key=lambda item: item.weight)
+            name = ob.vertex_groups[g.group].name
+            best[v.index] = group_ids.setdefault(name, len(group_ids))
+    per_corner = best[indices]
+    labels = np.full(len(offsets) - 1, -1, dtype=np.int64)
+    for f in range(len(offsets) - 1):  # majority vote (ties: the smaller label)
+        values = per_corner[offsets[f]:offsets[f + 1]]
+        values = values[values >= 0]
+        if len(values):
+            counts = np.bincount(values)
+            labels[f] = int(np.argmax(counts))
+    return labels
+
+
+def read_model(context, model: Model, part_source: str = 'AUTO', evaluated: bool = True) -> ReadModel:
+    """Reads `model` into a Shape in world coordinates and a new mesh for the result object.
+
+    One object: the mesh stays in the object's local frame (the result takes its transform).
+    Several objects: their meshes are joined in world space (the result has no transform);
+    UV maps merge by name, material slots are concatenated.
+    """
+    if part_source not in {item[0] for item in PART_SOURCES}:
+        raise InvalidInputError(f"unknown part source {part_source!r}")
+    if part_source == 'AUTO':
+        part_source = 'OBJECTS' if model.is_group else 'LOOSE'
+    if part_source == 'OBJECTS' and not model.is_group:
+        part_source = 'LOOSE'  # a single object is one "object part" per loose piece
+    depsgraph = context.evaluated_depsgraph_get()
+    meshes = [_new_mesh(ob, depsgraph, evaluated) for ob in model.objects]
+    try:
+        return _read(model, meshes, part_source)
+    except Exception:
+        for mesh in meshes:
+            if mesh.users == 0:
+                bpy.data.meshes.remove(mesh)
+        raise
+
+
+def _read(model: Model, meshes: list, part_source: str) -> ReadModel:
+    vertices, indices, sizes, labels, names = [], [], [], [], {}
+    group_ids: dict = {}
+    material_base = start = 0
+    for number, (ob, mesh) in enumerate(zip(model.objects, meshes)):
+        if len(mesh.vertices) == 0:
+            raise InvalidInputError(f"'{ob.name}' has an empty mesh; delete it or pick another model")
+        if len(mesh.polygons) == 0:
+            raise InvalidInputError(f"'{ob.name}' has no faces ({len(mesh.vertices)} vertices, "
+                                    f"{len(mesh.edges)} edges); morphing needs polygons")
+        co, idx, off = _arrays(mesh)
+        m = _matrix(ob.matrix_world)
+        if np.linalg.det(m[:3, :3]) < 0:  # mirrored: keep the polygons facing outwards in world space
+            idx = _reversed_polygons(idx, off)
+        if part_source == 'OBJECTS':
+            labels.append(np.full(len(off) - 1, number, dtype=np.int64))
+            names[number] = ob.name
+        elif part_source == 'MATERIALS':
+            material, slot_names = _material_labels(mesh, ob)
+            labels.append(material + material_base)
+            names.update({material_base + i: n for i, n in slot_names.items()})
+            material_base += max(1, len(ob.material_slots))
+        elif part_source == 'VERTEX_GROUPS':
+            labels.append(_vertex_group_labels(mesh, ob, idx, off, group_ids))
+        vertices.append(co @ m[:3, :3].T + m[:3, 3])
+        indices.append(idx + start)
+        sizes.append(np.diff(off))
+        start += len(co)
+    if part_source == 'VERTEX_GROUPS':
+        names = {i: n for n, i in group_ids.items()}
+        names[-1] = "(no group)"
+    offsets = np.zeros(sum(len(s) for s in sizes) + 1, dtype=np.int64)
+    np.cumsum(np.concatenate(sizes), out=offsets[1:])
+    shape = Shape.from_polygons(np.concatenate(vertices), np.concatenate(indices), offsets,
+                                np.concatenate(labels) if labels else None, name=model.name, part_names=names)
+    if len(meshes) == 1:
+        return ReadModel(model, shape, meshes[0], _matrix(model.objects[0].matrix_world), names)
+    return ReadModel(model, shape, _joined(model, meshes), np.eye(4), names)
+
+
+def _joined(model: Model, meshes: list):
+    """One mesh of all `meshes` in world space (bmesh appends them in order, so vertex order
+    matches the Shape's); material slots concatenated; the inputs are removed."""
+    bm = bmesh.new()
+    material_index, materials = [], []
+    for ob, mesh in zip(model.objects, meshes):
+        m = ob.matrix_world
+        mesh.transform(m)
+        if m.determinant() < 0:
+            mesh.flip_normals()
+        index = np.empty(len(mesh.polygons), dtype=np.int32)
+        mesh.polygons.foreach_get("material_index", index)
+        material_index.append(index + len(materials))
+        materials.extend(mesh.materials[:] or [None])
+        bm.from_mesh(mesh)
+    joined = bpy.data.meshes.new(model.name)
+    bm.to_mesh(joined)
+    bm.free()
+    for material in materials:
+        joined.materials.append(material)
+    joined.polygons.foreach_set("material_index", np.concatenate(material_index))
+    for mesh in meshes:
+        bpy.data.meshes.remove(mesh)
+    return joined
+
+
+def part_labels_named(read: ReadModel, names: str) -> list[int] | None:
+    """Labels of the parts named in `names` (separated by ';'); None when `names` is empty."""
+    wanted = [n.strip() for n in names.split(";") if n.strip()]
+    if not wanted:
+        return None
+    by_name = {name: label for label, name in read.part_names.items()}
+    missing = [n for n in wanted if n not in by_name]
+    if missing:
+        known = ", ".join(sorted(by_name)) or "none (the parts are loose pieces without names)"
+        raise InvalidInputError(f"no part named {', '.join(missing)} in '{read.model.name}'; its parts: {known}")
+    return [by_name[n] for n in wanted]
+
+
+def new_mesh(name: str, vertices, face_indices, face_offsets):
+    """A new Blender mesh from (V, 3) positions and polygons as flat indices + (F+1,) offsets."""
+    vertices = np.ascontiguousarray(vertices, dtype=np.float32).reshape(-1, 3)
+    face_indices = np.ascontiguousarray(face_indices, dtype=np.int32)
+    face_offsets = np.asarray(face_offsets, dtype=np.int64)
+    mesh = bpy.data.meshes.new(name)
+    mesh.vertices.add(len(vertices))
+    mesh.vertices.foreach_set("co", vertices.ravel())
+    mesh.loops.add(len(face_indices))
+    mesh.loops.foreach_set("vertex_index", face_indices)
+    mesh.polygons.add(len(face_offsets) - 1)
+    mesh.polygons.foreach_set("loop_start", face_offsets[:-1].astype(np.int32))
+    if bpy.app.version < (3, 6, 0):  # loop_total became read-only (derived from loop_start) in 3.6
+        mesh.polygons.foreach_set("loop_total", np.diff(face_offsets).astype(np.int32))
+    mesh.update(calc_edges=True)
+    mesh.validate()
+    return mesh

@@ -1,0 +1,113 @@
+"""shapeblend.morph: two shapes in, one shape-key sequence out (DESIGN.md output model)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Optional
+
+import numpy as np
+
+from . import _core
+from ._core import InvalidInputError, UnsupportedError
+from .shape import Shape
+
+#: Methods this version implements (DESIGN.md lists the others: recombine, spherical, smooth).
+METHODS = ("vertex_blend",)
+_PLANNED = ("recombine", "spherical", "smooth")
+
+
+@dataclass(frozen=True)
+class MorphSequence:
+    """K keys over one fixed topology.
+
+    keys: (K, N, 3) float32 positions (world units), key k for weights[k].
+    weights: (K,) float64, ascending; 0 is the source, 1 the target.
+    face_indices / face_offsets: the output polygons (flat int32 indices, (F+1,) offsets).
+    vertex_shape, vertex_index: (N,) where each output vertex comes from (shape 0 = source,
+    1 = target; index in that shape); face_shape, face_index likewise per face (F,).
+    report: what the method did (matching, alignment, distances, timings); see README.
+    """
+
+    keys: np.ndarray
+    weights: np.ndarray
+    face_indices: np.ndarray
+    face_offsets: np.ndarray
+    vertex_shape: np.ndarray
+    vertex_index: np.ndarray
+    face_shape: np.ndarray
+    face_index: np.ndarray
+    report: dict = field(default_factory=dict)
+
+    @property
+    def vertex_count(self) -> int:
+        return self.keys.shape[1]
+
+    def at(self, w: float) -> np.ndarray:
+        """(N, 3) positions at weight w, linear between neighbouring keys (as Blender's
+        absolute shape keys interpolate); clamped to the first and last key."""
+        w = float(w)
+        if not np.isfinite(w):
+            raise InvalidInputError(f"weight must be finite, got {w}")
+        if len(self.weights) == 1:
+            return self.keys[0].copy()
+        w = min(max(w, self.weights[0]), self.weights[-1])
+        k = min(int(np.searchsorted(self.weights, w, side="right")) - 1, len(self.weights) - 2)
+        t = (w - self.weights[k]) / (self.weights[k + 1] - self.weights[k])
+        return ((1.0 - t) * self.keys[k] + t * self.keys[k + 1]).astype(np.float32)
+
+
+def morph(source: Shape, target: Shape, method: str = "vertex_blend", weights: Optional[Iterable[float]] = None,
+          *, key_count: int = 6, alignment: str = "pca", max_rotation: float = 45.0, similarity_threshold: float = 0.2,
+          samples_per_part: int = 400, blend_parts: Optional[Iterable[int]] = None, relink: bool = True,
+          basic_part: str = "largest", set_tolerance: float = 0.01, seed: int = 0,
+          progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> MorphSequence:
+    """Morphs `source` (w = 0) into `target` (w = 1).
+
+    method: "vertex_blend" — seed 000's vertex-correspondence blend (§5.1) with Hausdorff part
+        matching (§4), re-linking (§6) and partial blends (§7). The output keeps the source's
+        polygons; target-only parts are not part of it.
+    weights: ascending values in [0, 1]; default `key_count` evenly spaced from 0 to 1.
+    alignment: "pca" (centres, sizes and principal axes normalized, §3), "centres" (centres and
+        sizes only) or "world" (the target stays where it stands).
+    max_rotation: degrees the PCA alignment may turn the target (45: fixes tilts, keeps upright
+        models upright; 180: any orientation, for models lying in arbitrary poses).
+    similarity_threshold: θ of §4, a fraction of the normalized shape size (bounding-box
+        diagonal); parts farther apart in Hausdorff distance stay unmatched.
+    samples_per_part: surface samples per part for the Hausdorff distances.
+    blend_parts: source part labels that blend (§7); None = every matched part.
+    relink: move parts to keep their connections (§6); basic_part: "largest" or "central";
+        set_tolerance: slack of the nearest vertex sets (fraction of the shape size).
+    progress: called as progress(fraction, stage); returning False cancels (CancelledError).
+    """
+    if not isinstance(source, Shape) or not isinstance(target, Shape):
+        raise InvalidInputError(f"source and target must be shapeblend.Shape, got "
+                                f"{type(source).__name__} and {type(target).__name__}")
+    if source is target:
+        raise InvalidInputError("source and target are the same shape; pick two different models")
+    if method in _PLANNED:
+        raise UnsupportedError(f"method {method!r} is not available in this version; available: {', '.join(METHODS)}")
+    if method not in METHODS:
+        raise InvalidInputError(f"unknown method {method!r}; available: {', '.join(METHODS)}")
+    weights = _weights(weights, key_count)
+    labels = None if blend_parts is None else [int(x) for x in blend_parts]
+    result = _core.morph_vertex_blend(
+        source._core, target._core, weights.tolist(), alignment=str(alignment), max_rotation=float(max_rotation),
+        similarity_threshold=float(similarity_threshold), samples_per_part=int(samples_per_part),
+        blend_parts=labels, relink=bool(relink), basic_part=str(basic_part), set_tolerance=float(set_tolerance),
+        seed=int(seed), progress=progress)
+    report = result.pop("report")
+    report["part_names"] = {"source": dict(source.part_names), "target": dict(target.part_names)}
+    return MorphSequence(report=report, **result)
+
+
+def _weights(weights, key_count) -> np.ndarray:
+    if weights is None:
+        if isinstance(key_count, bool) or not isinstance(key_count, (int, np.integer)) or key_count < 2:
+            raise InvalidInputError(f"key_count must be an integer >= 2, got {key_count!r}")
+        return np.linspace(0.0, 1.0, int(key_count))
+    try:
+        array = np.asarray(list(weights) if not isinstance(weights, np.ndarray) else weights, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise InvalidInputError(f"weights must be numbers in [0, 1], got {weights!r} ({error})") from None
+    if array.ndim != 1:
+        raise InvalidInputError(f"weights must be a 1-D sequence, got shape {array.shape}")
+    return array

@@ -1,0 +1,12 @@
+#pragma once
+/// One bind_<area>() per engine folder, all registered into the module `shapeblend._core`.
+#include <pybind11/pybind11.h>
+
+namespace shapeblend::python {
+
+void bind_errors(pybind11::module_& m);
+void bind_core(pybind11::module_& m);
+void bind_matching(pybind11::module_& m);
+void bind_morph(pybind11::module_& m);
+
+}  // namespace shapeblend::python

@@ -1,0 +1,19 @@
+#pragma once
+/// Size unitization and the PCA frame of a whole shape (seed 000 §3 "Preprocessing").
+#include "core/geometry.h"
+#include "core/shape.h"
+
+namespace shapeblend {
+
+/// Where a shape stands and how large it is.
+struct ShapeFrame {
+    Vector3 centroid = Vector3::Zero();  ///< area-weighted surface centroid
+    PrincipalAxes axes;                  ///< PCA of the surface (area-weighted)
+    double size = 1.0;                   ///< bounding-box diagonal in the PCA frame (rotation invariant)
+};
+
+/// Frame of the faces of `shape` (loose vertices ignored).
+/// \throws InvalidInput if all faces are collapsed to one point (size 0).
+ShapeFrame shape_frame(const Shape& shape, const Triangulation& triangulation);
+
+}  // namespace shapeblend

@@ -1,0 +1,95 @@
+#include "core/geometry.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <random>
+#include <vector>
+
+namespace shapeblend {
+
+SurfaceMoments surface_moments(const RowMatrixX3d& V, const RowMatrixX3i& T, std::span<const int> subset) {
+    SurfaceMoments m;
+    Vector3 first = Vector3::Zero();
+    Matrix3 second = Matrix3::Zero();
+    for (const int t : subset) {
+        const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
+        const double area = 0.5 * (b - a).cross(c - a).norm();
+        const Vector3 s = a + b + c;
+        m.area += area;
+        first += area / 3.0 * s;
+        second += area / 12.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+    }
+    if (m.area > 0.0) {
+        m.centroid = first / m.area;
+        m.covariance = second / m.area - m.centroid * m.centroid.transpose();
+        return m;
+    }
+    // Zero area: moments of the (repeated) corner positions.
+    int n = 0;
+    for (const int t : subset)
+        for (int k = 0; k < 3; ++k) {
+            const Vector3 v = V.row(T(t, k));
+            first += v;
+            second += v * v.transpose();
+            ++n;
+        }
+    if (n > 0) {
+        m.centroid = first / n;
+        m.covariance = second / n - m.centroid * m.centroid.transpose();
+    }
+    return m;
+}
+
+PrincipalAxes principal_axes(const Matrix3& covariance) {
+    Eigen::SelfAdjointEigenSolver<Matrix3> solver;
+    solver.computeDirect(covariance);  // eigenvalues ascending
+    PrincipalAxes result;
+    for (int i = 0; i < 3; ++i) {
+        result.axes.col(i) = solver.eigenvectors().col(2 - i);
+        result.variances(i) = std::max(0.0, solver.eigenvalues()(2 - i));
+    }
+    if (result.axes.determinant() < 0.0) result.axes.col(2) *= -1.0;
+    return result;
+}
+
+RowMatrixX3d sample_surface(const RowMatrixX3d& V, const RowMatrixX3i& T, std::span<const int> subset, int count,
+                            std::uint64_t seed) {
+    std::vector<double> cumulative;
+    cumulative.reserve(subset.size());
+    double total = 0.0;
+    for (const int t : subset) {
+        const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
+        total += 0.5 * (b - a).cross(c - a).norm();
+        cumulative.push_back(total);
+    }
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    if (!(total > 0.0) || count <= 0) {  // degenerate: the corners themselves
+        RowMatrixX3d corners(static_cast<Eigen::Index>(subset.size()) * 3, 3);
+        Eigen::Index r = 0;
+        for (const int t : subset)
+            for (int k = 0; k < 3; ++k) corners.row(r++) = V.row(T(t, k));
+        return corners;
+    }
+    RowMatrixX3d samples(count, 3);
+    const double step = total / count, offset = uniform(rng) * step;
+    std::size_t i = 0;
+    for (int s = 0; s < count; ++s) {
+        const double target = offset + step * s;
+        while (i + 1 < cumulative.size() && cumulative[i] < target) ++i;
+        const int t = subset[i];
+        double u = uniform(rng), v = uniform(rng);
+        if (u + v > 1.0) u = 1.0 - u, v = 1.0 - v;
+        const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
+        samples.row(s) = a + u * (b - a) + v * (c - a);
+    }
+    return samples;
+}
+
+double diagonal_in_frame(const RowMatrixX3d& points, const Matrix3& axes) {
+    if (points.rows() == 0) return 0.0;
+    const RowMatrixX3d local = points * axes;
+    return (local.colwise().maxCoeff() - local.colwise().minCoeff()).norm();
+}
+
+}  // namespace shapeblend

@@ -1,0 +1,99 @@
+#include "core/spatial.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Orthogonal_k_neighbor_search.h>
+#include <CGAL/Search_traits_3.h>
+#include <CGAL/Search_traits_adapter.h>
+#include <CGAL/property_map.h>
+
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace shapeblend {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Triangle = Kernel::Triangle_3;
+
+Point to_point(const Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+// ---- PointIndex: kd-tree over indices into a point vector ---------------------------------
+struct PointIndex::Impl {
+    using PointMap = CGAL::Pointer_property_map<Point>::const_type;
+    using Traits = CGAL::Search_traits_adapter<std::size_t, PointMap, CGAL::Search_traits_3<Kernel>>;
+    using Search = CGAL::Orthogonal_k_neighbor_search<Traits>;
+    using Tree = Search::Tree;
+
+    std::vector<Point> points;
+    std::unique_ptr<Tree> tree;
+
+    explicit Impl(const RowMatrixX3d& P) {
+        points.reserve(static_cast<std::size_t>(P.rows()));
+        for (Eigen::Index i = 0; i < P.rows(); ++i) points.emplace_back(P(i, 0), P(i, 1), P(i, 2));
+        const PointMap map = CGAL::make_property_map(std::as_const(points));
+        std::vector<std::size_t> ids(points.size());
+        for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = i;
+        tree = std::make_unique<Tree>(ids.begin(), ids.end(), Tree::Splitter(), Traits(map));
+        tree->build();
+    }
+};
+
+PointIndex::PointIndex(const RowMatrixX3d& points) : impl_(std::make_unique<Impl>(points)) {}
+PointIndex::~PointIndex() = default;
+PointIndex::PointIndex(PointIndex&&) noexcept = default;
+PointIndex& PointIndex::operator=(PointIndex&&) noexcept = default;
+
+int PointIndex::size() const { return static_cast<int>(impl_->points.size()); }
+
+PointIndex::Hit PointIndex::nearest(const Vector3& query) const {
+    if (impl_->points.empty()) return {};
+    const Impl::Search search(*impl_->tree, to_point(query), 1, 0.0, true,
+                              Impl::Search::Distance(CGAL::make_property_map(std::as_const(impl_->points))));
+    const auto& best = *search.begin();
+    return {static_cast<int>(best.first), best.second};
+}
+
+// ---- SurfaceIndex: AABB tree over triangles ----------------------------------------------
+struct SurfaceIndex::Impl {
+    using Primitive = CGAL::AABB_triangle_primitive<Kernel, std::vector<Triangle>::const_iterator>;
+    using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+
+    std::vector<Triangle> triangles;
+    std::unique_ptr<Tree> tree;
+
+    Impl(const RowMatrixX3d& V, const RowMatrixX3i& T) {
+        triangles.reserve(static_cast<std::size_t>(T.rows()));
+        for (Eigen::Index t = 0; t < T.rows(); ++t) {
+            const Point a = to_point(V.row(T(t, 0))), b = to_point(V.row(T(t, 1))), c = to_point(V.row(T(t, 2)));
+            if (!CGAL::collinear(a, b, c)) triangles.emplace_back(a, b, c);  // AABB distance needs non-degenerate
+        }
+        tree = std::make_unique<Tree>(triangles.cbegin(), triangles.cend());
+        if (!triangles.empty()) tree->accelerate_distance_queries();
+    }
+};
+
+SurfaceIndex::SurfaceIndex(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles)
+    : impl_(std::make_unique<Impl>(vertices, triangles)) {}
+SurfaceIndex::~SurfaceIndex() = default;
+SurfaceIndex::SurfaceIndex(SurfaceIndex&&) noexcept = default;
+SurfaceIndex& SurfaceIndex::operator=(SurfaceIndex&&) noexcept = default;
+
+double SurfaceIndex::squared_distance(const Vector3& query) const {
+    if (impl_->triangles.empty()) return std::numeric_limits<double>::infinity();
+    return CGAL::to_double(impl_->tree->squared_distance(to_point(query)));
+}
+
+Vector3 SurfaceIndex::closest_point(const Vector3& query) const {
+    if (impl_->triangles.empty()) return query;
+    const Point p = impl_->tree->closest_point(to_point(query));
+    return {p.x(), p.y(), p.z()};
+}
+
+}  // namespace shapeblend

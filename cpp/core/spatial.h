@@ -1,0 +1,48 @@
+#pragma once
+/// Spatial indices wrapping CGAL: a kd-tree over points and an AABB tree over triangles.
+/// CGAL's headers stay inside spatial.cpp.
+#include <memory>
+
+#include "core/types.h"
+
+namespace shapeblend {
+
+/// Nearest-neighbour queries on a fixed point set (CGAL `Kd_tree`, `Orthogonal_k_neighbor_search`).
+class PointIndex {
+public:
+    /// points: #P×3 (copied; may be empty, then every query returns index -1).
+    explicit PointIndex(const RowMatrixX3d& points);
+    ~PointIndex();
+    PointIndex(PointIndex&&) noexcept;
+    PointIndex& operator=(PointIndex&&) noexcept;
+
+    struct Hit {
+        int index = -1;                 ///< row of the nearest point
+        double squared_distance = 0.0;  ///< to the query
+    };
+    Hit nearest(const Vector3& query) const;
+    int size() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+/// Closest points on a triangle set (CGAL `AABB_tree` with accelerated distance queries).
+class SurfaceIndex {
+public:
+    /// vertices: #V×3, triangles: #T×3 rows into vertices (both copied). #T may be 0.
+    SurfaceIndex(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles);
+    ~SurfaceIndex();
+    SurfaceIndex(SurfaceIndex&&) noexcept;
+    SurfaceIndex& operator=(SurfaceIndex&&) noexcept;
+
+    double squared_distance(const Vector3& query) const;
+    Vector3 closest_point(const Vector3& query) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shapeblend

@@ -1,0 +1,96 @@
+#include "matching/alignment.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+#include "core/geometry.h"
+#include "core/spatial.h"
+
+namespace shapeblend {
+namespace {
+
+RowMatrixX3d all_samples(const Shape& shape, const Triangulation& triangulation, int count, std::uint64_t seed) {
+    std::vector<int> all(static_cast<std::size_t>(triangulation.triangles.rows()));
+    std::iota(all.begin(), all.end(), 0);
+    return sample_surface(shape.vertices, triangulation.triangles, all, count, seed);
+}
+
+double mean_closest_distance(const RowMatrixX3d& points, const PointIndex& other) {
+    double sum = 0.0;
+    for (Eigen::Index i = 0; i < points.rows(); ++i) sum += std::sqrt(other.nearest(points.row(i)).squared_distance);
+    return points.rows() ? sum / static_cast<double>(points.rows()) : 0.0;
+}
+
+/// The 24 rotations of the cube: signed permutation matrices with determinant +1.
+std::vector<Matrix3> cube_rotations() {
+    std::vector<Matrix3> result;
+    std::array<int, 3> order = {0, 1, 2};
+    do {
+        for (int signs = 0; signs < 8; ++signs) {
+            Matrix3 P = Matrix3::Zero();
+            for (int row = 0; row < 3; ++row) P(row, order[row]) = (signs >> row) & 1 ? -1.0 : 1.0;
+            if (P.determinant() > 0.0) result.push_back(P);
+        }
+    } while (std::next_permutation(order.begin(), order.end()));
+    return result;
+}
+
+}  // namespace
+
+RowMatrixX3d Placement::apply(const RowMatrixX3d& world) const {
+    return ((world.rowwise() - centre.transpose()) * rotation.transpose()) / scale;
+}
+
+PairAlignment align_pair(const Shape& source, const Triangulation& source_triangles, const ShapeFrame& source_frame,
+                         const Shape& target, const Triangulation& target_triangles, const ShapeFrame& target_frame,
+                         const AlignmentOptions& options) {
+    PairAlignment result;
+    result.mode = options.mode;
+    result.source_size = source_frame.size;
+    result.target_size = target_frame.size;
+    result.source = {source_frame.centroid, Matrix3::Identity(), source_frame.size};
+    if (options.mode == AlignmentMode::World) {
+        result.target = result.source;
+        result.candidate = "world";
+        return result;
+    }
+    result.target = {target_frame.centroid, Matrix3::Identity(), target_frame.size};
+    result.candidate = "identity";
+    if (options.mode == AlignmentMode::Centres) return result;
+
+    const RowMatrixX3d source_points = result.source.apply(all_samples(source, source_triangles, options.samples, options.seed));
+    const RowMatrixX3d target_world = all_samples(target, target_triangles, options.samples, options.seed + 1);
+    const PointIndex source_index(source_points);
+
+    const auto residual_of = [&](const Matrix3& rotation) {
+        const Placement placement{target_frame.centroid, rotation, target_frame.size};
+        const RowMatrixX3d placed = placement.apply(target_world);
+        const PointIndex placed_index(placed);
+        return 0.5 * (mean_closest_distance(placed, source_index) + mean_closest_distance(source_points, placed_index));
+    };
+    const double identity_residual = residual_of(Matrix3::Identity());
+    result.residual = identity_residual;
+
+    double best = identity_residual;
+    for (const Matrix3& P : cube_rotations()) {
+        const Matrix3 rotation = source_frame.axes.axes * P * target_frame.axes.axes.transpose();
+        const double angle = Eigen::AngleAxisd(rotation).angle();
+        if (angle > options.max_rotation) continue;
+        const double r = residual_of(rotation);
+        if (r < best) {
+            best = r, result.target.rotation = rotation, result.residual = r;
+            result.candidate = "pca " + std::to_string(static_cast<int>(std::lround(angle * 180.0 / std::numbers::pi))) + "°";
+        }
+    }
+    if (result.candidate != "identity" && best > (1.0 - options.identity_preference) * identity_residual) {
+        result.target.rotation = Matrix3::Identity();
+        result.residual = identity_residual;
+        result.candidate = "identity";
+    }
+    return result;
+}
+
+}  // namespace shapeblend

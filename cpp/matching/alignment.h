@@ -1,0 +1,53 @@
+#pragma once
+/// Placing the target against the source: orientation normalization of seed 000 §3 and
+/// DESIGN.md "Placement" (centres matched, each shape its own size).
+#include <string>
+
+#include "analysis/normalization.h"
+#include "core/types.h"
+
+namespace shapeblend {
+
+enum class AlignmentMode {
+    Pca,      ///< §3: centres and sizes normalized, orientation by PCA within max_rotation (default)
+    Centres,  ///< centres and sizes normalized, orientations kept as they are in the world
+    World,    ///< the target stays where it stands in the world
+};
+
+/// Maps world coordinates into the common normalized space: p = rotation (x − centre) / scale.
+struct Placement {
+    Vector3 centre = Vector3::Zero();
+    Matrix3 rotation = Matrix3::Identity();
+    double scale = 1.0;
+
+    RowMatrixX3d apply(const RowMatrixX3d& world) const;
+};
+
+struct PairAlignment {
+    AlignmentMode mode = AlignmentMode::Pca;
+    Placement source, target;  ///< source.rotation is always the identity
+    std::string candidate;     ///< which orientation won: "identity", "pca 12°", "world", ...
+    double residual = 0.0;     ///< mean closest-sample distance of the placed pair (normalized units)
+    double source_size = 1.0, target_size = 1.0;  ///< ShapeFrame::size of each, world units
+};
+
+struct AlignmentOptions {
+    AlignmentMode mode = AlignmentMode::Pca;
+    /// Largest rotation (radians) the PCA alignment may apply to the target: 45° corrects tilted
+    /// models but never turns an upright model on its side or upside down; π allows any.
+    double max_rotation = 0.7853981633974483;
+    int samples = 600;                  ///< surface samples per shape for the fit residual
+    double identity_preference = 0.05;  ///< keep the world orientation unless a PCA candidate fits this much better
+    std::uint64_t seed = 0;
+};
+
+/// PCA fixes principal axes only up to sign and, for near-equal variances, order; the candidates
+/// are therefore R = A_s P A_tᵀ for the 24 rotations P of the cube (signed axis permutations of
+/// determinant 1) that turn the target by at most max_rotation, plus the identity (so shapes
+/// modelled in the same orientation stay so). The candidate with the smallest symmetric mean
+/// closest-point distance between surface samples wins.
+PairAlignment align_pair(const Shape& source, const Triangulation& source_triangles, const ShapeFrame& source_frame,
+                         const Shape& target, const Triangulation& target_triangles, const ShapeFrame& target_frame,
+                         const AlignmentOptions& options = {});
+
+}  // namespace shapeblend

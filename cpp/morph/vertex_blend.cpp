@@ -1,0 +1,199 @@
+#include "morph/vertex_blend.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "analysis/normalization.h"
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "core/spatial.h"
+#include "morph/vertex_correspondence.h"
+
+namespace shapeblend {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+std::vector<PartPoints> part_points(const RowMatrixX3d& V, const Triangulation& triangulation,
+                                    const std::vector<Part>& parts, const VertexBlendOptions& options,
+                                    std::uint64_t seed) {
+    constexpr int kMinimumSamples = 16;
+    std::vector<PartPoints> result;
+    result.reserve(parts.size());
+    for (std::size_t p = 0; p < parts.size(); ++p) {
+        const double area = surface_moments(V, triangulation.triangles, parts[p].triangles).area;
+        const double wanted = std::ceil(area / (options.sample_spacing * options.sample_spacing));
+        const int count = static_cast<int>(
+            std::clamp(wanted, static_cast<double>(std::min(kMinimumSamples, options.samples_per_part)),
+                       static_cast<double>(options.samples_per_part)));
+        result.emplace_back(sample_surface(V, triangulation.triangles, parts[p].triangles, count, seed + p));
+    }
+    return result;
+}
+
+RowMatrixX3i part_triangles(const Triangulation& triangulation, const Part& part) {
+    RowMatrixX3i T(static_cast<Eigen::Index>(part.triangles.size()), 3);
+    for (std::size_t i = 0; i < part.triangles.size(); ++i)
+        T.row(static_cast<Eigen::Index>(i)) = triangulation.triangles.row(part.triangles[i]);
+    return T;
+}
+
+}  // namespace
+
+void check_weights(const std::vector<double>& weights) {
+    if (weights.empty()) throw InvalidInput("weights are empty; give at least one blend weight in [0, 1]");
+    for (std::size_t i = 0; i < weights.size(); ++i) {
+        if (!std::isfinite(weights[i]) || weights[i] < 0.0 || weights[i] > 1.0)
+            throw InvalidInput("weight " + std::to_string(i) + " is " + std::to_string(weights[i]) +
+                               "; weights must lie in [0, 1] (0 = source, 1 = target)");
+        if (i > 0 && !(weights[i] > weights[i - 1]))
+            throw InvalidInput("weights must be strictly ascending, but weight " + std::to_string(i) + " (" +
+                               std::to_string(weights[i]) + ") does not exceed the one before it (" +
+                               std::to_string(weights[i - 1]) + ")");
+    }
+}
+
+VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, const VertexBlendOptions& options,
+                                     const Progress& progress) {
+    const auto start = Clock::now();
+    check_weights(options.weights);
+    if (options.samples_per_part < 1)
+        throw InvalidInput("samples_per_part is " + std::to_string(options.samples_per_part) + "; it must be at least 1");
+    if (!(options.sample_spacing > 0.0) || !std::isfinite(options.sample_spacing))
+        throw InvalidInput("sample_spacing must be a positive number (a fraction of the shape size, e.g. 0.01)");
+    if (!(options.matching.similarity_threshold > 0.0))
+        throw InvalidInput("similarity_threshold must be positive (a fraction of the shape size, e.g. 0.2)");
+    for (const int p : options.blend_parts)
+        if (p < 0 || p >= source.part_count())
+            throw InvalidInput("blend_parts names part " + std::to_string(p) + " but the source has " +
+                               std::to_string(source.part_count()) + " parts");
+    VertexBlendResult result;
+    VertexBlendReport& report = result.report;
+
+    // §3 preprocessing: size unitization and orientation normalization.
+    progress.report(0.0, "preprocess");
+    auto t0 = Clock::now();
+    const Triangulation source_triangles = triangulate(source), target_triangles = triangulate(target);
+    const ShapeFrame source_frame = shape_frame(source, source_triangles);
+    const ShapeFrame target_frame = shape_frame(target, target_triangles);
+    report.alignment = align_pair(source, source_triangles, source_frame, target, target_triangles, target_frame,
+                                  options.alignment);
+    const RowMatrixX3d Vs = report.alignment.source.apply(source.vertices);
+    const RowMatrixX3d Vt = report.alignment.target.apply(target.vertices);
+    const std::vector<Part> source_parts = split_parts(source, source_triangles);
+    const std::vector<Part> target_parts = split_parts(target, target_triangles);
+    report.ms_preprocess = ms_since(t0);
+
+    // §4 part matching.
+    progress.report(0.1, "match parts");
+    t0 = Clock::now();
+    report.matching = match_parts(part_points(Vs, source_triangles, source_parts, options, options.seed),
+                                  part_points(Vt, target_triangles, target_parts, options,
+                                              options.seed + 0x9e3779b97f4a7c15ULL),
+                                  options.matching);
+    report.ms_match = ms_since(t0);
+
+    // §7: which matched pairs blend.
+    std::vector<char> selected(source_parts.size(), options.blend_parts.empty() ? 1 : 0);
+    for (const int p : options.blend_parts) selected[p] = 1;
+    for (std::size_t p = 0; p < source_parts.size(); ++p)
+        if (selected[p] && report.matching.target_of_source[p] >= 0) report.blended_parts.push_back(static_cast<int>(p));
+
+    // §5.1 correspondences of the blending pairs.
+    progress.report(0.3, "correspond vertices");
+    t0 = Clock::now();
+    std::vector<PartCorrespondence> correspondences(source_parts.size());
+    std::vector<BlendedPart> blended(source_parts.size());
+    for (const int p : report.blended_parts) {
+        const int t = report.matching.target_of_source[p];
+        correspondences[p] = correspond_part(Vs, source_triangles.triangles, source_parts[p], Vt,
+                                             target_triangles.triangles, target_parts[t]);
+        blended[p] = {t, &correspondences[p].vertices, &correspondences[p].average};
+        // How close w = 1 comes to the reference part, in world units.
+        const SurfaceIndex surface(Vt, part_triangles(target_triangles, target_parts[t]));
+        PartDeviation deviation{p, t, 0.0, 0.0};
+        const RowMatrixX3d& average = correspondences[p].average;
+        for (Eigen::Index i = 0; i < average.rows(); ++i) {
+            double d = std::sqrt(surface.squared_distance(average.row(i)));
+            if (!std::isfinite(d)) d = 0.0;  // a reference part of zero area: v_ave are its vertices
+            deviation.max_distance = std::max(deviation.max_distance, d);
+            deviation.mean_distance += d;
+        }
+        const double scale = report.alignment.target.scale;
+        deviation.max_distance *= scale;
+        deviation.mean_distance *= scale / static_cast<double>(std::max<Eigen::Index>(1, average.rows()));
+        report.deviations.push_back(deviation);
+        progress.report(0.3 + 0.4 * static_cast<double>(report.deviations.size()) / report.blended_parts.size(),
+                        "correspond vertices");
+    }
+    report.ms_correspond = ms_since(t0);
+
+    // §6 re-linking plan.
+    t0 = Clock::now();
+    if (options.relink && source_parts.size() > 1)
+        report.relinking = plan_relinking(Vs, source_parts, Vt, target_parts, blended, options.relinking);
+    report.ms_relink = ms_since(t0);
+
+    // Keys: eq. 7 per blended part, mean over the parts sharing a vertex, re-linked, placed.
+    progress.report(0.8, "write keys");
+    t0 = Clock::now();
+    const int N = source.vertex_count();
+    std::vector<int> part_uses(static_cast<std::size_t>(N), 0);
+    for (const Part& part : source_parts)
+        for (const int v : part.vertices) ++part_uses[v];
+    MorphSequence& sequence = result.sequence;
+    sequence.weights = options.weights;
+    sequence.vertex_count = N;
+    sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(N));
+    RowMatrixX3d positions(N, 3), moved(N, 3);
+    const Placement& ps = report.alignment.source;
+    const Placement& pt = report.alignment.target;
+    for (std::size_t k = 0; k < options.weights.size(); ++k) {
+        const double w = options.weights[k];
+        Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(N) * k, N, 3);
+        if (w == 0.0) {
+            key = source.vertices.cast<float>();
+            continue;
+        }
+        positions = Vs;
+        for (const int p : report.blended_parts) {  // accumulate the parts' results, then divide
+            const PartCorrespondence& c = correspondences[p];
+            for (std::size_t i = 0; i < c.vertices.size(); ++i) {
+                const int v = c.vertices[i];
+                const Eigen::RowVector3d value = (1.0 - w) * Vs.row(v) + w * c.average.row(static_cast<Eigen::Index>(i));
+                if (part_uses[v] == 1) positions.row(v) = value;
+                else positions.row(v) += (value - Vs.row(v)) / part_uses[v];
+            }
+        }
+        if (!report.relinking.connections.empty()) {
+            const std::vector<Vector3> t = relink_translations(report.relinking, positions, w, source.part_count());
+            moved = positions;
+            for (std::size_t p = 0; p < source_parts.size(); ++p)
+                if (!t[p].isZero())
+                    for (const int v : source_parts[p].vertices) moved.row(v) += t[p].transpose() / part_uses[v];
+            positions.swap(moved);
+        }
+        const double scale = (1.0 - w) * ps.scale + w * pt.scale;
+        key = ((positions * scale).rowwise() + ps.centre.transpose()).cast<float>();
+        progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / options.weights.size(), "write keys");
+    }
+    report.ms_keys = ms_since(t0);
+
+    sequence.face_indices = source.face_indices;
+    sequence.face_offsets = source.face_offsets;
+    sequence.vertex_shape.assign(static_cast<std::size_t>(N), 0);
+    sequence.vertex_index.resize(static_cast<std::size_t>(N));
+    std::iota(sequence.vertex_index.begin(), sequence.vertex_index.end(), 0);
+    sequence.face_shape.assign(static_cast<std::size_t>(source.face_count()), 0);
+    sequence.face_index.resize(static_cast<std::size_t>(source.face_count()));
+    std::iota(sequence.face_index.begin(), sequence.face_index.end(), 0);
+    report.ms_total = ms_since(start);
+    return result;
+}
+
+}  // namespace shapeblend

@@ -1,0 +1,66 @@
+#pragma once
+/// The fast part-pair morph of seed 000: preprocessing (§3), Hausdorff part matching (§4),
+/// vertex-correspondence blending (§5.1), re-linking (§6) and partial blends (§7).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "core/shape.h"
+#include "layout/relink.h"
+#include "matching/alignment.h"
+#include "matching/part_matching.h"
+#include "morph/morph_sequence.h"
+
+namespace shapeblend {
+
+struct VertexBlendOptions {
+    std::vector<double> weights = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};  ///< the paper's k values (§7)
+    AlignmentOptions alignment;  ///< §3 preprocessing and DESIGN.md placement
+    MatchingOptions matching;    ///< θ of §4
+    /// Surface samples for the Hausdorff distances: one per sample_spacing² of a part's area
+    /// (normalized units), at least 16 and at most samples_per_part, so that every part is
+    /// resolved to about the same spacing and tiny parts cost little.
+    double sample_spacing = 0.01;
+    int samples_per_part = 400;
+    /// §7 partial blends: source part ids (0-based, as in Shape::part_labels order) that blend;
+    /// empty = every matched part. Other parts are kept as they are (and re-linked).
+    std::vector<int> blend_parts;
+    bool relink = true;          ///< §6
+    RelinkOptions relinking;
+    std::uint64_t seed = 0;      ///< for the surface samples
+};
+
+/// Per matched part: how close its w = 1 vertices come to the reference part.
+struct PartDeviation {
+    int source_part = -1, target_part = -1;
+    double max_distance = 0.0, mean_distance = 0.0;  ///< world units (target scale)
+};
+
+struct VertexBlendReport {
+    PairAlignment alignment;
+    PartMatching matching;
+    std::vector<int> blended_parts;  ///< source part ids that blend (after §7 selection)
+    std::vector<PartDeviation> deviations;
+    RelinkPlan relinking;
+    double ms_preprocess = 0, ms_match = 0, ms_correspond = 0, ms_relink = 0, ms_keys = 0, ms_total = 0;
+};
+
+struct VertexBlendResult {
+    MorphSequence sequence;
+    VertexBlendReport report;
+};
+
+/// Morphs `source` towards `target`. Key k is the source's own mesh with every blended part at
+/// v(w_k) = (1 − w_k) v + w_k v_ave (eq. 7), re-linked (§6), placed in the source's world frame
+/// with its overall size interpolating from the source's to the target's (DESIGN.md Placement).
+/// A vertex shared by several parts takes the mean of their results. Key 0 (w = 0) is the
+/// source exactly. Target-only parts do not appear (the method keeps the source's topology).
+/// \throws InvalidInput for bad weights or part ids, Cancelled when `progress` says so.
+VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, const VertexBlendOptions& options = {},
+                                     const Progress& progress = Progress());
+
+/// Validates blend weights: finite, within [0, 1], strictly ascending, at least one.
+void check_weights(const std::vector<double>& weights);
+
+}  // namespace shapeblend
