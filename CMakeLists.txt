@@ -18,10 +18,12 @@ endif()
 # C++ libraries from Debian's -dev packages (nothing vendored).
 if(POLICY CMP0167)
   cmake_policy(SET CMP0167 NEW)  # CGAL finds Boost through BoostConfig.cmake
+  set(CMAKE_POLICY_DEFAULT_CMP0167 NEW)  # also inside CGAL's own config scope
 endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED CONFIG)  # before CGAL, whose FindOpenMesh.cmake would shadow the config
 find_package(CGAL REQUIRED)
+find_package(Threads REQUIRED)
 
 add_library(shapeblend_warnings INTERFACE)
 target_compile_options(shapeblend_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${SHAPEBLEND_WERROR}>:-Werror>)

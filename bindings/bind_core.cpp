@@ -13,8 +13,12 @@ void bind_core(py::module_& m) {
     py::class_<Shape>(m, "Shape", "A validated polygon mesh with per-face parts (engine side of shapeblend.Shape).")
         .def(py::init([](std::string name, Eigen::Ref<const RowMatrixX3d> vertices, const Int64Array& indices,
                          const Int64Array& offsets, std::optional<Int64Array> parts) {
-                 Shape shape = make_shape(std::move(name), vertices, as_span(indices, "face indices"),
-                                          as_span(offsets, "face offsets"),
+                 const auto offset_span = as_span(offsets, "face offsets");
+                 if (parts && offset_span.size() > 1 && as_span(*parts, "parts").size() != offset_span.size() - 1)
+                     throw InvalidInput(name + ": got " + std::to_string(parts->size()) + " part labels for " +
+                                        std::to_string(offset_span.size() - 1) +
+                                        " faces; give one label per face (or None for loose parts)");
+                 Shape shape = make_shape(std::move(name), vertices, as_span(indices, "face indices"), offset_span,
                                           parts ? as_span(*parts, "parts") : std::span<const std::int64_t>());
                  if (!parts) set_face_parts(shape, connected_components(shape));  // loose parts
                  return shape;

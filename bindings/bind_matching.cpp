@@ -12,6 +12,8 @@ void bind_matching(py::module_& m) {
         "hausdorff_distance",
         [](Eigen::Ref<const RowMatrixX3d> X, Eigen::Ref<const RowMatrixX3d> Y) {
             if (X.rows() == 0 || Y.rows() == 0) throw InvalidInput("hausdorff_distance needs two non-empty point sets");
+            if (!X.allFinite() || !Y.allFinite())
+                throw InvalidInput("hausdorff_distance: the point sets contain NaN or infinity");
             return hausdorff_distance(PartPoints(X), PartPoints(Y));
         },
         py::arg("X").noconvert(), py::arg("Y").noconvert(), py::call_guard<py::gil_scoped_release>(),

@@ -8,5 +8,5 @@ add_library(shapeblend_engine STATIC
   morph/vertex_correspondence.cpp morph/vertex_blend.cpp)
 target_include_directories(shapeblend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shapeblend_engine
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE CGAL::CGAL OpenMeshCore shapeblend_warnings)

@@ -22,6 +22,7 @@ def render_contact_sheet(context, ob, path: str, weights, *, tile=(480, 320), co
     scene = context.scene
     context.view_layer.update()  # matrix_world of objects moved since the last update
     saved = _save_render_settings(scene)
+    morph_before = ob.get(MORPH_PROPERTY, 0.0)
     animation = ob.animation_data.action if ob.animation_data else None
     if animation:  # keyframes on `morph` would override the values set below
         ob.animation_data.action = None
@@ -53,10 +54,11 @@ def render_contact_sheet(context, ob, path: str, weights, *, tile=(480, 320), co
         for data in created:
             _remove(data)
         _restore_render_settings(scene, saved)
-        ob[MORPH_PROPERTY] = 0.0
+        ob[MORPH_PROPERTY] = morph_before
         if animation:
             ob.animation_data.action = animation
         ob.update_tag()
+        context.view_layer.update()
     _write_grid(tiles, columns, path)
     return path
 
@@ -116,18 +118,36 @@ def _write_grid(tiles, columns: int, path: str):
     bpy.data.images.remove(image)
 
 
+#: Every render setting render_contact_sheet changes, restored in this order afterwards (the file
+#: format before the colour mode: a format without alpha refuses 'RGBA').
+_RENDER_SETTINGS = (
+    ("render", "engine"), ("render", "filepath"), ("render", "resolution_x"), ("render", "resolution_y"),
+    ("render", "resolution_percentage"), ("render", "film_transparent"),
+    ("render.image_settings", "file_format"), ("render.image_settings", "color_mode"),
+    ("cycles", "device"), ("cycles", "samples"), ("cycles", "use_denoising"),
+)
+
+
+def _owner(scene, path: str):
+    owner = scene
+    for name in path.split("."):
+        owner = getattr(owner, name)
+    return owner
+
+
 def _save_render_settings(scene):
-    r = scene.render
-    return {"engine": r.engine, "camera": scene.camera, "world": scene.world, "filepath": r.filepath,
-            "resolution": (r.resolution_x, r.resolution_y, r.resolution_percentage)}
+    saved = {"camera": scene.camera, "world": scene.world}
+    for path, name in _RENDER_SETTINGS:
+        owner = _owner(scene, path)
+        saved[path, name] = getattr(owner, name)
+    return saved
 
 
 def _restore_render_settings(scene, saved):
-    scene.render.engine = saved["engine"]
     scene.camera = saved["camera"]
     scene.world = saved["world"]
-    scene.render.filepath = saved["filepath"]
-    scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = saved["resolution"]
+    for path, name in _RENDER_SETTINGS:
+        setattr(_owner(scene, path), name, saved[path, name])
 
 
 def _remove(data):

@@ -50,6 +50,14 @@ def _mesh_descendants(ob) -> list:
     return [child for child in ob.children_recursive if child.type == 'MESH']
 
 
+def _ancestors(ob) -> list:
+    parents = []
+    while ob.parent is not None:
+        ob = ob.parent
+        parents.append(ob)
+    return parents
+
+
 def find_model(name: str, role: str) -> Model:
     """The object or collection called `name` (an object wins when both exist)."""
     ob = bpy.data.objects.get(name)
@@ -87,7 +95,10 @@ def pick_models(context, source: str = "", target: str = "") -> tuple[Model, Mod
     else:
         source_model = find_model(source, "source")
     if not target:
-        others = [ob for ob in selected if ob not in source_model.objects and ob != active]
+        taken = set(source_model.objects) | ({active} if not source else set())
+        others = [ob for ob in selected if ob not in taken]
+        # a selected hierarchy is one model: leave out what has a selected ancestor
+        others = [ob for ob in others if not any(parent in others for parent in _ancestors(ob))]
         if len(others) != 1:
             raise InvalidInputError(f"select exactly one target object besides the active source "
                                     f"'{source_model.name}' (found {len(others)}), or give the target's name")
@@ -108,10 +119,14 @@ def _matrix(m) -> np.ndarray:
 
 def _new_mesh(ob, depsgraph, evaluated: bool):
     """A new mesh of `ob` in its local coordinates (evaluated: modifiers and shape keys applied)."""
-    if evaluated:
-        return bpy.data.meshes.new_from_object(ob.evaluated_get(depsgraph), preserve_all_data_layers=True,
-                                               depsgraph=depsgraph)
-    return bpy.data.meshes.new_from_object(ob, preserve_all_data_layers=True)
+    if not evaluated:
+        return bpy.data.meshes.new_from_object(ob, preserve_all_data_layers=True)
+    ob_eval = ob.evaluated_get(depsgraph)
+    if not ob_eval.is_evaluated and (ob.modifiers or ob.data.shape_keys):
+        raise InvalidInputError(
+            f"'{ob.name}' is disabled in viewports or in an excluded collection, so Blender does not evaluate "
+            "its modifiers and shape keys; enable it, or turn off Use Modifiers to morph its base mesh")
+    return bpy.data.meshes.new_from_object(ob_eval, preserve_all_data_layers=True, depsgraph=depsgraph)
 
 
 def _arrays(mesh):
@@ -176,9 +191,14 @@ def read_model(context, model: Model, part_source: str = 'AUTO', evaluated: bool
         part_source = 'OBJECTS' if model.is_group else 'LOOSE'
     if part_source == 'OBJECTS' and not model.is_group:
         part_source = 'LOOSE'  # a single object is one "object part" per loose piece
+    for ob in model.objects:
+        if ob.mode == 'EDIT':  # edits live in the edit-mesh until synced: read what the user sees
+            ob.update_from_editmode()
     depsgraph = context.evaluated_depsgraph_get()
-    meshes = [_new_mesh(ob, depsgraph, evaluated) for ob in model.objects]
+    meshes = []
     try:
+        for ob in model.objects:
+            meshes.append(_new_mesh(ob, depsgraph, evaluated))
         return _read(model, meshes, part_source)
     except Exception:
         for mesh in meshes:
@@ -211,7 +231,8 @@ def _read(model: Model, meshes: list, part_source: str) -> ReadModel:
             material_base += max(1, len(ob.material_slots))
         elif part_source == 'VERTEX_GROUPS':
             labels.append(_vertex_group_labels(mesh, ob, idx, off, group_ids))
-        vertices.append(co @ m[:3, :3].T + m[:3, 3])
+        with np.errstate(invalid="ignore", over="ignore"):  # NaN/inf: the engine names the first bad vertex
+            vertices.append(co @ m[:3, :3].T + m[:3, 3])
         indices.append(idx + start)
         sizes.append(np.diff(off))
         start += len(co)

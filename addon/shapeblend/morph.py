@@ -1,6 +1,7 @@
 """shapeblend.morph: two shapes in, one shape-key sequence out (DESIGN.md output model)."""
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Optional
 
@@ -44,7 +45,10 @@ class MorphSequence:
     def at(self, w: float) -> np.ndarray:
         """(N, 3) positions at weight w, linear between neighbouring keys (as Blender's
         absolute shape keys interpolate); clamped to the first and last key."""
-        w = float(w)
+        try:
+            w = float(w)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"weight must be a number in [0, 1], got {w!r}") from None
         if not np.isfinite(w):
             raise InvalidInputError(f"weight must be finite, got {w}")
         if len(self.weights) == 1:
@@ -88,15 +92,61 @@ def morph(source: Shape, target: Shape, method: str = "vertex_blend", weights: O
     if method not in METHODS:
         raise InvalidInputError(f"unknown method {method!r}; available: {', '.join(METHODS)}")
     weights = _weights(weights, key_count)
-    labels = None if blend_parts is None else [int(x) for x in blend_parts]
+    labels = None if blend_parts is None else _labels(blend_parts)
+    if progress is not None and not callable(progress):
+        raise InvalidInputError(f"progress must be a callable progress(fraction, stage) or None, "
+                                f"got {type(progress).__name__}")
     result = _core.morph_vertex_blend(
-        source._core, target._core, weights.tolist(), alignment=str(alignment), max_rotation=float(max_rotation),
-        similarity_threshold=float(similarity_threshold), samples_per_part=int(samples_per_part),
-        blend_parts=labels, relink=bool(relink), basic_part=str(basic_part), set_tolerance=float(set_tolerance),
-        seed=int(seed), progress=progress)
+        source._core, target._core, weights.tolist(), alignment=str(alignment),
+        max_rotation=_real(max_rotation, "max_rotation"),
+        similarity_threshold=_real(similarity_threshold, "similarity_threshold"),
+        samples_per_part=_integer(samples_per_part, "samples_per_part", 1, 2**31 - 1),
+        blend_parts=labels, relink=bool(relink), basic_part=str(basic_part),
+        set_tolerance=_real(set_tolerance, "set_tolerance", finite_non_negative=True),
+        seed=_integer(seed, "seed", 0, 2**64 - 1), progress=None if progress is None else _answer_as_bool(progress))
     report = result.pop("report")
     report["part_names"] = {"source": dict(source.part_names), "target": dict(target.part_names)}
     return MorphSequence(report=report, **result)
+
+
+def _is_integer(value) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+
+
+def _integer(value, what: str, lowest: int, highest: int) -> int:
+    if not _is_integer(value) or not lowest <= int(value) <= highest:
+        raise InvalidInputError(f"{what} must be an integer in [{lowest}, {highest}], got {value!r}")
+    return int(value)
+
+
+def _real(value, what: str, finite_non_negative: bool = False) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InvalidInputError(f"{what} must be a number, got {value!r}")
+    value = float(value)
+    if finite_non_negative and not (np.isfinite(value) and value >= 0.0):
+        raise InvalidInputError(f"{what} must be a finite number >= 0 (a fraction of the shape size, e.g. 0.01), "
+                                f"got {value}")
+    return value  # the engine checks the ranges of the others and says so
+
+
+def _labels(blend_parts) -> list:
+    if isinstance(blend_parts, (str, bytes)) or not isinstance(blend_parts, Iterable):
+        raise InvalidInputError(f"blend_parts must be a list of source part labels (integers) or None, "
+                                f"got {blend_parts!r}")
+    labels = list(blend_parts)
+    for label in labels:
+        if not _is_integer(label) or not -2**63 <= int(label) < 2**63:
+            raise InvalidInputError(f"blend_parts must hold part labels (64-bit integers), got {label!r} in "
+                                    f"{labels!r}")
+    return [int(label) for label in labels]
+
+
+def _answer_as_bool(progress):
+    """progress(fraction, stage) -> True to go on: None (no answer) continues, a false value cancels."""
+    def call(fraction, stage):
+        answer = progress(fraction, stage)
+        return True if answer is None else bool(answer)
+    return call
 
 
 def _weights(weights, key_count) -> np.ndarray:
@@ -104,10 +154,16 @@ def _weights(weights, key_count) -> np.ndarray:
         if isinstance(key_count, bool) or not isinstance(key_count, (int, np.integer)) or key_count < 2:
             raise InvalidInputError(f"key_count must be an integer >= 2, got {key_count!r}")
         return np.linspace(0.0, 1.0, int(key_count))
+    if isinstance(weights, (str, bytes)):
+        raise InvalidInputError(f"weights must be numbers in [0, 1], got the string {weights!r}")
     try:
-        array = np.asarray(list(weights) if not isinstance(weights, np.ndarray) else weights, dtype=np.float64)
+        raw = np.asarray(list(weights) if not isinstance(weights, np.ndarray) else weights)
     except (TypeError, ValueError) as error:
         raise InvalidInputError(f"weights must be numbers in [0, 1], got {weights!r} ({error})") from None
+    if raw.size and not (np.issubdtype(raw.dtype, np.integer) or np.issubdtype(raw.dtype, np.floating)) \
+            or raw.dtype == bool:
+        raise InvalidInputError(f"weights must be real numbers in [0, 1], got {weights!r} (dtype {raw.dtype})")
+    array = raw.astype(np.float64)
     if array.ndim != 1:
         raise InvalidInputError(f"weights must be a 1-D sequence, got shape {array.shape}")
     return array

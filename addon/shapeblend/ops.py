@@ -40,27 +40,48 @@ class SHAPEBLEND_OT_morph(bpy.types.Operator):
                 alignment=self.alignment.lower(), similarity_threshold=self.similarity_threshold,
                 blend_parts=mesh_io.part_labels_named(source, self.blend_parts), relink=self.relink,
                 progress=lambda fraction, _stage: wm.progress_update(int(100 * fraction)) or True)
-        except Error as error:
+        except BaseException as error:  # whatever went wrong, leave no mesh behind
             if source is not None:
                 bpy.data.meshes.remove(source.mesh)
+            if not isinstance(error, Error):
+                raise
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
         finally:
             wm.progress_end()
         name = f"{source_model.name}_to_{target_model.name}"
-        collection = source_model.objects[0].users_collection[0] if not source_model.is_group else None
+        collection = _result_collection(context, source_model)
         ob = shape_keys.write_morph_object(
             context, sequence, source, name, collection=collection,
             info={"method": self.method, "source": source_model.name, "target": target_model.name,
                   "weights": [float(w) for w in sequence.weights]})
         if self.keyframe:
             shape_keys.keyframe_morph(ob, self.frame_start, self.frame_end)
-        for other in context.selected_objects:
-            other.select_set(False)
-        context.view_layer.objects.active = ob
-        ob.select_set(True)
+        if context.mode == 'OBJECT':  # in edit mode, leave the object being edited active
+            for other in context.selected_objects:
+                other.select_set(False)
+            context.view_layer.objects.active = ob
+            ob.select_set(True)
         self.report({'INFO'}, summary(sequence, source, target, time.perf_counter() - start))
         return {'FINISHED'}
+
+
+def _result_collection(context, model):
+    """The source object's first collection that this view layer shows (the result must be
+    selectable), else the active collection; None (the active collection) for a group model."""
+    if model.is_group:
+        return None
+    for collection in model.objects[0].users_collection:
+        if _shown(context.view_layer.layer_collection, collection):
+            return collection
+    return None
+
+
+def _shown(layer_collection, collection) -> bool:
+    """Whether `collection` is reached from `layer_collection` through collections not excluded."""
+    if layer_collection.collection == collection:
+        return True
+    return any(not child.exclude and _shown(child, collection) for child in layer_collection.children)
 
 
 def summary(sequence, source, target, seconds: float) -> str:

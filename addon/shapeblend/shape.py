@@ -37,7 +37,12 @@ class Shape:
 
     def _init(self, vertices, indices, offsets, parts, name, part_names):
         vertices = _real_matrix(vertices, name)
+        _check_offsets(indices, offsets, name)
         labels = None if parts is None else _integers(parts, "parts", name, ndim=1)
+        if labels is not None and len(offsets) >= 2 and len(labels) != len(offsets) - 1:
+            # the engine reads an empty label array as "no labels": say so here instead
+            raise InvalidInputError(f"{name}: got {len(labels)} part labels for {len(offsets) - 1} faces; give one "
+                                    "label per face (or None for loose parts)")
         self._core = _core.Shape(str(name), vertices, indices, offsets, labels)
         self.part_names = dict(part_names or {})
 
@@ -71,6 +76,11 @@ def read_mesh(path: str, *, parts: str = "groups") -> Shape:
 
 # ---- validation: say what was received, before the engine sees it -------------------------
 
+#: Largest accepted |coordinate|: keys are float32 (max 3.4e38) and a key may reach a few times
+#: the shapes' extent (sizes interpolate, centres are added), so stay well inside that range.
+MAX_COORDINATE = 1e30
+
+
 def _describe(value) -> str:
     array = np.asarray(value) if not isinstance(value, np.ndarray) else value
     return f"an array of shape {array.shape} and dtype {array.dtype}"
@@ -83,9 +93,19 @@ def _real_matrix(values, name: str) -> np.ndarray:
         raise InvalidInputError(f"{name}: vertices must be a (V, 3) array of numbers ({error})") from None
     if array.dtype == bool or not (np.issubdtype(array.dtype, np.integer) or np.issubdtype(array.dtype, np.floating)):
         raise InvalidInputError(f"{name}: vertices must be real numbers, got {_describe(array)}")
+    if array.size == 0 and (array.ndim == 1 or (array.ndim == 2 and array.shape[0] == 0)):
+        raise InvalidInputError(f"{name}: the mesh has no vertices (got {_describe(array)}); give a (V, 3) array "
+                                "of vertex positions and the faces that use them")
     if array.ndim != 2 or array.shape[1] != 3:
         raise InvalidInputError(f"{name}: vertices must have shape (V, 3), got {_describe(array)}")
-    return np.ascontiguousarray(array, dtype=np.float64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        result = np.ascontiguousarray(array, dtype=np.float64)
+        finite = np.isfinite(result)
+        largest = float(np.abs(result[finite]).max()) if finite.any() else 0.0
+    if largest > MAX_COORDINATE:
+        raise InvalidInputError(f"{name}: a vertex coordinate is {largest:.3g}; shape keys store float32, so "
+                                f"coordinates must lie within +-{MAX_COORDINATE:.0e}: scale the model down")
+    return result  # NaN and infinity are reported by the engine, with the first bad vertex
 
 
 def _integers(values, what: str, name: str, ndim: int) -> np.ndarray:
@@ -104,6 +124,14 @@ def _integers(values, what: str, name: str, ndim: int) -> np.ndarray:
     return np.ascontiguousarray(array, dtype=np.int64)
 
 
+def _check_offsets(indices: np.ndarray, offsets: np.ndarray, name: str) -> None:
+    """Offsets outside [0, #indices] can never be valid; refusing them here also keeps their
+    differences (which the engine checks next) from overflowing int64."""
+    if offsets.size and (offsets.min() < 0 or offsets.max() > len(indices)):
+        raise InvalidInputError(f"{name}: face offsets must lie in [0, {len(indices)}] (the number of face indices), "
+                                f"got values from {offsets.min()} to {offsets.max()}")
+
+
 def _polygons(faces, name: str) -> tuple[np.ndarray, np.ndarray]:
     """(F, k) integer array or a sequence of index sequences -> (flat indices, offsets)."""
     if isinstance(faces, np.ndarray) and faces.dtype != object:
@@ -112,9 +140,11 @@ def _polygons(faces, name: str) -> tuple[np.ndarray, np.ndarray]:
             raise InvalidInputError(f"{name}: faces need at least 3 vertices each, got {_describe(faces)}")
         count, size = array.shape
         return array.reshape(-1), np.arange(count + 1, dtype=np.int64) * size
-    if not isinstance(faces, Sequence) and not isinstance(faces, np.ndarray):
+    if (not isinstance(faces, Sequence) and not isinstance(faces, np.ndarray)) or \
+            (isinstance(faces, np.ndarray) and faces.ndim == 0):
+        received = f"a 0-d array {faces!r}" if isinstance(faces, np.ndarray) else type(faces).__name__
         raise InvalidInputError(f"{name}: faces must be an (F, k) integer array or a list of index lists, "
-                                f"got {type(faces).__name__}")
+                                f"got {received}")
     polygons = [_integers(face, f"face {i}", name, ndim=1) for i, face in enumerate(faces)]
     offsets = np.zeros(len(polygons) + 1, dtype=np.int64)
     np.cumsum([len(p) for p in polygons], out=offsets[1:])

@@ -17,16 +17,27 @@ def write_morph_object(context, sequence: MorphSequence, source: ReadModel, name
                        collection=None, info: dict | None = None):
     """Creates object `name` with `source.mesh` (now owned by the object) and one absolute shape
     key per weight; a driver maps the object's `morph` property to the key timeline piecewise
-    linearly, so morph = w reproduces the key of weight w. Returns the object."""
+    linearly, so morph = w reproduces the key of weight w. Returns the object; if writing fails,
+    the object and the mesh are removed again before the error propagates."""
     mesh = source.mesh
     mesh.name = name
     ob = bpy.data.objects.new(name, mesh)
-    ob.matrix_world = Matrix(source.matrix_world.tolist())
+    try:
+        _write(context, ob, mesh, sequence, source, collection, info)
+    except BaseException:
+        bpy.data.objects.remove(ob)
+        bpy.data.meshes.remove(mesh)
+        raise
+    return ob
+
+
+def _write(context, ob, mesh, sequence, source, collection, info):
+    matrix = _placement(ob, mesh, source.matrix_world)
     (collection or context.collection).objects.link(ob)
 
     basis = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
     mesh.vertices.foreach_get("co", basis)
-    local = _to_local(sequence.keys, source.matrix_world)
+    local = _to_local(sequence.keys, matrix)
     local[0] = basis.reshape(-1, 3)  # key 0 is the source exactly, bit for bit
     compat.add_shape_key(ob, "Basis")
     for k in range(1, len(sequence.weights)):  # the fast path: set positions, then add the key
@@ -42,7 +53,20 @@ def write_morph_object(context, sequence: MorphSequence, source: ReadModel, name
     _drive_timeline(ob, key, sequence.weights)
     if info:
         ob["shapeblend"] = info
-    return ob
+
+
+def _placement(ob, mesh, matrix_world: np.ndarray) -> np.ndarray:
+    """Gives `ob` the source's world matrix and returns the matrix it really has. An object's own
+    transform is location, rotation and scale: a sheared matrix (a child rotated under a non-uniformly
+    scaled parent) has no such form, so what is left over is applied to the mesh instead."""
+    ob.matrix_world = Matrix(matrix_world.tolist())
+    actual = np.array(ob.matrix_basis, dtype=np.float64)  # recomposed from location/rotation/scale
+    scale = max(1.0, float(np.abs(matrix_world).max()))
+    if np.allclose(actual, matrix_world, rtol=0.0, atol=1e-6 * scale):
+        return matrix_world  # representable: the mesh stays as the source has it
+    mesh.transform(Matrix((np.linalg.inv(actual) @ matrix_world).tolist()))
+    ob.matrix_world = Matrix(actual.tolist())
+    return actual
 
 
 def keyframe_morph(ob, frame_start: int, frame_end: int):

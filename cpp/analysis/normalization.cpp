@@ -1,6 +1,7 @@
 #include "analysis/normalization.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <vector>
 
@@ -16,12 +17,10 @@ ShapeFrame shape_frame(const Shape& shape, const Triangulation& triangulation) {
     frame.centroid = moments.centroid;
     frame.axes = principal_axes(moments.covariance);
 
-    std::vector<char> used(shape.vertices.rows(), 0);
-    for (const int v : shape.face_indices) used[v] = 1;
-    RowMatrixX3d corners(std::count(used.begin(), used.end(), 1), 3);
-    for (Eigen::Index v = 0, r = 0; v < shape.vertices.rows(); ++v)
-        if (used[v]) corners.row(r++) = shape.vertices.row(v);
-    frame.size = diagonal_in_frame(corners, frame.axes.axes);
+    double radius2 = 0.0;
+    for (const int v : shape.face_indices)
+        radius2 = std::max(radius2, (shape.vertices.row(v).transpose() - frame.centroid).squaredNorm());
+    frame.size = 2.0 * std::sqrt(radius2);
     if (!(frame.size > 0.0))
         throw InvalidInput(shape.name + ": all faces lie on one point (size 0); the mesh has nothing to morph");
     return frame;

@@ -9,7 +9,10 @@ namespace shapeblend {
 struct ShapeFrame {
     Vector3 centroid = Vector3::Zero();  ///< area-weighted surface centroid
     PrincipalAxes axes;                  ///< PCA of the surface (area-weighted)
-    double size = 1.0;                   ///< bounding-box diagonal in the PCA frame (rotation invariant)
+    /// Diameter of the smallest sphere about the centroid that holds every face vertex: rotation
+    /// invariant and continuous (a bounding box in the PCA frame jumps when variances are equal),
+    /// and for a box it equals the bounding-box diagonal.
+    double size = 1.0;
 };
 
 /// Frame of the faces of `shape` (loose vertices ignored).

@@ -86,10 +86,4 @@ RowMatrixX3d sample_surface(const RowMatrixX3d& V, const RowMatrixX3i& T, std::s
     return samples;
 }
 
-double diagonal_in_frame(const RowMatrixX3d& points, const Matrix3& axes) {
-    if (points.rows() == 0) return 0.0;
-    const RowMatrixX3d local = points * axes;
-    return (local.colwise().maxCoeff() - local.colwise().minCoeff()).norm();
-}
-
 }  // namespace shapeblend

@@ -33,7 +33,4 @@ PrincipalAxes principal_axes(const Matrix3& covariance);
 RowMatrixX3d sample_surface(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles,
                             std::span<const int> subset, int count, std::uint64_t seed);
 
-/// Diagonal of the bounding box of `points` measured in the frame `axes` (columns).
-double diagonal_in_frame(const RowMatrixX3d& points, const Matrix3& axes);
-
 }  // namespace shapeblend

@@ -65,25 +65,91 @@ MeshFile read_obj(const std::string& path) {
     return mesh;
 }
 
-/// The face count an OFF header announces, or -1 when the file is not OFF.
-std::int64_t off_face_count(const std::string& path) {
+/// The non-comment lines of a text file, split into words ('#' starts a comment).
+std::vector<std::vector<std::string>> word_lines(std::ifstream& in) {
+    std::vector<std::vector<std::string>> lines;
+    std::string line;
+    while (std::getline(in, line)) {
+        std::istringstream words(line.substr(0, line.find('#')));
+        std::vector<std::string> list;
+        for (std::string word; words >> word;) list.push_back(word);
+        if (!list.empty()) lines.push_back(std::move(list));
+    }
+    return lines;
+}
+
+/// OFF (Object File Format): header word ending in "OFF", counts "V F E", V vertex lines (extra
+/// columns such as colours ignored), F face lines "n i_1 … i_n". Polygon soup: non-manifold faces
+/// are kept as they are.
+MeshFile read_off(const std::string& path) {
     std::ifstream in(path);
-    std::string word;
-    in >> word;
-    if (word.find("OFF") == std::string::npos) return -1;
-    std::int64_t vertices = 0, faces = -1;
-    in >> vertices >> faces;
-    return faces;
+    const auto lines = word_lines(in);
+    const auto bad = [&](const std::string& what) { return InvalidInput("'" + path + "' is not a valid OFF file: " + what); };
+    if (lines.empty() || lines[0][0].size() < 3 || lines[0][0].substr(lines[0][0].size() - 3) != "OFF")
+        throw bad("it does not start with OFF");
+    std::vector<std::string> counts(lines[0].begin() + 1, lines[0].end());
+    std::size_t next = 1;
+    if (counts.empty()) {
+        if (lines.size() < 2) throw bad("no vertex and face counts");
+        counts = lines[next++];
+    }
+    long long vertex_count = 0, face_count = 0;
+    try {
+        if (counts.size() < 2) throw bad("no vertex and face counts");
+        vertex_count = std::stoll(counts[0]), face_count = std::stoll(counts[1]);
+        if (vertex_count < 0 || face_count < 0 || next + static_cast<std::size_t>(vertex_count + face_count) > lines.size())
+            throw bad("it announces " + counts[0] + " vertices and " + counts[1] + " faces but has fewer lines");
+        MeshFile mesh;
+        mesh.vertices.resize(vertex_count, 3);
+        for (long long v = 0; v < vertex_count; ++v, ++next) {
+            if (lines[next].size() < 3) throw bad("vertex " + std::to_string(v) + " has fewer than 3 coordinates");
+            for (int k = 0; k < 3; ++k) mesh.vertices(v, k) = std::stod(lines[next][static_cast<std::size_t>(k)]);
+        }
+        mesh.offsets.push_back(0);
+        for (long long f = 0; f < face_count; ++f, ++next) {
+            const auto& words = lines[next];
+            const long long n = std::stoll(words[0]);
+            if (n < 0 || words.size() < static_cast<std::size_t>(n) + 1)
+                throw bad("face " + std::to_string(f) + " lists fewer indices than it announces");
+            for (long long i = 1; i <= n; ++i) mesh.indices.push_back(std::stoll(words[static_cast<std::size_t>(i)]));
+            mesh.offsets.push_back(static_cast<std::int64_t>(mesh.indices.size()));
+        }
+        mesh.parts.assign(static_cast<std::size_t>(face_count), 0);
+        mesh.part_names = {"mesh"};
+        return mesh;
+    } catch (const std::logic_error&) {  // std::stoll / std::stod on a word that is not a number
+        throw bad("a count, coordinate or index is not a number");
+    }
+}
+
+/// The vertex and face counts a PLY header announces ("element vertex N", "element face N").
+std::pair<std::int64_t, std::int64_t> ply_counts(const std::string& path) {
+    std::ifstream in(path);
+    std::int64_t vertices = -1, faces = -1;
+    for (std::string line; std::getline(in, line) && line.rfind("end_header", 0) != 0;) {
+        std::istringstream words(line);
+        std::string element, kind;
+        std::int64_t count = -1;
+        if (words >> element >> kind >> count && element == "element") {
+            if (kind == "vertex") vertices = count;
+            if (kind == "face") faces = count;
+        }
+    }
+    return {vertices, faces};
 }
 
 MeshFile read_with_openmesh(const std::string& path) {
     OpenMesh::PolyMesh_ArrayKernelT<> om;
     if (!OpenMesh::IO::read_mesh(om, path)) throw InvalidInput("cannot read '" + path + "' (unknown format or broken file)");
-    const std::int64_t announced = lower_extension(path) == "off" ? off_face_count(path) : -1;
-    if (announced >= 0 && announced != static_cast<std::int64_t>(om.n_faces()))
-        throw InvalidInput("'" + path + "' announces " + std::to_string(announced) + " faces but only " +
-                           std::to_string(om.n_faces()) + " could be read (non-manifold faces are dropped); "
-                           "convert it to OBJ to read it whole");
+    // OpenMesh's half-edge mesh drops or splits non-manifold faces; refuse rather than change the mesh.
+    if (lower_extension(path) == "ply") {
+        const auto [vertices, faces] = ply_counts(path);
+        if (vertices != static_cast<std::int64_t>(om.n_vertices()) || faces != static_cast<std::int64_t>(om.n_faces()))
+            throw InvalidInput("'" + path + "' announces " + std::to_string(vertices) + " vertices and " +
+                               std::to_string(faces) + " faces but OpenMesh read " + std::to_string(om.n_vertices()) +
+                               " and " + std::to_string(om.n_faces()) +
+                               " (it splits or drops non-manifold faces); convert the file to OBJ or OFF");
+    }
     MeshFile mesh;
     mesh.vertices.resize(static_cast<Eigen::Index>(om.n_vertices()), 3);
     for (const auto v : om.vertices()) {
@@ -104,7 +170,10 @@ MeshFile read_with_openmesh(const std::string& path) {
 
 MeshFile read_mesh_file(const std::string& path) {
     if (!std::ifstream(path)) throw InvalidInput("cannot open '" + path + "': no such file or not readable");
-    return lower_extension(path) == "obj" ? read_obj(path) : read_with_openmesh(path);
+    const std::string extension = lower_extension(path);
+    if (extension == "obj") return read_obj(path);
+    if (extension == "off") return read_off(path);
+    return read_with_openmesh(path);
 }
 
 }  // namespace shapeblend

@@ -17,9 +17,10 @@ struct MeshFile {
     std::vector<std::string> part_names;  ///< one per group
 };
 
-/// Wavefront OBJ (own reader: keeps `o`/`g` groups as parts, n-gons, negative indices) or any
-/// format OpenMesh reads (OFF, PLY, STL, OM). \throws InvalidInput when the file cannot be read,
-/// and when OpenMesh drops faces it cannot represent (non-manifold ones) — read those as OBJ.
+/// Wavefront OBJ (keeps `o`/`g` groups as parts, n-gons, negative indices) and OFF are read by
+/// our own readers as polygon soups (non-manifold faces kept); PLY, STL and OM by OpenMesh, whose
+/// half-edge mesh cannot hold non-manifold faces (STL vertices are welded by position; a PLY whose
+/// counts change on reading is refused). \throws InvalidInput when the file cannot be read.
 MeshFile read_mesh_file(const std::string& path);
 
 }  // namespace shapeblend

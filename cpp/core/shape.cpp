@@ -9,6 +9,7 @@ namespace shapeblend {
 namespace {
 
 constexpr std::int64_t kMaxCount = std::numeric_limits<int>::max();
+constexpr double kMaxCoordinate = 1e30;
 
 std::string prefix(const std::string& name) { return name.empty() ? std::string("shape: ") : name + ": "; }
 
@@ -39,22 +40,32 @@ Shape make_shape(std::string name, const Eigen::Ref<const RowMatrixX3d>& vertice
     const std::string p = prefix(name);
     if (vertices.rows() == 0) throw InvalidInput(p + "the mesh has no vertices; give a mesh with faces");
     if (vertices.rows() > kMaxCount) throw InvalidInput(p + "more than 2^31-1 vertices are not supported");
-    for (Eigen::Index r = 0; r < vertices.rows(); ++r)
+    for (Eigen::Index r = 0; r < vertices.rows(); ++r) {
         if (!vertices.row(r).allFinite())
             throw InvalidInput(p + "vertices contain NaN or infinity (first bad vertex: " + std::to_string(r) +
                                "); fix or delete those vertices before morphing");
+        if (vertices.row(r).cwiseAbs().maxCoeff() > kMaxCoordinate)
+            throw InvalidInput(p + "vertex " + std::to_string(r) + " has a coordinate beyond 1e30, out of the range shape keys "
+                               "(float32) can hold once morphed; scale the model down");
+    }
     if (offsets.size() < 2)
         throw InvalidInput(p + "the mesh has no faces (" + std::to_string(vertices.rows()) +
                            " vertices only); morphing needs polygons");
     if (offsets.front() != 0) throw InvalidInput(p + "face offsets must start at 0, got " + std::to_string(offsets.front()));
-    if (static_cast<std::int64_t>(indices.size()) != offsets.back())
+    const auto index_count = static_cast<std::int64_t>(indices.size());
+    if (index_count > kMaxCount) throw InvalidInput(p + "more than 2^31-1 face indices");
+    if (offsets.back() != index_count)
         throw InvalidInput(p + "the last face offset is " + std::to_string(offsets.back()) + " but there are " +
-                           std::to_string(indices.size()) + " face indices; they must be equal");
-    if (static_cast<std::int64_t>(indices.size()) > kMaxCount) throw InvalidInput(p + "more than 2^31-1 face indices");
-    for (std::size_t f = 0; f + 1 < offsets.size(); ++f)
+                           std::to_string(index_count) + " face indices; they must be equal");
+    for (std::size_t f = 0; f + 1 < offsets.size(); ++f) {
+        // Bounds first, so that the difference below cannot overflow.
+        if (offsets[f + 1] < 0 || offsets[f + 1] > index_count)
+            throw InvalidInput(p + "face offset " + std::to_string(f + 1) + " is " + std::to_string(offsets[f + 1]) +
+                               ", outside [0, " + std::to_string(index_count) + "]");
         if (offsets[f + 1] - offsets[f] < 3)
             throw InvalidInput(p + "face " + std::to_string(f) + " has " + std::to_string(offsets[f + 1] - offsets[f]) +
                                " vertices; every face needs at least 3 (offsets must increase by >= 3)");
+    }
     const std::int64_t vertex_count = vertices.rows();
     for (std::size_t i = 0; i < indices.size(); ++i)
         if (indices[i] < 0 || indices[i] >= vertex_count)

@@ -24,7 +24,7 @@ struct Shape {
 };
 
 /// Validates raw arrays and builds a Shape.
-/// - vertices: #V×3, finite; indices/offsets: polygons as flat indices + #F+1 offsets
+/// - vertices: #V×3, finite, |coordinates| ≤ 1e30 (keys are float32); indices/offsets: polygons as flat indices + #F+1 offsets
 ///   (offsets[0] = 0, every polygon has ≥ 3 vertices, every index in [0, #V)).
 /// - parts: #F labels (any integers; they are renumbered 0..P-1 in ascending order), or
 ///   empty: every face gets part 0 (segment afterwards, e.g. with connected_components).

@@ -9,6 +9,8 @@
 #include <CGAL/Search_traits_adapter.h>
 #include <CGAL/property_map.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -23,6 +25,18 @@ using Triangle = Kernel::Triangle_3;
 Point to_point(const Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
+
+double squared_distance_to_triangle(const Vector3& p, const Vector3& a, const Vector3& b, const Vector3& c) {
+    const Point q = to_point(p), pa = to_point(a), pb = to_point(b), pc = to_point(c);
+    if (!CGAL::collinear(pa, pb, pc)) {
+        const double d2 = CGAL::to_double(CGAL::squared_distance(q, Triangle(pa, pb, pc)));
+        if (std::isfinite(d2)) return d2;  // a sliver can make the inexact construction fail: use the edges
+    }
+    double best = std::numeric_limits<double>::infinity();
+    for (const Kernel::Segment_3& edge : {Kernel::Segment_3(pa, pb), Kernel::Segment_3(pb, pc), Kernel::Segment_3(pc, pa)})
+        best = std::min(best, CGAL::to_double(CGAL::squared_distance(q, edge)));
+    return best;
+}
 
 // ---- PointIndex: kd-tree over indices into a point vector ---------------------------------
 struct PointIndex::Impl {
@@ -68,19 +82,19 @@ struct SurfaceIndex::Impl {
     std::vector<Triangle> triangles;
     std::unique_ptr<Tree> tree;
 
-    Impl(const RowMatrixX3d& V, const RowMatrixX3i& T) {
+    Impl(const RowMatrixX3d& V, const RowMatrixX3i& T, bool accelerate) {
         triangles.reserve(static_cast<std::size_t>(T.rows()));
         for (Eigen::Index t = 0; t < T.rows(); ++t) {
             const Point a = to_point(V.row(T(t, 0))), b = to_point(V.row(T(t, 1))), c = to_point(V.row(T(t, 2)));
             if (!CGAL::collinear(a, b, c)) triangles.emplace_back(a, b, c);  // AABB distance needs non-degenerate
         }
         tree = std::make_unique<Tree>(triangles.cbegin(), triangles.cend());
-        if (!triangles.empty()) tree->accelerate_distance_queries();
+        if (accelerate && !triangles.empty()) tree->accelerate_distance_queries();
     }
 };
 
-SurfaceIndex::SurfaceIndex(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles)
-    : impl_(std::make_unique<Impl>(vertices, triangles)) {}
+SurfaceIndex::SurfaceIndex(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles, bool accelerate)
+    : impl_(std::make_unique<Impl>(vertices, triangles, accelerate)) {}
 SurfaceIndex::~SurfaceIndex() = default;
 SurfaceIndex::SurfaceIndex(SurfaceIndex&&) noexcept = default;
 SurfaceIndex& SurfaceIndex::operator=(SurfaceIndex&&) noexcept = default;
@@ -88,6 +102,11 @@ SurfaceIndex& SurfaceIndex::operator=(SurfaceIndex&&) noexcept = default;
 double SurfaceIndex::squared_distance(const Vector3& query) const {
     if (impl_->triangles.empty()) return std::numeric_limits<double>::infinity();
     return CGAL::to_double(impl_->tree->squared_distance(to_point(query)));
+}
+
+double SurfaceIndex::squared_distance(const Vector3& query, const Vector3& hint) const {
+    if (impl_->triangles.empty()) return std::numeric_limits<double>::infinity();
+    return CGAL::to_double(impl_->tree->squared_distance(to_point(query), to_point(hint)));
 }
 
 Vector3 SurfaceIndex::closest_point(const Vector3& query) const {

@@ -7,6 +7,10 @@
 
 namespace shapeblend {
 
+/// Squared distance from p to the triangle (a, b, c) (CGAL, exact predicates); degenerate and
+/// sliver triangles give the distance to their nearest edge.
+double squared_distance_to_triangle(const Vector3& p, const Vector3& a, const Vector3& b, const Vector3& c);
+
 /// Nearest-neighbour queries on a fixed point set (CGAL `Kd_tree`, `Orthogonal_k_neighbor_search`).
 class PointIndex {
 public:
@@ -32,12 +36,16 @@ private:
 class SurfaceIndex {
 public:
     /// vertices: #V×3, triangles: #T×3 rows into vertices (both copied). #T may be 0.
-    SurfaceIndex(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles);
+    /// `accelerate`: build CGAL's internal kd-tree for queries without hints.
+    SurfaceIndex(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles, bool accelerate = true);
     ~SurfaceIndex();
     SurfaceIndex(SurfaceIndex&&) noexcept;
     SurfaceIndex& operator=(SurfaceIndex&&) noexcept;
 
     double squared_distance(const Vector3& query) const;
+    /// The same with `hint`, a point on the surface near the query, as the first candidate
+    /// (much faster than an unaccelerated query, and than building the acceleration).
+    double squared_distance(const Vector3& query, const Vector3& hint) const;
     Vector3 closest_point(const Vector3& query) const;
 
 private:

@@ -33,22 +33,31 @@ struct IndexedPart {
     }
 };
 
-/// Closest vertex distance between two parts (the smaller part queried against the larger).
+/// Distance from point p to the box [lower, upper] (0 inside).
+double box_distance(const Eigen::RowVector3d& p, const Vector3& lower, const Vector3& upper) {
+    return (lower - p.transpose()).cwiseMax(p.transpose() - upper).cwiseMax(0.0).norm();
+}
+
+/// Closest vertex distance between two parts: the smaller part's vertices queried against the
+/// larger's kd-tree, skipping vertices whose distance to the larger's box already exceeds the best.
 double closest_distance(const IndexedPart& a, const IndexedPart& b) {
     const IndexedPart& small = a.points.rows() <= b.points.rows() ? a : b;
     const IndexedPart& large = &small == &a ? b : a;
     double best = std::numeric_limits<double>::infinity();
     for (Eigen::Index i = 0; i < small.points.rows(); ++i)
-        best = std::min(best, large.index->nearest(small.points.row(i)).squared_distance);
-    return std::sqrt(best);
+        if (box_distance(small.points.row(i), large.lower, large.upper) < best)
+            best = std::min(best, std::sqrt(large.index->nearest(small.points.row(i)).squared_distance));
+    return best;
 }
 
-/// Vertex ids of `a` within (gap + tolerance) of `b`; returns their ids and mean position.
+/// Vertex ids of `a` within `limit` of `b`, and their mean position. Vertices farther than
+/// `limit` from b's bounding box are skipped without a query.
 std::vector<int> near_set(const IndexedPart& a, const IndexedPart& b, double limit, Vector3& mean) {
     std::vector<int> ids;
     mean.setZero();
     for (Eigen::Index i = 0; i < a.points.rows(); ++i)
-        if (b.index->nearest(a.points.row(i)).squared_distance <= limit * limit) {
+        if (box_distance(a.points.row(i), b.lower, b.upper) <= limit &&
+            b.index->nearest(a.points.row(i)).squared_distance <= limit * limit) {
             ids.push_back((*a.ids)[static_cast<std::size_t>(i)]);
             mean += a.points.row(i).transpose();
         }
@@ -62,9 +71,9 @@ struct NearestSets {
     Vector3 offset = Vector3::Zero();
     double gap = 0.0;
 };
-NearestSets nearest_sets(const IndexedPart& a, const IndexedPart& b, double tolerance) {
+NearestSets nearest_sets(const IndexedPart& a, const IndexedPart& b, double tolerance, double gap) {
     NearestSets s;
-    s.gap = closest_distance(a, b);
+    s.gap = gap;
     const double limit = s.gap + tolerance;
     Vector3 mean_a, mean_b;
     s.a = near_set(a, b, limit, mean_a);
@@ -120,7 +129,7 @@ RelinkPlan plan_relinking(const RowMatrixX3d& source_vertices, const std::vector
             if (!placed[q]) queue.emplace(parts[p].box_gap(parts[q]), false, p, q);
     };
     place(plan.basic_part);
-    std::vector<std::pair<int, int>> tree;
+    std::vector<std::tuple<int, int, double>> tree;  // parent, child, closest distance
     while (!queue.empty()) {
         const auto [key, exact, parent, child] = queue.top();
         queue.pop();
@@ -129,7 +138,7 @@ RelinkPlan plan_relinking(const RowMatrixX3d& source_vertices, const std::vector
             queue.emplace(closest_distance(parts[parent], parts[child]), true, parent, child);
             continue;
         }
-        tree.emplace_back(parent, child);
+        tree.emplace_back(parent, child, key);
         place(child);
     }
 
@@ -144,16 +153,17 @@ RelinkPlan plan_relinking(const RowMatrixX3d& source_vertices, const std::vector
         if (!average_index[s]) average_index[s] = std::make_unique<PointIndex>(*blended[s].average);
         return *average_index[s];
     };
-    for (const auto& [parent, child] : tree) {
+    for (const auto& [parent, child, gap] : tree) {
         Connection c;
         c.parent = parent, c.child = child;
-        NearestSets source = nearest_sets(parts[parent], parts[child], options.set_tolerance);
+        NearestSets source = nearest_sets(parts[parent], parts[child], options.set_tolerance, gap);
         c.gap = source.gap;
         c.parent_set = std::move(source.a), c.child_set = std::move(source.b);
         c.source_offset = source.offset;
         const int tp = blended[parent].target_part, tc = blended[child].target_part;
         if (tp >= 0 && tc >= 0) {
-            const NearestSets target = nearest_sets(target_part(tp), target_part(tc), options.set_tolerance);
+            const IndexedPart &a = target_part(tp), &b = target_part(tc);
+            const NearestSets target = nearest_sets(a, b, options.set_tolerance, closest_distance(a, b));
             c.has_target = true;
             c.target_offset = target.offset;
             c.parent_target_set = pull_back(target.a, target_vertices, blended[parent], averages(parent));

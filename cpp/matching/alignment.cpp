@@ -52,24 +52,18 @@ PairAlignment align_pair(const Shape& source, const Triangulation& source_triang
     result.source_size = source_frame.size;
     result.target_size = target_frame.size;
     result.source = {source_frame.centroid, Matrix3::Identity(), source_frame.size};
-    if (options.mode == AlignmentMode::World) {
-        result.target = result.source;
-        result.candidate = "world";
-        return result;
-    }
     result.target = {target_frame.centroid, Matrix3::Identity(), target_frame.size};
-    result.candidate = "identity";
-    if (options.mode == AlignmentMode::Centres) return result;
+    result.candidate = options.mode == AlignmentMode::World ? "world" : "identity";
+    if (options.mode != AlignmentMode::Pca) return result;
 
+    // Both sample sets normalized but unrotated, each indexed once: rotating the query points by R
+    // (or Rᵀ) is the same as rotating the other set, since the rotation keeps distances.
     const RowMatrixX3d source_points = result.source.apply(all_samples(source, source_triangles, options.samples, options.seed));
-    const RowMatrixX3d target_world = all_samples(target, target_triangles, options.samples, options.seed + 1);
-    const PointIndex source_index(source_points);
-
+    const RowMatrixX3d target_points = result.target.apply(all_samples(target, target_triangles, options.samples, options.seed + 1));
+    const PointIndex source_index(source_points), target_index(target_points);
     const auto residual_of = [&](const Matrix3& rotation) {
-        const Placement placement{target_frame.centroid, rotation, target_frame.size};
-        const RowMatrixX3d placed = placement.apply(target_world);
-        const PointIndex placed_index(placed);
-        return 0.5 * (mean_closest_distance(placed, source_index) + mean_closest_distance(source_points, placed_index));
+        return 0.5 * (mean_closest_distance(target_points * rotation.transpose(), source_index) +
+                      mean_closest_distance(source_points * rotation, target_index));
     };
     const double identity_residual = residual_of(Matrix3::Identity());
     result.residual = identity_residual;

@@ -11,10 +11,12 @@ namespace shapeblend {
 enum class AlignmentMode {
     Pca,      ///< §3: centres and sizes normalized, orientation by PCA within max_rotation (default)
     Centres,  ///< centres and sizes normalized, orientations kept as they are in the world
-    World,    ///< the target stays where it stands in the world
+    World,    ///< as Centres for matching and correspondence, but the target keeps its place in the
+              ///< world: the output's centre travels from the source's to the target's
 };
 
-/// Maps world coordinates into the common normalized space: p = rotation (x − centre) / scale.
+/// Maps world coordinates into the common normalized space (centre at 0, size 1):
+/// p = rotation (x − centre) / scale.
 struct Placement {
     Vector3 centre = Vector3::Zero();
     Matrix3 rotation = Matrix3::Identity();

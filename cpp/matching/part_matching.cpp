@@ -63,11 +63,13 @@ PartMatching match_parts(const std::vector<PartPoints>& source, const std::vecto
         result.target_of_source[0] = result.source_of_target[0] = 0;
         return result;
     }
-    // (key, exact?, source, target): smallest key first, exact before bound on equal keys.
+    // (key, exact?, source, target): smallest key first, then smaller part ids (the eager rule's
+    // tie break, so a bound of a smaller pair is resolved before an equal exact key is accepted),
+    // then exact before bound.
     using Item = std::tuple<double, bool, int, int>;
     const auto later = [](const Item& a, const Item& b) {
-        return std::make_tuple(std::get<0>(a), !std::get<1>(a), std::get<2>(a), std::get<3>(a)) >
-               std::make_tuple(std::get<0>(b), !std::get<1>(b), std::get<2>(b), std::get<3>(b));
+        return std::make_tuple(std::get<0>(a), std::get<2>(a), std::get<3>(a), !std::get<1>(a)) >
+               std::make_tuple(std::get<0>(b), std::get<2>(b), std::get<3>(b), !std::get<1>(b));
     };
     std::priority_queue<Item, std::vector<Item>, decltype(later)> queue(later);
     const double theta = options.similarity_threshold;

@@ -8,7 +8,7 @@
 #include "analysis/normalization.h"
 #include "core/errors.h"
 #include "core/geometry.h"
-#include "core/spatial.h"
+#include "core/parallel.h"
 #include "morph/vertex_correspondence.h"
 
 namespace shapeblend {
@@ -19,15 +19,22 @@ double ms_since(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+std::vector<SurfaceMoments> part_moments(const RowMatrixX3d& V, const Triangulation& triangulation,
+                                         const std::vector<Part>& parts) {
+    std::vector<SurfaceMoments> result(parts.size());
+    for (std::size_t p = 0; p < parts.size(); ++p)
+        result[p] = surface_moments(V, triangulation.triangles, parts[p].triangles);
+    return result;
+}
+
 std::vector<PartPoints> part_points(const RowMatrixX3d& V, const Triangulation& triangulation,
-                                    const std::vector<Part>& parts, const VertexBlendOptions& options,
-                                    std::uint64_t seed) {
+                                    const std::vector<Part>& parts, const std::vector<SurfaceMoments>& moments,
+                                    const VertexBlendOptions& options, std::uint64_t seed) {
     constexpr int kMinimumSamples = 16;
     std::vector<PartPoints> result;
     result.reserve(parts.size());
     for (std::size_t p = 0; p < parts.size(); ++p) {
-        const double area = surface_moments(V, triangulation.triangles, parts[p].triangles).area;
-        const double wanted = std::ceil(area / (options.sample_spacing * options.sample_spacing));
+        const double wanted = std::ceil(moments[p].area / (options.sample_spacing * options.sample_spacing));
         const int count = static_cast<int>(
             std::clamp(wanted, static_cast<double>(std::min(kMinimumSamples, options.samples_per_part)),
                        static_cast<double>(options.samples_per_part)));
@@ -36,11 +43,17 @@ std::vector<PartPoints> part_points(const RowMatrixX3d& V, const Triangulation& 
     return result;
 }
 
-RowMatrixX3i part_triangles(const Triangulation& triangulation, const Part& part) {
-    RowMatrixX3i T(static_cast<Eigen::Index>(part.triangles.size()), 3);
-    for (std::size_t i = 0; i < part.triangles.size(); ++i)
-        T.row(static_cast<Eigen::Index>(i)) = triangulation.triangles.row(part.triangles[i]);
-    return T;
+/// How close the w = 1 positions (v_ave) of a blended part come to its reference part, in world
+/// units (PartCorrespondence::distance scaled by the target's placement).
+PartDeviation deviation(const PartCorrespondence& correspondence, double scale) {
+    PartDeviation result;
+    for (const double d : correspondence.distance) {
+        result.max_distance = std::max(result.max_distance, d);
+        result.mean_distance += d;
+    }
+    result.max_distance *= scale;
+    result.mean_distance *= scale / static_cast<double>(std::max<std::size_t>(1, correspondence.distance.size()));
+    return result;
 }
 
 }  // namespace
@@ -87,13 +100,15 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     const RowMatrixX3d Vt = report.alignment.target.apply(target.vertices);
     const std::vector<Part> source_parts = split_parts(source, source_triangles);
     const std::vector<Part> target_parts = split_parts(target, target_triangles);
+    const std::vector<SurfaceMoments> source_moments = part_moments(Vs, source_triangles, source_parts);
+    const std::vector<SurfaceMoments> target_moments = part_moments(Vt, target_triangles, target_parts);
     report.ms_preprocess = ms_since(t0);
 
     // §4 part matching.
     progress.report(0.1, "match parts");
     t0 = Clock::now();
-    report.matching = match_parts(part_points(Vs, source_triangles, source_parts, options, options.seed),
-                                  part_points(Vt, target_triangles, target_parts, options,
+    report.matching = match_parts(part_points(Vs, source_triangles, source_parts, source_moments, options, options.seed),
+                                  part_points(Vt, target_triangles, target_parts, target_moments, options,
                                               options.seed + 0x9e3779b97f4a7c15ULL),
                                   options.matching);
     report.ms_match = ms_since(t0);
@@ -108,28 +123,18 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     progress.report(0.3, "correspond vertices");
     t0 = Clock::now();
     std::vector<PartCorrespondence> correspondences(source_parts.size());
+    parallel_for(static_cast<int>(report.blended_parts.size()), [&](int i) {
+        const int p = report.blended_parts[i], t = report.matching.target_of_source[p];
+        correspondences[p] = correspond_part(Vs, source_triangles.triangles, source_parts[p], source_moments[p], Vt,
+                                             target_triangles.triangles, target_parts[t], target_moments[t]);
+    });
     std::vector<BlendedPart> blended(source_parts.size());
     for (const int p : report.blended_parts) {
         const int t = report.matching.target_of_source[p];
-        correspondences[p] = correspond_part(Vs, source_triangles.triangles, source_parts[p], Vt,
-                                             target_triangles.triangles, target_parts[t]);
         blended[p] = {t, &correspondences[p].vertices, &correspondences[p].average};
-        // How close w = 1 comes to the reference part, in world units.
-        const SurfaceIndex surface(Vt, part_triangles(target_triangles, target_parts[t]));
-        PartDeviation deviation{p, t, 0.0, 0.0};
-        const RowMatrixX3d& average = correspondences[p].average;
-        for (Eigen::Index i = 0; i < average.rows(); ++i) {
-            double d = std::sqrt(surface.squared_distance(average.row(i)));
-            if (!std::isfinite(d)) d = 0.0;  // a reference part of zero area: v_ave are its vertices
-            deviation.max_distance = std::max(deviation.max_distance, d);
-            deviation.mean_distance += d;
-        }
-        const double scale = report.alignment.target.scale;
-        deviation.max_distance *= scale;
-        deviation.mean_distance *= scale / static_cast<double>(std::max<Eigen::Index>(1, average.rows()));
-        report.deviations.push_back(deviation);
-        progress.report(0.3 + 0.4 * static_cast<double>(report.deviations.size()) / report.blended_parts.size(),
-                        "correspond vertices");
+        report.deviations.push_back(deviation(correspondences[p], report.alignment.target.scale));
+        report.deviations.back().source_part = p;
+        report.deviations.back().target_part = t;
     }
     report.ms_correspond = ms_since(t0);
 
@@ -156,30 +161,33 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     for (std::size_t k = 0; k < options.weights.size(); ++k) {
         const double w = options.weights[k];
         Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(N) * k, N, 3);
-        if (w == 0.0) {
-            key = source.vertices.cast<float>();
-            continue;
-        }
-        positions = Vs;
-        for (const int p : report.blended_parts) {  // accumulate the parts' results, then divide
-            const PartCorrespondence& c = correspondences[p];
-            for (std::size_t i = 0; i < c.vertices.size(); ++i) {
-                const int v = c.vertices[i];
-                const Eigen::RowVector3d value = (1.0 - w) * Vs.row(v) + w * c.average.row(static_cast<Eigen::Index>(i));
-                if (part_uses[v] == 1) positions.row(v) = value;
-                else positions.row(v) += (value - Vs.row(v)) / part_uses[v];
+        key = source.vertices.cast<float>();  // w = 0, and vertices no face uses, stay as they are
+        if (w > 0.0) {
+            positions = Vs;
+            for (const int p : report.blended_parts) {  // eq. 7, averaged over the parts sharing a vertex
+                const PartCorrespondence& c = correspondences[p];
+                for (std::size_t i = 0; i < c.vertices.size(); ++i) {
+                    const int v = c.vertices[i];
+                    const Eigen::RowVector3d value = (1.0 - w) * Vs.row(v) + w * c.average.row(static_cast<Eigen::Index>(i));
+                    positions.row(v) += (value - Vs.row(v)) / part_uses[v];
+                }
             }
+            if (!report.relinking.connections.empty()) {
+                const std::vector<Vector3> t = relink_translations(report.relinking, positions, w, source.part_count());
+                moved = positions;
+                for (std::size_t p = 0; p < source_parts.size(); ++p)
+                    if (!t[p].isZero())
+                        for (const int v : source_parts[p].vertices) moved.row(v) += t[p].transpose() / part_uses[v];
+                positions.swap(moved);
+            }
+            // Placement: the size interpolates; the centre stays the source's unless the target keeps
+            // its place in the world (then it travels to the target's).
+            const double scale = (1.0 - w) * ps.scale + w * pt.scale;
+            const Vector3 centre = report.alignment.mode == AlignmentMode::World ? Vector3((1.0 - w) * ps.centre + w * pt.centre)
+                                                                                 : ps.centre;
+            for (Eigen::Index v = 0; v < N; ++v)
+                if (part_uses[v] > 0) key.row(v) = (positions.row(v) * scale + centre.transpose()).cast<float>();
         }
-        if (!report.relinking.connections.empty()) {
-            const std::vector<Vector3> t = relink_translations(report.relinking, positions, w, source.part_count());
-            moved = positions;
-            for (std::size_t p = 0; p < source_parts.size(); ++p)
-                if (!t[p].isZero())
-                    for (const int v : source_parts[p].vertices) moved.row(v) += t[p].transpose() / part_uses[v];
-            positions.swap(moved);
-        }
-        const double scale = (1.0 - w) * ps.scale + w * pt.scale;
-        key = ((positions * scale).rowwise() + ps.centre.transpose()).cast<float>();
         progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / options.weights.size(), "write keys");
     }
     report.ms_keys = ms_since(t0);
@@ -193,6 +201,7 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     sequence.face_index.resize(static_cast<std::size_t>(source.face_count()));
     std::iota(sequence.face_index.begin(), sequence.face_index.end(), 0);
     report.ms_total = ms_since(start);
+    progress.report(1.0, "done");
     return result;
 }
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <limits>
-#include <utility>
 
 #include "core/geometry.h"
 #include "core/spatial.h"
@@ -30,13 +29,12 @@ Matrix3 rotation_between(const Vector3& from, const Vector3& to) {
 }
 
 PartCorrespondence correspond_part(const RowMatrixX3d& Vo, const RowMatrixX3i& To, const Part& original,
-                                   const RowMatrixX3d& Vr, const RowMatrixX3i& Tr, const Part& reference) {
+                                   const SurfaceMoments& mo, const RowMatrixX3d& Vr, const RowMatrixX3i& Tr,
+                                   const Part& reference, const SurfaceMoments& mr) {
     PartCorrespondence result;
     result.vertices = original.vertices;
 
     // §5.1.1: principal axes of both parts (area-weighted PCA of their surfaces).
-    const SurfaceMoments mo = surface_moments(Vo, To, original.triangles);
-    const SurfaceMoments mr = surface_moments(Vr, Tr, reference.triangles);
     const Matrix3 axes_o = principal_axes(mo.covariance).axes, axes_r = principal_axes(mr.covariance).axes;
     result.original_axis = axes_o.col(0);
     int closest = 0;
@@ -54,35 +52,63 @@ PartCorrespondence correspond_part(const RowMatrixX3d& Vo, const RowMatrixX3i& T
         reference_offsets.row(static_cast<Eigen::Index>(i)) = triangle_centroid(Vr, Tr, reference.triangles[i]) - mr.centroid;
     const PointIndex reference_index(reference_offsets);
 
-    // §5.1.2: vertex correspondence within each facet pair; collect (original vertex, reference vertex).
-    std::vector<std::pair<int, int>> pairs;
-    pairs.reserve(original.triangles.size() * 3);
-    for (const int t : original.triangles) {
+    // Eq. 6 and §5.1.2 per original facet: the corresponding reference facet and the cyclic shift
+    // that mates their vertices with the minimum sum of vector differences (winding kept).
+    const std::size_t n = original.triangles.size();
+    std::vector<int> facet(n), shift(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const int t = original.triangles[i];
         const Vector3 p = triangle_centroid(Vo, To, t);
         const int r = reference.triangles[static_cast<std::size_t>(reference_index.nearest(M * (p - mo.centroid)).index)];
         const Vector3 q = triangle_centroid(Vr, Tr, r);
         std::array<Vector3, 3> a, b;
         for (int k = 0; k < 3; ++k) a[k] = M * (corner(Vo, To, t, k) - p), b[k] = corner(Vr, Tr, r, k) - q;
-        int best_shift = 0;
         double best_sum = std::numeric_limits<double>::infinity();
-        for (int s = 0; s < 3; ++s) {  // cyclic mating keeps the winding of both facets
+        for (int s = 0; s < 3; ++s) {
             const double sum = (a[0] - b[s]).norm() + (a[1] - b[(s + 1) % 3]).norm() + (a[2] - b[(s + 2) % 3]).norm();
-            if (sum < best_sum) best_sum = sum, best_shift = s;
+            if (sum < best_sum) best_sum = sum, shift[i] = s;
         }
-        for (int k = 0; k < 3; ++k) pairs.emplace_back(To(t, k), Tr(r, (k + best_shift) % 3));
+        facet[i] = r;
     }
-    std::sort(pairs.begin(), pairs.end());
-    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());  // a vertex set, not a multiset
 
-    // Eq. 7's v_ave for every original vertex (ascending ids, like original.vertices).
-    result.average = RowMatrixX3d::Zero(static_cast<Eigen::Index>(original.vertices.size()), 3);
-    std::size_t i = 0;
-    for (std::size_t row = 0; row < original.vertices.size(); ++row) {
-        const int v = original.vertices[row];
-        int count = 0;
-        for (; i < pairs.size() && pairs[i].first == v; ++i, ++count)
-            result.average.row(static_cast<Eigen::Index>(row)) += Vr.row(pairs[i].second);
-        if (count > 0) result.average.row(static_cast<Eigen::Index>(row)) /= count;
+    // The corners of each original vertex (grouped by its row in original.vertices, CSR).
+    const auto row_of = [&](int v) {
+        return static_cast<std::size_t>(std::lower_bound(original.vertices.begin(), original.vertices.end(), v) -
+                                        original.vertices.begin());
+    };
+    const std::size_t rows = original.vertices.size();
+    std::vector<int> begin(rows + 1, 0), corners(3 * n);
+    for (std::size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) ++begin[row_of(To(original.triangles[i], k)) + 1];
+    for (std::size_t r = 0; r < rows; ++r) begin[r + 1] += begin[r];
+    std::vector<int> fill(begin.begin(), begin.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) corners[fill[row_of(To(original.triangles[i], k))]++] = static_cast<int>(3 * i) + k;
+
+    // Eq. 7's v_ave: the mean of each vertex's corresponding vertex *set* (duplicates removed), and
+    // its distance to the nearest of the reference facets its own facets correspond to.
+    result.average.resize(static_cast<Eigen::Index>(rows), 3);
+    result.distance.assign(rows, std::numeric_limits<double>::infinity());
+    std::vector<int> set;
+    for (std::size_t r = 0; r < rows; ++r) {
+        set.clear();
+        for (int c = begin[r]; c < begin[r + 1]; ++c) {
+            const int i = corners[c] / 3, k = corners[c] % 3;
+            set.push_back(Tr(facet[i], (k + shift[i]) % 3));
+        }
+        std::sort(set.begin(), set.end());
+        set.erase(std::unique(set.begin(), set.end()), set.end());
+        Vector3 average = Vector3::Zero();
+        for (const int v : set) average += Vr.row(v).transpose();
+        average /= static_cast<double>(set.size());
+        result.average.row(static_cast<Eigen::Index>(r)) = average;
+        for (int c = begin[r]; c < begin[r + 1]; ++c) {
+            const int f = facet[corners[c] / 3];
+            result.distance[r] = std::min(result.distance[r], squared_distance_to_triangle(
+                                                                  average, corner(Vr, Tr, f, 0), corner(Vr, Tr, f, 1),
+                                                                  corner(Vr, Tr, f, 2)));
+        }
+        result.distance[r] = std::sqrt(result.distance[r]);
     }
     return result;
 }

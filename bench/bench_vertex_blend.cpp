@@ -1,0 +1,244 @@
+/// Engine benchmark of seed 000's vertex-correspondence morph (morph_vertex_blend), against the
+/// paper's own figure (§7): a plane pair of 7 and 11 parts with about 710 and 560 vertices per part,
+/// one variation sequence of 4 in-betweens in 970 ms = 90 ms part matching + 630 ms part blending
+/// + 70 ms part re-linking.
+///
+/// The measured unit is one whole-sequence call with K = 6 keys (w = 0, 0.2, ..., 1: the source,
+/// 4 in-betweens and the w = 1 key), as the paper times "a variation sequence". Inputs are read
+/// and built before the timed loop, and each case makes one untimed warm-up call. Counters (per
+/// call, averaged over the iterations):
+///   prep_ms, match_ms, corr_ms, relink_ms, keys_ms, total_ms — the engine's own report
+///     (VertexBlendReport::ms_*); total_ms also holds the checks and output assembly;
+///   V_src, V_tgt, P_src, P_tgt — vertex and part counts; pairs — matched part pairs;
+///   paper_ms = 970 and x_paper = paper_ms / total_ms on the paper-sized case.
+/// The paper's "part blending" corresponds to corr_ms + keys_ms here.
+///
+/// Cases:
+///   PaperPair/...      samples.plane_pair() (7-part light plane ≈5 000 vertices, 11-part airliner
+///                      ≈6 200 vertices), read from the OBJ files that write_samples.py wrote at
+///                      build time (SHAPEBLEND_BENCH_SAMPLES overrides their folder);
+///   Planes/A_to_B      the real models of $SHAPEBLEND_DATA/planes (default: ../shared/data next to
+///                      the repository), skipped with a note when the folder is absent;
+///                      SHAPEBLEND_BENCH_ALL_PAIRS=1 runs all ordered pairs instead of the chosen ones;
+///   Scaling/subdiv:L   the sample pair with every polygon split into quads L times (×≈4 vertices
+///                      per level; the geometry is unchanged).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <tuple>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "core/mesh_file.h"
+#include "core/shape.h"
+#include "morph/vertex_blend.h"
+
+namespace {
+
+using shapeblend::Shape;
+namespace fs = std::filesystem;
+
+// Seed 000 §7, first method, the plane pair of Fig. 10 row 3.
+// (its 90 + 630 + 70 ms of matching, blending and re-linking are compared in run.sh's summary)
+constexpr double kPaperTotalMs = 970.0;
+const std::vector<double> kWeights = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};  // K = 6: 4 in-betweens
+
+std::string env_or(const char* name, const std::string& fallback) {
+    const char* value = std::getenv(name);
+    return value && *value ? std::string(value) : fallback;
+}
+
+fs::path samples_dir() { return env_or("SHAPEBLEND_BENCH_SAMPLES", SHAPEBLEND_BENCH_SAMPLES_DIR); }
+fs::path data_dir() {
+    return fs::path(env_or("SHAPEBLEND_DATA", (fs::path(SHAPEBLEND_SOURCE_DIR) / ".." / "shared" / "data").string()))
+        .lexically_normal();
+}
+
+Shape read_obj(const fs::path& path) {
+    const shapeblend::MeshFile file = shapeblend::read_mesh_file(path.string());
+    return shapeblend::make_shape(path.stem().string(), file.vertices, file.indices, file.offsets, file.parts);
+}
+
+/// Every n-gon split into n quads (corner, next edge's midpoint, centroid, previous edge's
+/// midpoint), winding and part labels kept, edge midpoints shared: #V + #E + #F vertices.
+Shape subdivide(const Shape& shape) {
+    std::vector<double> xyz(shape.vertices.data(), shape.vertices.data() + shape.vertices.size());
+    const auto add_vertex = [&](const shapeblend::Vector3& p) {
+        xyz.insert(xyz.end(), {p.x(), p.y(), p.z()});
+        return static_cast<std::int64_t>(xyz.size() / 3 - 1);
+    };
+    const auto at = [&](std::int64_t v) { return shapeblend::Vector3(xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]); };
+    std::unordered_map<std::uint64_t, std::int64_t> midpoints;
+    const auto midpoint = [&](std::int64_t a, std::int64_t b) {
+        const auto key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint64_t>(std::max(a, b));
+        const auto found = midpoints.find(key);
+        if (found != midpoints.end()) return found->second;
+        const std::int64_t m = add_vertex(0.5 * (at(a) + at(b)));
+        midpoints.emplace(key, m);
+        return m;
+    };
+    std::vector<std::int64_t> indices, offsets{0}, parts;
+    for (int f = 0; f < shape.face_count(); ++f) {
+        const int begin = shape.face_offsets[f], n = shape.face_offsets[f + 1] - begin;
+        shapeblend::Vector3 centre = shapeblend::Vector3::Zero();
+        for (int i = 0; i < n; ++i) centre += at(shape.face_indices[begin + i]);
+        const std::int64_t c = add_vertex(centre / n);
+        std::vector<std::int64_t> mid(static_cast<std::size_t>(n));
+        for (int i = 0; i < n; ++i) mid[i] = midpoint(shape.face_indices[begin + i], shape.face_indices[begin + (i + 1) % n]);
+        for (int i = 0; i < n; ++i) {
+            indices.insert(indices.end(), {shape.face_indices[begin + i], mid[i], c, mid[(i + n - 1) % n]});
+            offsets.push_back(static_cast<std::int64_t>(indices.size()));
+            parts.push_back(shape.part_labels[shape.face_parts[f]]);
+        }
+    }
+    const Eigen::Map<const shapeblend::RowMatrixX3d> vertices(xyz.data(), static_cast<Eigen::Index>(xyz.size() / 3), 3);
+    return shapeblend::make_shape(shape.name, vertices, indices, offsets, parts);
+}
+
+/// Inputs are built once per process (outside every timed loop) and shared by the cases.
+const Shape& cached(const std::string& key, const std::function<Shape()>& make) {
+    static std::map<std::string, std::unique_ptr<Shape>> cache;
+    auto& slot = cache[key];
+    if (!slot) slot = std::make_unique<Shape>(make());
+    return *slot;
+}
+
+const Shape& sample(const std::string& name, int levels) {
+    if (levels == 0) return cached(name, [&] { return read_obj(samples_dir() / (name + ".obj")); });
+    return cached(name + "/" + std::to_string(levels), [&] { return subdivide(sample(name, levels - 1)); });
+}
+
+const Shape& plane(const std::string& name) {
+    const fs::path path = data_dir() / "planes" / (name + ".obj");
+    return cached(path.string(), [&] { return read_obj(path); });
+}
+
+/// The measured unit: one whole-sequence morph, K = 6 keys, the engine's defaults otherwise.
+void run_morph(benchmark::State& state, const Shape& source, const Shape& target, bool paper) {
+    shapeblend::VertexBlendOptions options;
+    options.weights = kWeights;
+    double prep = 0, match = 0, corr = 0, relink = 0, keys = 0, total = 0;
+    std::size_t pairs = 0;
+    for (auto _ : state) {
+        shapeblend::VertexBlendResult result = shapeblend::morph_vertex_blend(source, target, options);
+        benchmark::DoNotOptimize(result.sequence.keys.data());
+        const shapeblend::VertexBlendReport& r = result.report;
+        prep += r.ms_preprocess, match += r.ms_match, corr += r.ms_correspond, relink += r.ms_relink;
+        keys += r.ms_keys, total += r.ms_total;
+        pairs = r.matching.pairs.size();
+        benchmark::ClobberMemory();
+    }
+    const double n = static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations()));
+    auto& c = state.counters;
+    c["prep_ms"] = prep / n, c["match_ms"] = match / n, c["corr_ms"] = corr / n, c["relink_ms"] = relink / n;
+    c["keys_ms"] = keys / n, c["total_ms"] = total / n;
+    c["V_src"] = source.vertex_count(), c["V_tgt"] = target.vertex_count();
+    c["P_src"] = source.part_count(), c["P_tgt"] = target.part_count();
+    c["pairs"] = static_cast<double>(pairs);
+    if (paper) {
+        c["paper_ms"] = kPaperTotalMs;
+        c["x_paper"] = total > 0 ? kPaperTotalMs / (total / n) : 0.0;
+    }
+}
+
+/// Builds the inputs (outside the timing), then measures; a missing or unreadable input skips the
+/// case with the reason instead of failing the whole run.
+template <class Inputs>
+void guarded(benchmark::State& state, Inputs inputs, bool paper) {
+    const Shape *source = nullptr, *target = nullptr;
+    try {
+        std::tie(source, target) = inputs();
+    } catch (const std::exception& error) {
+        state.SkipWithError(error.what());
+        return;
+    }
+    try {
+        // One untimed call per case and process first: page faults of the first allocations and cold
+        // caches would otherwise land in the first repetition (Google Benchmark 1.7 has no warm-up).
+        static std::set<std::pair<const Shape*, const Shape*>> warmed;
+        if (warmed.emplace(source, target).second) {
+            shapeblend::VertexBlendOptions options;
+            options.weights = kWeights;
+            benchmark::DoNotOptimize(shapeblend::morph_vertex_blend(*source, *target, options).sequence.keys.data());
+        }
+        run_morph(state, *source, *target, paper);
+    } catch (const std::exception& error) {
+        state.SkipWithError((std::string("the engine threw: ") + error.what()).c_str());
+    }
+}
+
+/// Wall-clock time is what a user waits for; CPU time is the whole process's (the engine may use threads).
+void configure(benchmark::internal::Benchmark* b) {
+    b->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+}
+
+bool register_all() {
+    // (a) the paper-sized pair, in the paper's direction (7 parts -> 11 parts) and reversed.
+    configure(benchmark::RegisterBenchmark("PaperPair/light_plane_to_airliner/paper:970ms", [](benchmark::State& s) {
+        guarded(s, [] { return std::pair(&sample("light_plane", 0), &sample("airliner", 0)); }, true);
+    }));
+    configure(benchmark::RegisterBenchmark("PaperPair/airliner_to_light_plane/paper:970ms", [](benchmark::State& s) {
+        guarded(s, [] { return std::pair(&sample("airliner", 0), &sample("light_plane", 0)); }, true);
+    }));
+
+    // (b) real models.
+    const fs::path planes = data_dir() / "planes";
+    if (!fs::is_directory(planes)) {
+        std::fprintf(stderr,
+                     "note: %s is absent, the Planes/ cases are skipped (set SHAPEBLEND_DATA to the folder that "
+                     "holds planes/)\n",
+                     planes.string().c_str());
+        const std::string message = "no data folder " + planes.string() + " (set SHAPEBLEND_DATA)";
+        configure(benchmark::RegisterBenchmark("Planes/skipped_no_data", [message](benchmark::State& s) {
+            s.SkipWithError(message.c_str());
+        }));
+    } else {
+        std::vector<std::pair<std::string, std::string>> pairs = {
+            {"c182", "fokker50"}, {"fokker50", "c182"},  // single prop <-> twin turboprop airliner
+            {"bravo", "a6m2"},    {"a6m2", "bravo"},     // business jet <-> WW2 fighter (the largest pair)
+            {"T38", "ercoupe"},   {"ercoupe", "T38"},    // jet trainer <-> light twin-tail prop
+            {"c182", "a6m2"},                            // two single-prop planes
+            {"bravo", "fokker50"},                       // two twins, most parts
+        };
+        if (env_or("SHAPEBLEND_BENCH_ALL_PAIRS", "0") != "0") {
+            pairs.clear();
+            std::vector<std::string> names;
+            for (const auto& entry : fs::directory_iterator(planes))
+                if (entry.path().extension() == ".obj") names.push_back(entry.path().stem().string());
+            std::sort(names.begin(), names.end());
+            for (const auto& a : names)
+                for (const auto& b : names)
+                    if (a != b) pairs.emplace_back(a, b);
+        }
+        for (const auto& [a, b] : pairs)
+            configure(benchmark::RegisterBenchmark(("Planes/" + a + "_to_" + b).c_str(), [a, b](benchmark::State& s) {
+                guarded(s, [&] { return std::pair(&plane(a), &plane(b)); }, false);
+            }));
+    }
+
+    // (c) scaling: the sample pair at ×4, ×16 and ×64 the vertices.
+    for (const int levels : {1, 2, 3})
+        configure(benchmark::RegisterBenchmark(("Scaling/light_plane_to_airliner/subdiv:" + std::to_string(levels)).c_str(),
+                                               [levels](benchmark::State& s) {
+                                                   guarded(s, [levels] {
+                                                       return std::pair(&sample("light_plane", levels),
+                                                                        &sample("airliner", levels));
+                                                   }, false);
+                                               }));
+    return true;
+}
+
+[[maybe_unused]] const bool registered = register_all();
+
+}  // namespace

@@ -1,0 +1,138 @@
+"""Markdown summary of the benchmark results against seed 000 §7 (run by bench/run.sh).
+
+    python3 bench/summary.py ENGINE_JSON [BLENDER_JSON] [--source TEXT]
+
+ENGINE_JSON: Google Benchmark's --benchmark_out (JSON) of bench_vertex_blend; medians of the
+repetitions are used when there are several. BLENDER_JSON: the --json output of bench_blender.py
+(optional: left out or missing, the Blender table says so). Standard library only.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+PAPER = {"total": 970.0, "match": 90.0, "blend": 630.0, "relink": 70.0}  # ms, seed 000 §7
+PAPER_VERTICES = (7 * 710, 11 * 560)  # "7 and 11 parts ... about 710 and 560 vertices per part"
+
+
+def engine_rows(path: str):
+    """{run_name: entry} with the median aggregate where present, else the single run; skipped
+    cases as {run_name: {"error": message}}; and the benchmark context."""
+    with open(path) as fh:
+        data = json.load(fh)
+    rows, order = {}, []
+    for entry in data.get("benchmarks", []):
+        name = entry.get("run_name", entry["name"])
+        for suffix in ("/real_time", "/process_time"):  # the time options Google Benchmark appends
+            if name.endswith(suffix):
+                name = name[: -len(suffix)]
+        if name not in order:
+            order.append(name)
+        if entry.get("error_occurred"):
+            rows[name] = {"error": entry.get("error_message", "skipped")}
+        elif entry.get("run_type") == "aggregate":
+            if entry.get("aggregate_name") == "median":
+                rows[name] = dict(entry, aggregate="median")
+        elif name not in rows or "aggregate" not in rows[name]:
+            rows.setdefault(name, entry)
+    return [(name, rows[name]) for name in order if name in rows], data.get("context", {})
+
+
+def fmt(value, digits=1):
+    if value is None:
+        return "—"
+    if abs(value) >= 100:
+        return f"{value:.0f}"
+    return f"{value:.{digits}f}"
+
+
+def label(name: str) -> str:
+    group, _, rest = name.partition("/")
+    rest = rest.replace("/paper:970ms", "").replace("_to_", " → ")
+    if group == "Scaling":
+        base, _, level = rest.rpartition("/subdiv:")
+        return f"sample pair ×4^{level} (subdivided {level}×)"
+    if group == "PaperPair":
+        return f"sample {rest}"
+    return f"{group.lower()} {rest}"
+
+
+def engine_table(rows) -> list[str]:
+    out = ["| case | vertices src → tgt | parts src → tgt | matched pairs | preprocess | matching | correspondence "
+           "| re-linking | keys | **total** | process CPU | µs / vertex | vs paper (970 ms) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+           f"| seed 000 §7, the paper's plane pair | ≈{PAPER_VERTICES[0]} → ≈{PAPER_VERTICES[1]} | 7 → 11 | — | — "
+           f"| {PAPER['match']:.0f} | {PAPER['blend']:.0f} (\"blending\") | {PAPER['relink']:.0f} | (in blending) "
+           f"| **{PAPER['total']:.0f}** | — | {1000 * PAPER['total'] / sum(PAPER_VERTICES):.0f} | 1× |"]
+    for name, r in rows:
+        if "error" in r:
+            out.append(f"| {label(name)} | skipped: {r['error']} ||||||||||||")
+            continue
+        vs, vt = int(r["V_src"]), int(r["V_tgt"])
+        total = r["total_ms"]
+        cpu = r.get("cpu_time") if r.get("time_unit", "ms") == "ms" else None
+        versus = f"{PAPER['total'] / total:.0f}× faster" if total > 0 and not name.startswith("Scaling/") else "—"
+        out.append(
+            f"| {label(name)} | {vs} → {vt} | {int(r['P_src'])} → {int(r['P_tgt'])} | {int(r['pairs'])} "
+            f"| {fmt(r['prep_ms'])} | {fmt(r['match_ms'])} | {fmt(r['corr_ms'])} | {fmt(r['relink_ms'])} "
+            f"| {fmt(r['keys_ms'])} | **{fmt(total)}** | {fmt(cpu)} | {1000 * total / (vs + vt):.2f} | {versus} |")
+    return out
+
+
+def blender_table(path: str | None) -> list[str]:
+    if not path or not os.path.isfile(path):
+        return ["(the Blender benchmark did not run or wrote no results)"]
+    with open(path) as fh:
+        data = json.load(fh)
+    out = [f"Blender {data.get('blender', '?')}, `bpy.ops.shapeblend.morph(key_count=6)`; median (min) of "
+           f"{data['results'][0]['runs'] if data.get('results') else '?'} runs after one warm-up run, ms.", "",
+           "| case | vertices src → tgt | parts src → tgt | read models | engine | `morph()` call "
+           "| write keys | other | **whole operator** | first run |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in data.get("results", []):
+        t = r["times_ms"]
+        cell = lambda s: f"{fmt(t[s]['median'])} ({fmt(t[s]['min'])})"  # noqa: E731
+        out.append(f"| {r['case']} | {r['source_vertices']} → {r['target_vertices']} "
+                   f"| {r['source_parts']} → {r['target_parts']} | {cell('read')} | {cell('engine')} "
+                   f"| {cell('morph')} | {cell('write')} | {cell('other') if 'other' in t else '—'} "
+                   f"| **{cell('operator')}** | {fmt(t['operator']['first'])} |")
+    out.append(f"| seed 000 §7 (engine only, no host application) | ≈{PAPER_VERTICES[0]} → ≈{PAPER_VERTICES[1]} "
+               f"| 7 → 11 | — | {PAPER['total']:.0f} | — | — | — | — | — |")
+    out += ["", "read = `mesh_io.read_model` of both models; engine = the engine's own total; `morph()` call = "
+            "the Python call around it (binding, numpy copies); write = `shape_keys.write_morph_object`; "
+            "other = the rest of the operator, mostly `bpy.ops`' view-layer (depsgraph) update before and "
+            "after the call."]
+    return out
+
+
+def main(argv):
+    source = None
+    if "--source" in argv:
+        i = argv.index("--source")
+        source = argv[i + 1]
+        argv = argv[:i] + argv[i + 2:]
+    if not argv:
+        sys.exit(__doc__)
+    rows, context = engine_rows(argv[0])
+    lines = ["### Benchmarks against seed 000 §7", ""]
+    load = context.get("load_avg")
+    machine = (f"{context.get('num_cpus', '?')} × {context.get('mhz_per_cpu', '?')} MHz, "
+               f"{context.get('host_name', '?')}, {context.get('date', '?')}"
+               + (f", load average {' / '.join(f'{x:.1f}' for x in load)} at the start" if load else ""))
+    lines.append(f"Machine: {machine}." + (f" Sources: {source}." if source else ""))
+    lines.append("")
+    reps = next((r.get("repetitions") for _, r in rows if "repetitions" in r), None)
+    lines.append(f"**Engine** (`bench/bench_vertex_blend`, C++ Release, one call = the whole sequence of K = 6 keys "
+                 f"(4 in-betweens); {'median of ' + str(reps) + ' repetitions' if reps and reps > 1 else 'one run'}; "
+                 "stage times from the engine's own report, ms; process CPU = all threads, from Google Benchmark). The paper's \"part blending\" is our "
+                 "correspondence + keys; it does not list preprocessing.")
+    lines.append("")
+    lines += engine_table(rows)
+    lines += ["", "**Blender end to end** (`bench/bench_blender.py`)", ""]
+    lines += blender_table(argv[1] if len(argv) > 1 else None)
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

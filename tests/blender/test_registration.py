@@ -1,0 +1,259 @@
+"""Registration: the operator, panel and scene settings; disable/enable; installing from a zip."""
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import textwrap
+import zipfile
+
+import addon_utils
+import bpy
+import pytest
+
+import helpers
+import shapeblend
+from helpers import ADDON, enable_addon
+from shapeblend import samples
+from shapeblend.props import morph_options
+from shapeblend.ui import SHAPEBLEND_PT_morph
+
+OPERATOR_OPTIONS = ("source", "target", *morph_options())
+
+
+def operator_properties():
+    return {p.identifier: p for p in bpy.ops.shapeblend.morph.get_rna_type().properties if p.identifier != "rna_type"}
+
+
+def test_operator_panel_and_settings_are_registered():
+    assert set(operator_properties()) == set(OPERATOR_OPTIONS)
+    assert hasattr(bpy.types, "SHAPEBLEND_PT_morph")
+    assert SHAPEBLEND_PT_morph.is_registered
+    assert (SHAPEBLEND_PT_morph.bl_space_type, SHAPEBLEND_PT_morph.bl_region_type) == ('VIEW_3D', 'UI')
+    settings = bpy.context.scene.shapeblend
+    assert type(settings).__name__ == "ShapeblendSettings"
+    assert isinstance(bpy.types.Scene.bl_rna.properties["shapeblend"], bpy.types.PointerProperty)
+
+
+def test_panel_settings_have_the_operator_defaults():
+    settings = bpy.context.scene.shapeblend
+    properties = operator_properties()
+    for name in morph_options():
+        assert getattr(settings, name) == properties[name].default, name
+    assert (settings.key_count, settings.method, settings.part_source, settings.alignment) == \
+        (6, 'VERTEX_BLEND', 'AUTO', 'PCA')
+    assert settings.source_object is None and settings.model_name("source") == ""
+
+
+def test_panel_settings_are_saved_with_the_file(tmp_path):
+    box = helpers.add_sample(samples.box(), "Box")
+    settings = bpy.context.scene.shapeblend
+    settings.source_object = box
+    settings.key_count = 9
+    collection = bpy.data.collections.new("Shelf")
+    bpy.context.scene.collection.children.link(collection)
+    settings.target_collection = collection
+    assert (settings.model_name("source"), settings.model_name("target")) == ("Box", "Shelf")
+    path = str(tmp_path / "settings.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    settings = bpy.context.scene.shapeblend
+    assert (settings.key_count, settings.source_object.name, settings.target_collection.name) == (9, "Box", "Shelf")
+
+
+class FakeLayout:
+    """Records what a panel draws and checks each property it shows exists (draw() in background has no
+    real UILayout to draw into)."""
+
+    def __init__(self, log):
+        self.log = log
+
+    def column(self, **_):
+        return FakeLayout(self.log)
+
+    row = box = column
+
+    def label(self, **kwargs):
+        self.log.append(("label", kwargs.get("text")))
+
+    def prop(self, data, name, **_):
+        if name.startswith('["'):
+            assert name[2:-2] in data, name
+        else:
+            assert name in data.bl_rna.properties, name
+        self.log.append(("prop", name))
+
+    def operator(self, idname, **_):
+        self.log.append(("operator", idname))
+        return FakeOperatorProperties(self.log)
+
+
+class FakeOperatorProperties:
+    def __init__(self, log):
+        object.__setattr__(self, "log", log)
+        object.__setattr__(self, "properties", operator_properties())
+
+    def __setattr__(self, name, value):
+        assert name in self.properties, f"the operator has no property {name!r}"
+        prop = self.properties[name]
+        if prop.type == 'ENUM':
+            assert value in {item.identifier for item in prop.enum_items}, (name, value)
+        elif prop.type == 'INT':
+            assert isinstance(value, int) and prop.hard_min <= value <= prop.hard_max, (name, value)
+        elif prop.type == 'FLOAT':
+            assert isinstance(value, float) and prop.hard_min <= value <= prop.hard_max, (name, value)
+        elif prop.type == 'BOOLEAN':
+            assert isinstance(value, bool), (name, value)
+        else:
+            assert isinstance(value, str), (name, value)
+        self.log.append(("set", name, value))
+
+
+def draw_panel():
+    log = []
+    panel = type("PanelStandIn", (), {"layout": FakeLayout(log)})()  # draw() only uses self.layout
+    SHAPEBLEND_PT_morph.draw(panel, bpy.context)
+    return log
+
+
+def test_panel_draws_every_setting_and_passes_them_to_the_operator(box_and_sphere):
+    box, sphere = box_and_sphere
+    settings = bpy.context.scene.shapeblend
+    settings.source_object, settings.target_object, settings.keyframe = box, sphere, True
+    log = draw_panel()
+    shown = {entry[1] for entry in log if entry[0] == "prop"}
+    assert {"source_object", "target_object", "key_count", "method", "frame_start", "frame_end"} <= shown
+    passed = {entry[1]: entry[2] for entry in log if entry[0] == "set"}
+    assert passed["source"] == "Box" and passed["target"] == "Sphere"
+    assert set(passed) == set(OPERATOR_OPTIONS)
+    assert ("operator", "shapeblend.morph") in log
+    # with a morph result active, the panel shows its slider
+    bpy.ops.shapeblend.morph(source="Box", target="Sphere")
+    log = draw_panel()
+    assert ("prop", '["morph"]') in log
+    assert ("label", "Box → Sphere") in log
+
+
+def test_disable_and_enable_round_trip(box_and_sphere):
+    assert addon_utils.check(ADDON)[1]
+    addon_utils.disable(ADDON, default_set=False)
+    assert not addon_utils.check(ADDON)[1]
+    assert not hasattr(bpy.types.Scene, "shapeblend")
+    assert not hasattr(bpy.types, "SHAPEBLEND_PT_morph")
+    with pytest.raises((AttributeError, KeyError, RuntimeError)):
+        bpy.ops.shapeblend.morph.get_rna_type()
+    enable_addon()
+    assert hasattr(bpy.types, "SHAPEBLEND_PT_morph")
+    assert bpy.context.scene.shapeblend.key_count == 6
+    assert bpy.ops.shapeblend.morph(source="Box", target="Sphere") == {'FINISHED'}
+    # the module's own entry points, twice over
+    shapeblend.unregister()
+    shapeblend.register()
+    shapeblend.unregister()
+    shapeblend.register()
+    assert bpy.ops.shapeblend.morph(source="Box", target="Sphere", key_count=3) == {'FINISHED'}
+
+
+# ---- installing from a zip ----------------------------------------------------------
+
+INSTALL_SCRIPT = textwrap.dedent('''
+    """Runs in a fresh Blender process whose user scripts folder is a temporary one."""
+    import importlib.util, json, os, sys
+    import bpy
+    import addon_utils
+
+    zip_path, out_path, scripts = sys.argv[-3:]
+    report = {"user_scripts": bpy.utils.user_resource('SCRIPTS')}
+    elsewhere = importlib.util.find_spec("shapeblend")
+    report["found_before_install"] = elsewhere.origin if elsewhere else None
+    result = bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
+    report["install"] = sorted(result)
+    addons = os.path.join(scripts, "addons")
+    if elsewhere is not None:  # a pip-installed shapeblend would shadow the add-on folder: test the zip's copy
+        sys.path.insert(0, addons)
+    errors = []
+    module = addon_utils.enable("shapeblend", default_set=False, handle_error=errors.append)
+    report["enable_errors"] = [repr(e) for e in errors]
+    report["module_file"] = getattr(module, "__file__", None)
+    report["check"] = list(addon_utils.check("shapeblend"))
+    if module is not None:
+        from shapeblend import mesh_io, samples
+        for name, sample, x in (("Box", samples.box(), 0.0), ("Ball", samples.uv_sphere(), 3.0)):
+            ob = bpy.data.objects.new(name, mesh_io.new_mesh(name, sample.vertices, sample.face_indices,
+                                                             sample.face_offsets))
+            ob.location.x = x
+            bpy.context.scene.collection.objects.link(ob)
+        report["morph"] = sorted(bpy.ops.shapeblend.morph(source="Box", target="Ball", key_count=4))
+        report["keys"] = len(bpy.data.objects["Box_to_Ball"].data.shape_keys.key_blocks)
+    with open(out_path, "w") as f:
+        json.dump(report, f)
+''')
+
+
+def folder_digest(path):
+    """Names, sizes and contents of the files under `path` (None if it does not exist)."""
+    if not os.path.isdir(path):
+        return None
+    digest = hashlib.sha256()
+    for root, dirs, files in sorted(os.walk(path)):
+        dirs.sort()
+        for name in sorted(files):
+            full = os.path.join(root, name)
+            digest.update(os.path.relpath(full, path).encode())
+            with open(full, "rb") as f:
+                digest.update(f.read())
+    return digest.hexdigest()
+
+
+def build_zip(package_folder, path):
+    """A zip of the installed package, as released: shapeblend/… without caches."""
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
+        for root, dirs, files in os.walk(package_folder):
+            dirs[:] = [d for d in dirs if d != "__pycache__"]
+            for name in files:
+                if not name.endswith(".pyc"):
+                    full = os.path.join(root, name)
+                    archive.write(full, os.path.join("shapeblend", os.path.relpath(full, package_folder)))
+    return path
+
+
+def blender_command(script, *args):
+    """The same host in a new process: the Blender binary, or this Python with the bpy module."""
+    if bpy.app.binary_path and not os.path.basename(bpy.app.binary_path).startswith("python"):
+        return [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1", "--python", script,
+                "--", *args]
+    return [sys.executable, script, *args]
+
+
+def test_install_from_zip_through_the_preferences(tmp_path):
+    package = os.path.dirname(shapeblend.__file__)
+    archive = build_zip(package, str(tmp_path / "shapeblend.zip"))
+    with zipfile.ZipFile(archive) as z:
+        names = set(z.namelist())
+    assert "shapeblend/__init__.py" in names and any(n.startswith("shapeblend/_core") for n in names)
+
+    scripts, config = tmp_path / "user_scripts", tmp_path / "user_config"
+    (scripts / "addons").mkdir(parents=True)  # Blender falls back to the real user folder if it is missing
+    real_scripts = bpy.utils.user_resource('SCRIPTS')
+    real_before = folder_digest(real_scripts)
+    script, out = tmp_path / "install.py", tmp_path / "report.json"
+    script.write_text(INSTALL_SCRIPT)
+    env = dict(os.environ, BLENDER_USER_SCRIPTS=str(scripts), BLENDER_USER_CONFIG=str(config))
+    # drop PYTHONPATH entries that hold a shapeblend package: the new process must use the zip's copy
+    env["PYTHONPATH"] = os.pathsep.join(p for p in env.get("PYTHONPATH", "").split(os.pathsep)
+                                        if p and not os.path.isdir(os.path.join(p, "shapeblend")))
+    process = subprocess.run(blender_command(str(script), archive, str(out), str(scripts)), env=env,
+                             capture_output=True, text=True, timeout=120)
+    assert process.returncode == 0, process.stdout[-3000:] + process.stderr[-3000:]
+    report = json.loads(out.read_text())
+    assert report["user_scripts"] == str(scripts)
+    found = report["found_before_install"]  # only a pip-installed shapeblend, never the real add-on folder
+    assert found is None or not found.startswith(real_scripts), found
+    assert report["install"] == ["FINISHED"]
+    installed = scripts / "addons" / "shapeblend"
+    assert (installed / "__init__.py").is_file() and list(installed.glob("_core*.so"))
+    assert report["enable_errors"] == [], report
+    assert report["module_file"] == str(installed / "__init__.py"), report
+    assert report["check"] == [False, True]  # loaded, not saved as a default in the preferences
+    assert (report["morph"], report["keys"]) == (["FINISHED"], 4)
+    assert folder_digest(real_scripts) == real_before  # the real user folder was not touched
