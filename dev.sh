@@ -80,7 +80,7 @@ run_tests() {
   cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSHAPEBLEND_BUILD_PYTHON=OFF \
         -DSHAPEBLEND_BUILD_TESTS=ON -DSHAPEBLEND_SANITIZE=ON >build/asan-configure.log
   ninja -C build/asan
-  ctest --test-dir build/asan --output-on-failure
+  ctest --test-dir build/asan --output-on-failure -j2
   step "binding tests (pytest, hypothesis) against the installed wheel"
   "$PY" -m pytest tests/python -q
   step "add-on tests in Blender $(blender -b --version 2>/dev/null | head -n1 | cut -d' ' -f2) (Debian)"
@@ -91,6 +91,7 @@ run_tests() {
 
 bench() {
   setup
+  debian_packages libbenchmark-dev
   bench/run.sh
 }
 

@@ -97,7 +97,8 @@ MeshFile read_off(const std::string& path) {
     try {
         if (counts.size() < 2) throw bad("no vertex and face counts");
         vertex_count = std::stoll(counts[0]), face_count = std::stoll(counts[1]);
-        if (vertex_count < 0 || face_count < 0 || next + static_cast<std::size_t>(vertex_count + face_count) > lines.size())
+        const auto available = static_cast<long long>(lines.size() - next);
+        if (vertex_count < 0 || face_count < 0 || vertex_count > available || face_count > available - vertex_count)
             throw bad("it announces " + counts[0] + " vertices and " + counts[1] + " faces but has fewer lines");
         MeshFile mesh;
         mesh.vertices.resize(vertex_count, 3);

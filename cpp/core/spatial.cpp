@@ -51,6 +51,7 @@ struct PointIndex::Impl {
     explicit Impl(const RowMatrixX3d& P) {
         points.reserve(static_cast<std::size_t>(P.rows()));
         for (Eigen::Index i = 0; i < P.rows(); ++i) points.emplace_back(P(i, 0), P(i, 1), P(i, 2));
+        if (points.empty()) return;  // no tree: every query answers index -1
         const PointMap map = CGAL::make_property_map(std::as_const(points));
         std::vector<std::size_t> ids(points.size());
         for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = i;

@@ -16,6 +16,15 @@ Vector3 triangle_centroid(const RowMatrixX3d& V, const RowMatrixX3i& T, int t) {
     return (corner(V, T, t, 0) + corner(V, T, t, 1) + corner(V, T, t, 2)) / 3.0;
 }
 
+/// Whether principal component i stands apart: its variance differs from the others by more than
+/// kAxisSeparation of the largest variance.
+constexpr double kAxisSeparation = 0.05;
+bool axis_is_defined(const Vector3& variances, int i) {
+    for (int j = 0; j < 3; ++j)
+        if (j != i && std::abs(variances(i) - variances(j)) <= kAxisSeparation * variances(0)) return false;
+    return true;
+}
+
 }  // namespace
 
 Matrix3 rotation_between(const Vector3& from, const Vector3& to) {
@@ -35,15 +44,19 @@ PartCorrespondence correspond_part(const RowMatrixX3d& Vo, const RowMatrixX3i& T
     result.vertices = original.vertices;
 
     // §5.1.1: principal axes of both parts (area-weighted PCA of their surfaces).
-    const Matrix3 axes_o = principal_axes(mo.covariance).axes, axes_r = principal_axes(mr.covariance).axes;
-    result.original_axis = axes_o.col(0);
+    const PrincipalAxes pca_o = principal_axes(mo.covariance), pca_r = principal_axes(mr.covariance);
+    result.original_axis = pca_o.axes.col(0);
     int closest = 0;
     for (int i = 1; i < 3; ++i)
-        if (std::abs(axes_r.col(i).dot(result.original_axis)) > std::abs(axes_r.col(closest).dot(result.original_axis)))
+        if (std::abs(pca_r.axes.col(i).dot(result.original_axis)) >
+            std::abs(pca_r.axes.col(closest).dot(result.original_axis)))
             closest = i;
-    result.reference_axis = axes_r.col(closest);
+    result.reference_axis = pca_r.axes.col(closest);
     if (result.reference_axis.dot(result.original_axis) < 0.0) result.reference_axis = -result.reference_axis;
-    result.rotation = rotation_between(result.original_axis, result.reference_axis);
+    // An axis whose variance (nearly) equals another's is not defined by PCA (a cube, a disc): then
+    // there is nothing to align and M is the identity (the shapes are already aligned as wholes).
+    const bool defined = axis_is_defined(pca_o.variances, 0) && axis_is_defined(pca_r.variances, closest);
+    result.rotation = defined ? rotation_between(result.original_axis, result.reference_axis) : Matrix3::Identity();
     const Matrix3& M = result.rotation;
 
     // Eq. 6: facet correspondence. Reference facets are indexed by p' − o'.

@@ -26,7 +26,8 @@ struct PartCorrespondence {
 /// vertex correspondence by the minimum cyclic sum of vector differences (§5.1.2).
 /// e_ref is the reference principal component closest to e_orig; this is the first component
 /// whenever it lies within 45° of e_orig, as the paper's "in general" case, and the closest other
-/// component when the first ones "vary dramatically" (Fig. 3).
+/// component when the first ones "vary dramatically" (Fig. 3). When either axis is not defined
+/// (its variance within 5 % of another's, as for a cube), M is the identity.
 /// Vertices: #V×3 of each whole shape (already in the common normalized space); triangles:
 /// each shape's triangulation; parts: the two matched parts with their surface moments in those
 /// coordinates (centroid o, o' and the covariance the principal axes come from).

@@ -1,0 +1,26 @@
+# The engine's GoogleTest suite: one executable (compile time on 2 cores), one file per engine
+# area, tiny analytic meshes from generators.h and files in data/. Debian's libgtest-dev.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(shapeblend_tests
+  test_shape.cpp
+  test_geometry.cpp
+  test_spatial.cpp
+  test_components.cpp
+  test_normalization.cpp
+  test_matching.cpp
+  test_alignment.cpp
+  test_vertex_correspondence.cpp
+  test_relink.cpp
+  test_vertex_blend.cpp
+  test_mesh_file.cpp)
+target_include_directories(shapeblend_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(shapeblend_tests PRIVATE SHAPEBLEND_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_link_libraries(shapeblend_tests PRIVATE shapeblend_engine shapeblend_warnings GTest::gtest_main)
+
+# One CTest test per TEST(); discovered when ctest runs, so a build never executes the binary.
+gtest_discover_tests(shapeblend_tests
+  DISCOVERY_MODE PRE_TEST
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 120 LABELS engine)
