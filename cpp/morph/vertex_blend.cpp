@@ -8,7 +8,6 @@
 #include "analysis/normalization.h"
 #include "core/errors.h"
 #include "core/geometry.h"
-#include "core/parallel.h"
 #include "morph/vertex_correspondence.h"
 
 namespace shapeblend {
@@ -123,18 +122,17 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     progress.report(0.3, "correspond vertices");
     t0 = Clock::now();
     std::vector<PartCorrespondence> correspondences(source_parts.size());
-    parallel_for(static_cast<int>(report.blended_parts.size()), [&](int i) {
+    std::vector<BlendedPart> blended(source_parts.size());
+    for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {  // each runs on all cores (over its facets)
         const int p = report.blended_parts[i], t = report.matching.target_of_source[p];
         correspondences[p] = correspond_part(Vs, source_triangles.triangles, source_parts[p], source_moments[p], Vt,
                                              target_triangles.triangles, target_parts[t], target_moments[t]);
-    });
-    std::vector<BlendedPart> blended(source_parts.size());
-    for (const int p : report.blended_parts) {
-        const int t = report.matching.target_of_source[p];
         blended[p] = {t, &correspondences[p].vertices, &correspondences[p].average};
         report.deviations.push_back(deviation(correspondences[p], report.alignment.target.scale));
         report.deviations.back().source_part = p;
         report.deviations.back().target_part = t;
+        progress.report(0.3 + 0.4 * static_cast<double>(i + 1) / static_cast<double>(report.blended_parts.size()),
+                        "correspond vertices");
     }
     report.ms_correspond = ms_since(t0);
 

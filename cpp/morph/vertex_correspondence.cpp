@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/geometry.h"
+#include "core/parallel.h"
 #include "core/spatial.h"
 
 namespace shapeblend {
@@ -69,7 +70,7 @@ PartCorrespondence correspond_part(const RowMatrixX3d& Vo, const RowMatrixX3i& T
     // that mates their vertices with the minimum sum of vector differences (winding kept).
     const std::size_t n = original.triangles.size();
     std::vector<int> facet(n), shift(n);
-    for (std::size_t i = 0; i < n; ++i) {
+    parallel_for(static_cast<int>(n), [&](int i) {
         const int t = original.triangles[i];
         const Vector3 p = triangle_centroid(Vo, To, t);
         const int r = reference.triangles[static_cast<std::size_t>(reference_index.nearest(M * (p - mo.centroid)).index)];
@@ -82,7 +83,7 @@ PartCorrespondence correspond_part(const RowMatrixX3d& Vo, const RowMatrixX3i& T
             if (sum < best_sum) best_sum = sum, shift[i] = s;
         }
         facet[i] = r;
-    }
+    });
 
     // The corners of each original vertex (grouped by its row in original.vertices, CSR).
     const auto row_of = [&](int v) {
@@ -102,8 +103,8 @@ PartCorrespondence correspond_part(const RowMatrixX3d& Vo, const RowMatrixX3i& T
     // its distance to the nearest of the reference facets its own facets correspond to.
     result.average.resize(static_cast<Eigen::Index>(rows), 3);
     result.distance.assign(rows, std::numeric_limits<double>::infinity());
-    std::vector<int> set;
-    for (std::size_t r = 0; r < rows; ++r) {
+    parallel_for(static_cast<int>(rows), [&](int r) {
+        thread_local std::vector<int> set;
         set.clear();
         for (int c = begin[r]; c < begin[r + 1]; ++c) {
             const int i = corners[c] / 3, k = corners[c] % 3;
@@ -122,7 +123,7 @@ PartCorrespondence correspond_part(const RowMatrixX3d& Vo, const RowMatrixX3i& T
                                                                   corner(Vr, Tr, f, 2)));
         }
         result.distance[r] = std::sqrt(result.distance[r]);
-    }
+    });
     return result;
 }
 
