@@ -13,7 +13,7 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 cd "$ROOT"
 
 BUILD_PACKAGES=(g++ cmake ninja-build libcgal-dev libopenmesh-dev libeigen3-dev python3 python3-venv python3-dev ca-certificates
-                blender zip)
+                python3-numpy blender zip)  # Debian's blender does not pull in numpy
 TEST_PACKAGES=(libgtest-dev libbenchmark-dev python3-pytest
                libxrender1 libxi6 libsm6 libxfixes3 libxxf86vm1 libgl1 libxkbcommon0)  # the last: headless bpy
 BPY="bpy==4.5.*"
