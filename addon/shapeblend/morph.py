@@ -60,7 +60,7 @@ class MorphSequence:
 
 
 def morph(source: Shape, target: Shape, method: str = "vertex_blend", weights: Optional[Iterable[float]] = None,
-          *, key_count: int = 6, alignment: str = "pca", max_rotation: float = 45.0, similarity_threshold: float = 0.2,
+          *, key_count: int = 6, alignment: str = "pca", max_rotation: float = 45.0, similarity_threshold: float = 0.25,
           samples_per_part: int = 400, blend_parts: Optional[Iterable[int]] = None, relink: bool = True,
           basic_part: str = "largest", set_tolerance: float = 0.01, seed: int = 0,
           progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> MorphSequence:
@@ -74,8 +74,9 @@ def morph(source: Shape, target: Shape, method: str = "vertex_blend", weights: O
         sizes only) or "world" (the target stays where it stands).
     max_rotation: degrees the PCA alignment may turn the target (45: fixes tilts, keeps upright
         models upright; 180: any orientation, for models lying in arbitrary poses).
-    similarity_threshold: θ of §4, a fraction of the normalized shape size (bounding-box
-        diagonal); parts farther apart in Hausdorff distance stay unmatched.
+    similarity_threshold: θ of §4, a fraction of the normalized shape size (the diameter of the
+        sphere about the centroid holding the shape); parts farther apart in Hausdorff distance
+        stay unmatched.
     samples_per_part: surface samples per part for the Hausdorff distances.
     blend_parts: source part labels that blend (§7); None = every matched part.
     relink: move parts to keep their connections (§6); basic_part: "largest" or "central";

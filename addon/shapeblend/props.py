@@ -26,7 +26,7 @@ def morph_options():
                                               description="What makes a part"),
         "alignment": bpy.props.EnumProperty(name="Alignment", items=ALIGNMENT_ITEMS, default='PCA'),
         "similarity_threshold": bpy.props.FloatProperty(
-            name="Match Threshold", default=0.2, min=0.001, max=2.0, precision=3,
+            name="Match Threshold", default=0.25, min=0.001, max=2.0, precision=3,
             description="Parts match only when their Hausdorff distance is below this fraction of the "
                         "model size (θ of seed 000 §4)"),
         "use_modifiers": bpy.props.BoolProperty(

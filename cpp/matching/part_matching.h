@@ -33,10 +33,10 @@ double hausdorff_lower_bound(const PartPoints& X, const PartPoints& Y);
 double hausdorff_distance(const PartPoints& X, const PartPoints& Y, double bound = kInfinity);
 
 struct MatchingOptions {
-    /// θ of §4, in units of the normalized shape size (bounding-box diagonal = 1). The paper
-    /// gives no value; 0.2 matches corresponding parts of aircraft pairs (wing to wing, fin to
+    /// θ of §4, in units of the normalized shape size (ShapeFrame::size = 1). The paper
+    /// gives no value; 0.25 matches corresponding parts of aircraft pairs (wing to wing, fin to
     /// fin) and leaves parts with no counterpart unmatched (see README, "Matching").
-    double similarity_threshold = 0.2;
+    double similarity_threshold = 0.25;
 };
 
 struct PartMatch {

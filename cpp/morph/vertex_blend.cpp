@@ -79,7 +79,7 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     if (!(options.sample_spacing > 0.0) || !std::isfinite(options.sample_spacing))
         throw InvalidInput("sample_spacing must be a positive number (a fraction of the shape size, e.g. 0.01)");
     if (!(options.matching.similarity_threshold > 0.0))
-        throw InvalidInput("similarity_threshold must be positive (a fraction of the shape size, e.g. 0.2)");
+        throw InvalidInput("similarity_threshold must be positive (a fraction of the shape size, e.g. 0.25)");
     for (const int p : options.blend_parts)
         if (p < 0 || p >= source.part_count())
             throw InvalidInput("blend_parts names part " + std::to_string(p) + " but the source has " +

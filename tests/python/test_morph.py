@@ -240,7 +240,7 @@ def test_report_lists_pairs_and_unmatched_parts_by_label(table_mesh, table3):
     assert sorted(matched_t + m["unmatched_target"]) == [0, 1, 2, 3]
     assert (100, 0) in [(s, t) for s, t, _ in m["pairs"]]  # top matches top
     distances = [d for _, _, d in m["pairs"]]
-    assert distances == sorted(distances) and all(0 <= d < 0.2 for d in distances)  # greedy order, below θ
+    assert distances == sorted(distances) and all(0 <= d < 0.25 for d in distances)  # greedy order, below θ
     assert seq.report["blended_parts"] == sorted(matched_s)
     assert seq.report["part_names"] == {"source": {100: "top"}, "target": {0: "top", 1: "leg_0", 2: "leg_1",
                                                                           3: "leg_2"}}
@@ -309,8 +309,8 @@ def test_deviations_measure_how_far_w1_lies_from_the_reference_part(table, table
 # ------------------------------------------------------------------------- partial blends (§7)
 
 def test_partial_blend_keeps_the_other_parts_as_in_the_source(table, table3):
-    full = shapeblend.morph(table, table3, relink=False)
-    part = shapeblend.morph(table, table3, blend_parts=[1], relink=False)
+    full = shapeblend.morph(table, table3, relink=False, similarity_threshold=0.2)  # legs 3 and 4 stay unmatched
+    part = shapeblend.morph(table, table3, blend_parts=[1], relink=False, similarity_threshold=0.2)
     assert part.report["blended_parts"] == [1] and full.report["blended_parts"] == [0, 1, 2]
     leg = np.zeros(table.vertex_count, bool)
     leg[part_vertices(table, 1)] = True
@@ -340,7 +340,7 @@ def test_blend_parts_takes_the_callers_labels(table_mesh, table3):
 
 
 def test_blending_only_unmatched_parts_changes_nothing_but_the_size(table, table3):
-    seq = shapeblend.morph(table, table3, blend_parts=[3, 4], relink=False)
+    seq = shapeblend.morph(table, table3, blend_parts=[3, 4], relink=False, similarity_threshold=0.2)
     assert seq.report["blended_parts"] == []
     np.testing.assert_allclose(seq.keys[-1], scaled_source(table, seq.report, 1.0), atol=2e-6)
 
