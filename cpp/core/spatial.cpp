@@ -4,6 +4,7 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Orthogonal_k_neighbor_search.h>
 #include <CGAL/Search_traits_3.h>
 #include <CGAL/Search_traits_adapter.h>
@@ -44,6 +45,7 @@ struct PointIndex::Impl {
     using Traits = CGAL::Search_traits_adapter<std::size_t, PointMap, CGAL::Search_traits_3<Kernel>>;
     using Search = CGAL::Orthogonal_k_neighbor_search<Traits>;
     using Tree = Search::Tree;
+    static constexpr unsigned kBucketSize = 20;  ///< points per leaf (CGAL: 10): cheaper builds, ~10 % faster here
 
     std::vector<Point> points;
     std::unique_ptr<Tree> tree;
@@ -55,7 +57,7 @@ struct PointIndex::Impl {
         const PointMap map = CGAL::make_property_map(std::as_const(points));
         std::vector<std::size_t> ids(points.size());
         for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = i;
-        tree = std::make_unique<Tree>(ids.begin(), ids.end(), Tree::Splitter(), Traits(map));
+        tree = std::make_unique<Tree>(ids.begin(), ids.end(), Tree::Splitter(kBucketSize), Traits(map));
         tree->build();
     }
 };
@@ -73,6 +75,13 @@ PointIndex::Hit PointIndex::nearest(const Vector3& query) const {
                               Impl::Search::Distance(CGAL::make_property_map(std::as_const(impl_->points))));
     const auto& best = *search.begin();
     return {static_cast<int>(best.first), best.second};
+}
+
+bool PointIndex::any_within(const Vector3& query, double radius) const {
+    if (impl_->points.empty()) return false;
+    const CGAL::Fuzzy_sphere<Impl::Traits> sphere(to_point(query), radius, 0.0,
+                                                  Impl::Traits(CGAL::make_property_map(std::as_const(impl_->points))));
+    return static_cast<bool>(impl_->tree->search_any_point(sphere));
 }
 
 // ---- SurfaceIndex: AABB tree over triangles ----------------------------------------------

@@ -25,6 +25,9 @@ public:
         double squared_distance = 0.0;  ///< to the query
     };
     Hit nearest(const Vector3& query) const;
+    /// Whether some point lies within `radius` of the query (stops at the first one found, so it
+    /// is cheaper than `nearest` whenever only the yes/no matters).
+    bool any_within(const Vector3& query, double radius) const;
     int size() const;
 
 private:

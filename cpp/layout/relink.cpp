@@ -56,8 +56,7 @@ std::vector<int> near_set(const IndexedPart& a, const IndexedPart& b, double lim
     std::vector<int> ids;
     mean.setZero();
     for (Eigen::Index i = 0; i < a.points.rows(); ++i)
-        if (box_distance(a.points.row(i), b.lower, b.upper) <= limit &&
-            b.index->nearest(a.points.row(i)).squared_distance <= limit * limit) {
+        if (box_distance(a.points.row(i), b.lower, b.upper) <= limit && b.index->any_within(a.points.row(i), limit)) {
             ids.push_back((*a.ids)[static_cast<std::size_t>(i)]);
             mean += a.points.row(i).transpose();
         }

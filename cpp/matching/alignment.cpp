@@ -57,9 +57,10 @@ PairAlignment align_pair(const Shape& source, const Triangulation& source_triang
     if (options.mode != AlignmentMode::Pca) return result;
 
     // Both sample sets normalized but unrotated, each indexed once: rotating the query points by R
-    // (or Rᵀ) is the same as rotating the other set, since the rotation keeps distances.
+    // (or Rᵀ) is the same as rotating the other set, since the rotation keeps distances. The same
+    // seed for both: two copies of one mesh get the same samples, so the identity fits exactly.
     const RowMatrixX3d source_points = result.source.apply(all_samples(source, source_triangles, options.samples, options.seed));
-    const RowMatrixX3d target_points = result.target.apply(all_samples(target, target_triangles, options.samples, options.seed + 1));
+    const RowMatrixX3d target_points = result.target.apply(all_samples(target, target_triangles, options.samples, options.seed));
     const PointIndex source_index(source_points), target_index(target_points);
     const auto residual_of = [&](const Matrix3& rotation) {
         return 0.5 * (mean_closest_distance(target_points * rotation.transpose(), source_index) +

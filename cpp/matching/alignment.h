@@ -38,7 +38,7 @@ struct AlignmentOptions {
     /// Largest rotation (radians) the PCA alignment may apply to the target: 45° corrects tilted
     /// models but never turns an upright model on its side or upside down; π allows any.
     double max_rotation = 0.7853981633974483;
-    int samples = 600;                  ///< surface samples per shape for the fit residual
+    int samples = 300;                  ///< surface samples per shape for the fit residual
     double identity_preference = 0.05;  ///< keep the world orientation unless a PCA candidate fits this much better
     std::uint64_t seed = 0;
 };

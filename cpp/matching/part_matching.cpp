@@ -36,9 +36,12 @@ double hausdorff_lower_bound(const PartPoints& X, const PartPoints& Y) {
 
 double directed_hausdorff(const PartPoints& X, const PartPoints& Y, double bound) {
     if (Y.points.rows() == 0) return X.points.rows() ? kInfinity : 0.0;
+    // Early break (Taha & Hanbury 2015): a point with a neighbour closer than the current maximum
+    // cannot raise it, and the yes/no query is cheaper than the nearest-neighbour one.
     const double bound2 = bound * bound;
     double worst2 = 0.0;
     for (Eigen::Index i = 0; i < X.points.rows(); ++i) {
+        if (worst2 > 0.0 && Y.index.any_within(X.points.row(i), std::sqrt(worst2))) continue;
         const double d2 = Y.index.nearest(X.points.row(i)).squared_distance;
         if (d2 >= bound2) return kInfinity;
         worst2 = std::max(worst2, d2);

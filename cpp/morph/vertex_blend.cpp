@@ -123,7 +123,7 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     t0 = Clock::now();
     std::vector<PartCorrespondence> correspondences(source_parts.size());
     std::vector<BlendedPart> blended(source_parts.size());
-    for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {  // each runs on all cores (over its facets)
+    for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {
         const int p = report.blended_parts[i], t = report.matching.target_of_source[p];
         correspondences[p] = correspond_part(Vs, source_triangles.triangles, source_parts[p], source_moments[p], Vt,
                                              target_triangles.triangles, target_parts[t], target_moments[t]);

@@ -5,7 +5,6 @@
 #include <limits>
 
 #include "core/geometry.h"
-#include "core/parallel.h"
 #include "core/spatial.h"
 
 namespace shapeblend {
@@ -70,7 +69,7 @@ PartCorrespondence correspond_part(const RowMatrixX3d& Vo, const RowMatrixX3i& T
     // that mates their vertices with the minimum sum of vector differences (winding kept).
     const std::size_t n = original.triangles.size();
     std::vector<int> facet(n), shift(n);
-    parallel_for(static_cast<int>(n), [&](int i) {
+    for (std::size_t i = 0; i < n; ++i) {
         const int t = original.triangles[i];
         const Vector3 p = triangle_centroid(Vo, To, t);
         const int r = reference.triangles[static_cast<std::size_t>(reference_index.nearest(M * (p - mo.centroid)).index)];
@@ -83,47 +82,46 @@ PartCorrespondence correspond_part(const RowMatrixX3d& Vo, const RowMatrixX3i& T
             if (sum < best_sum) best_sum = sum, shift[i] = s;
         }
         facet[i] = r;
-    });
+    }
 
     // The corners of each original vertex (grouped by its row in original.vertices, CSR).
-    const auto row_of = [&](int v) {
-        return static_cast<std::size_t>(std::lower_bound(original.vertices.begin(), original.vertices.end(), v) -
-                                        original.vertices.begin());
-    };
     const std::size_t rows = original.vertices.size();
+    std::vector<int> row_of(static_cast<std::size_t>(Vo.rows()), -1);
+    for (std::size_t r = 0; r < rows; ++r) row_of[original.vertices[r]] = static_cast<int>(r);
     std::vector<int> begin(rows + 1, 0), corners(3 * n);
     for (std::size_t i = 0; i < n; ++i)
-        for (int k = 0; k < 3; ++k) ++begin[row_of(To(original.triangles[i], k)) + 1];
+        for (int k = 0; k < 3; ++k) ++begin[row_of[To(original.triangles[i], k)] + 1];
     for (std::size_t r = 0; r < rows; ++r) begin[r + 1] += begin[r];
     std::vector<int> fill(begin.begin(), begin.end() - 1);
     for (std::size_t i = 0; i < n; ++i)
-        for (int k = 0; k < 3; ++k) corners[fill[row_of(To(original.triangles[i], k))]++] = static_cast<int>(3 * i) + k;
+        for (int k = 0; k < 3; ++k) corners[fill[row_of[To(original.triangles[i], k)]]++] = static_cast<int>(3 * i) + k;
 
     // Eq. 7's v_ave: the mean of each vertex's corresponding vertex *set* (duplicates removed), and
     // its distance to the nearest of the reference facets its own facets correspond to.
     result.average.resize(static_cast<Eigen::Index>(rows), 3);
     result.distance.assign(rows, std::numeric_limits<double>::infinity());
-    parallel_for(static_cast<int>(rows), [&](int r) {
-        thread_local std::vector<int> set;
-        set.clear();
+    std::vector<int> set, facets;
+    for (std::size_t r = 0; r < rows; ++r) {
+        set.clear(), facets.clear();
         for (int c = begin[r]; c < begin[r + 1]; ++c) {
             const int i = corners[c] / 3, k = corners[c] % 3;
             set.push_back(Tr(facet[i], (k + shift[i]) % 3));
+            facets.push_back(facet[i]);
         }
-        std::sort(set.begin(), set.end());
-        set.erase(std::unique(set.begin(), set.end()), set.end());
+        for (auto* list : {&set, &facets}) {
+            std::sort(list->begin(), list->end());
+            list->erase(std::unique(list->begin(), list->end()), list->end());
+        }
         Vector3 average = Vector3::Zero();
         for (const int v : set) average += Vr.row(v).transpose();
         average /= static_cast<double>(set.size());
         result.average.row(static_cast<Eigen::Index>(r)) = average;
-        for (int c = begin[r]; c < begin[r + 1]; ++c) {
-            const int f = facet[corners[c] / 3];
+        for (const int f : facets)
             result.distance[r] = std::min(result.distance[r], squared_distance_to_triangle(
                                                                   average, corner(Vr, Tr, f, 0), corner(Vr, Tr, f, 1),
                                                                   corner(Vr, Tr, f, 2)));
-        }
         result.distance[r] = std::sqrt(result.distance[r]);
-    });
+    }
     return result;
 }
 
