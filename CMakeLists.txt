@@ -24,7 +24,6 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED CONFIG)  # before CGAL, whose FindOpenMesh.cmake would shadow the config
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)  # the sanitized test build is Debug on purpose
 find_package(CGAL REQUIRED)
-find_package(Threads REQUIRED)
 
 add_library(shapeblend_warnings INTERFACE)
 target_compile_options(shapeblend_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${SHAPEBLEND_WERROR}>:-Werror>)

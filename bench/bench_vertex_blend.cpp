@@ -40,89 +40,17 @@
 #include <utility>
 #include <vector>
 
-#include "core/mesh_file.h"
-#include "core/shape.h"
+#include "inputs.h"
 #include "morph/vertex_blend.h"
 
 namespace {
 
-using shapeblend::Shape;
-namespace fs = std::filesystem;
+using namespace shapeblend::bench;
 
 // Seed 000 §7, first method, the plane pair of Fig. 10 row 3.
 // (its 90 + 630 + 70 ms of matching, blending and re-linking are compared in run.sh's summary)
 constexpr double kPaperTotalMs = 970.0;
 const std::vector<double> kWeights = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};  // K = 6: 4 in-betweens
-
-std::string env_or(const char* name, const std::string& fallback) {
-    const char* value = std::getenv(name);
-    return value && *value ? std::string(value) : fallback;
-}
-
-fs::path samples_dir() { return env_or("SHAPEBLEND_BENCH_SAMPLES", SHAPEBLEND_BENCH_SAMPLES_DIR); }
-fs::path data_dir() {
-    return fs::path(env_or("SHAPEBLEND_DATA", (fs::path(SHAPEBLEND_SOURCE_DIR) / ".." / "shared" / "data").string()))
-        .lexically_normal();
-}
-
-Shape read_obj(const fs::path& path) {
-    const shapeblend::MeshFile file = shapeblend::read_mesh_file(path.string());
-    return shapeblend::make_shape(path.stem().string(), file.vertices, file.indices, file.offsets, file.parts);
-}
-
-/// Every n-gon split into n quads (corner, next edge's midpoint, centroid, previous edge's
-/// midpoint), winding and part labels kept, edge midpoints shared: #V + #E + #F vertices.
-Shape subdivide(const Shape& shape) {
-    std::vector<double> xyz(shape.vertices.data(), shape.vertices.data() + shape.vertices.size());
-    const auto add_vertex = [&](const shapeblend::Vector3& p) {
-        xyz.insert(xyz.end(), {p.x(), p.y(), p.z()});
-        return static_cast<std::int64_t>(xyz.size() / 3 - 1);
-    };
-    const auto at = [&](std::int64_t v) { return shapeblend::Vector3(xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]); };
-    std::unordered_map<std::uint64_t, std::int64_t> midpoints;
-    const auto midpoint = [&](std::int64_t a, std::int64_t b) {
-        const auto key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint64_t>(std::max(a, b));
-        const auto found = midpoints.find(key);
-        if (found != midpoints.end()) return found->second;
-        const std::int64_t m = add_vertex(0.5 * (at(a) + at(b)));
-        midpoints.emplace(key, m);
-        return m;
-    };
-    std::vector<std::int64_t> indices, offsets{0}, parts;
-    for (int f = 0; f < shape.face_count(); ++f) {
-        const int begin = shape.face_offsets[f], n = shape.face_offsets[f + 1] - begin;
-        shapeblend::Vector3 centre = shapeblend::Vector3::Zero();
-        for (int i = 0; i < n; ++i) centre += at(shape.face_indices[begin + i]);
-        const std::int64_t c = add_vertex(centre / n);
-        std::vector<std::int64_t> mid(static_cast<std::size_t>(n));
-        for (int i = 0; i < n; ++i) mid[i] = midpoint(shape.face_indices[begin + i], shape.face_indices[begin + (i + 1) % n]);
-        for (int i = 0; i < n; ++i) {
-            indices.insert(indices.end(), {shape.face_indices[begin + i], mid[i], c, mid[(i + n - 1) % n]});
-            offsets.push_back(static_cast<std::int64_t>(indices.size()));
-            parts.push_back(shape.part_labels[shape.face_parts[f]]);
-        }
-    }
-    const Eigen::Map<const shapeblend::RowMatrixX3d> vertices(xyz.data(), static_cast<Eigen::Index>(xyz.size() / 3), 3);
-    return shapeblend::make_shape(shape.name, vertices, indices, offsets, parts);
-}
-
-/// Inputs are built once per process (outside every timed loop) and shared by the cases.
-const Shape& cached(const std::string& key, const std::function<Shape()>& make) {
-    static std::map<std::string, std::unique_ptr<Shape>> cache;
-    auto& slot = cache[key];
-    if (!slot) slot = std::make_unique<Shape>(make());
-    return *slot;
-}
-
-const Shape& sample(const std::string& name, int levels) {
-    if (levels == 0) return cached(name, [&] { return read_obj(samples_dir() / (name + ".obj")); });
-    return cached(name + "/" + std::to_string(levels), [&] { return subdivide(sample(name, levels - 1)); });
-}
-
-const Shape& plane(const std::string& name) {
-    const fs::path path = data_dir() / "planes" / (name + ".obj");
-    return cached(path.string(), [&] { return read_obj(path); });
-}
 
 /// The measured unit: one whole-sequence morph, K = 6 keys, the engine's defaults otherwise.
 void run_morph(benchmark::State& state, const Shape& source, const Shape& target, bool paper) {

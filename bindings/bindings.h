@@ -6,6 +6,7 @@ namespace shapeblend::python {
 
 void bind_errors(pybind11::module_& m);
 void bind_core(pybind11::module_& m);
+void bind_analysis(pybind11::module_& m);
 void bind_matching(pybind11::module_& m);
 void bind_morph(pybind11::module_& m);
 

@@ -4,6 +4,7 @@ PYBIND11_MODULE(_core, m) {
     m.doc() = "shapeblend's native engine (use the `shapeblend` package, which validates input first)";
     shapeblend::python::bind_errors(m);
     shapeblend::python::bind_core(m);
+    shapeblend::python::bind_analysis(m);
     shapeblend::python::bind_matching(m);
     shapeblend::python::bind_morph(m);
 }

@@ -2,11 +2,13 @@
 # (`#include "core/shape.h"`). Imports flow core <- analysis <- matching <- layout <- morph.
 add_library(shapeblend_engine STATIC
   core/shape.cpp core/geometry.cpp core/spatial.cpp core/mesh_file.cpp
-  analysis/components.cpp analysis/normalization.cpp
+  analysis/components.cpp analysis/normalization.cpp analysis/eigen_transform.cpp analysis/sampling.cpp
+  analysis/contacts.cpp analysis/segmentation.cpp analysis/symmetry.cpp analysis/hierarchy.cpp
+  analysis/shape_analysis.cpp analysis/serialization.cpp
   matching/part_matching.cpp matching/alignment.cpp
   layout/relink.cpp
   morph/vertex_correspondence.cpp morph/vertex_blend.cpp)
 target_include_directories(shapeblend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shapeblend_engine
-  PUBLIC Eigen3::Eigen Threads::Threads
+  PUBLIC Eigen3::Eigen
   PRIVATE CGAL::CGAL OpenMeshCore shapeblend_warnings)

@@ -29,11 +29,12 @@ except ImportError as error:  # pragma: no cover - depends on the installation
     ) from error
 
 from ._core import CancelledError, Error, InvalidInputError, UnsupportedError
+from .analysis import ShapeAnalysis, analyze, load_analysis
 from .morph import METHODS, MorphSequence, morph
 from .shape import Shape, read_mesh
 
 __all__ = [
-    "Shape", "read_mesh", "morph", "MorphSequence", "METHODS",
+    "Shape", "read_mesh", "morph", "MorphSequence", "METHODS", "analyze", "ShapeAnalysis", "load_analysis",
     "Error", "InvalidInputError", "UnsupportedError", "CancelledError",
 ]
 __version__ = ".".join(map(str, bl_info["version"]))

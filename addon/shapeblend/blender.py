@@ -1,11 +1,14 @@
 """Registration of the add-on's Blender classes (imported by shapeblend.register)."""
 import bpy
 
-from .ops import SHAPEBLEND_OT_morph
-from .props import ShapeblendSettings
-from .ui import SHAPEBLEND_PT_morph
+from .ops import SHAPEBLEND_OT_analyze, SHAPEBLEND_OT_clear_analysis_cache, SHAPEBLEND_OT_morph
+from .props import (ShapeblendAnalysedModel, ShapeblendAnalysisNode, ShapeblendAnalysisSettings,
+                    ShapeblendSettings)
+from .ui import SHAPEBLEND_PT_analysis, SHAPEBLEND_PT_morph, SHAPEBLEND_UL_hierarchy
 
-CLASSES = (ShapeblendSettings, SHAPEBLEND_OT_morph, SHAPEBLEND_PT_morph)
+CLASSES = (ShapeblendAnalysisNode, ShapeblendAnalysedModel, ShapeblendAnalysisSettings, ShapeblendSettings,
+           SHAPEBLEND_OT_morph, SHAPEBLEND_OT_analyze, SHAPEBLEND_OT_clear_analysis_cache,
+           SHAPEBLEND_PT_morph, SHAPEBLEND_UL_hierarchy, SHAPEBLEND_PT_analysis)
 
 
 def register():

@@ -25,3 +25,26 @@ def action_fcurves(action):
             for bag in strip.channelbags:
                 curves.extend(bag.fcurves)
     return curves
+
+
+def make_colour_attribute_active(mesh, attribute):
+    """Makes `attribute` the colour the Solid view ("Attribute") and the renderers show:
+    `active_color` and `render_color_index` exist from 3.2, the *_name forms only later."""
+    colours = mesh.color_attributes
+    colours.active_color = attribute
+    index = list(colours).index(attribute) if attribute in list(colours) else -1
+    if hasattr(colours, "render_color_index") and index >= 0:
+        colours.render_color_index = index
+    if hasattr(colours, "default_color_name"):  # 4.0+
+        colours.default_color_name = attribute.name
+
+
+def make_material_translucent(material):
+    """Alpha blending in Eevee: `blend_method` up to 4.1, `surface_render_method` from 4.2 (Cycles
+    blends by the shader's alpha in every version)."""
+    if hasattr(material, "surface_render_method"):
+        material.surface_render_method = 'BLENDED'
+    else:
+        material.blend_method = 'BLEND'
+        if hasattr(material, "shadow_method"):
+            material.shadow_method = 'NONE'

@@ -5,10 +5,10 @@ import time
 
 import bpy
 
-from . import mesh_io, shape_keys
-from ._core import Error
+from . import analysis_cache, analysis_preview, mesh_io, shape_keys
+from ._core import Error, InvalidInputError
 from .morph import morph
-from .props import morph_options
+from .props import analysis_options, morph_options
 
 
 class SHAPEBLEND_OT_morph(bpy.types.Operator):
@@ -94,3 +94,246 @@ def summary(sequence, source, target, seconds: float) -> str:
             f"{len(pairs)} of {source.shape.part_count} parts matched ({len(report['blended_parts'])} blend), "
             f"alignment {report['alignment']['candidate']}, w=1 within {worst:.3g} of the target parts, "
             f"engine {report['timings_ms']['total']:.0f} ms, total {1000 * seconds:.0f} ms")
+
+
+# ---- shape analysis (Jain et al. 2012 §3.1) --------------------------------------------
+
+class SHAPEBLEND_OT_analyze(bpy.types.Operator):
+    """Analyse the selected models (parts, samples, contacts, symmetry, part hierarchy) once and cache
+    the result in the .blend; show it on a coloured preview copy next to each model"""
+    bl_idname = "shapeblend.analyze"
+    bl_label = "Analyze"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    __annotations__ = {
+        "target": bpy.props.StringProperty(
+            name="Models", description="Object or collection names separated by ';' (empty: the selected objects)"),
+        **analysis_options(),
+    }
+
+    def execute(self, context):
+        start = time.perf_counter()
+        try:
+            models, skipped = pick_analysis_models(context, self.target)
+        except Error as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        settings = context.scene.shapeblend.analysis
+        use_file = settings.cache_next_to_blend
+        wm = context.window_manager
+        wm.progress_begin(0, 100)
+        results, failures = [], list(skipped)
+        try:
+            for number, model in enumerate(models):
+                def progress(fraction, _stage, number=number):
+                    wm.progress_update(int(100 * (number + fraction) / len(models)))
+                    return True
+                try:
+                    results.append((model, analysis_cache.get_or_analyze(context, model, self, use_file=use_file,
+                                                                         progress=progress)))
+                except Error as error:
+                    failures.append(f"'{model.name}': {error}" if model.name not in str(error) else str(error))
+        except BaseException:  # an unexpected failure: leave no mesh behind
+            for _model, cached in results:
+                bpy.data.meshes.remove(cached.read.mesh)
+            raise
+        finally:
+            wm.progress_end()
+        if not results:
+            self.report({'ERROR'}, "; ".join(failures))
+            return {'CANCELLED'}
+        _forget_deleted_models(settings)
+        lines = []
+        for number, (model, cached) in enumerate(results):
+            try:
+                preview = analysis_preview.build(context, cached.analysis, cached.read, model.name, colour=False,
+                                                 info={"from_cache": cached.from_cache, "cache_key": cached.key})
+            except BaseException:
+                for _model, later in results[number + 1:]:
+                    bpy.data.meshes.remove(later.read.mesh)
+                raise
+            line = analysis_summary(model.name, cached)
+            record_analysis(settings, model.name, cached, preview, line, time.perf_counter() - start)
+            lines.append(line)
+        settings.active_model = settings.models.find(results[0][0].name)  # the active object's model
+        for failure in failures:
+            self.report({'WARNING'}, f"not analysed: {failure}")
+        self.report({'INFO'}, " | ".join(lines) + f" ({1000 * (time.perf_counter() - start):.0f} ms in all)")
+        return {'FINISHED'}
+
+
+class SHAPEBLEND_OT_clear_analysis_cache(bpy.types.Operator):
+    """Forget the cached analyses (of the named model, or all of them): the next Analyze recomputes"""
+    bl_idname = "shapeblend.clear_analysis_cache"
+    bl_label = "Clear Analysis Cache"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    __annotations__ = {
+        "target": bpy.props.StringProperty(name="Model", description="Model name (empty: every cached analysis)"),
+    }
+
+    def execute(self, context):
+        removed = analysis_cache.clear(self.target or None)
+        self.report({'INFO'}, f"removed {removed} cached analys{'i' if removed == 1 else 'e'}s")
+        return {'FINISHED'}
+
+
+def pick_analysis_models(context, names: str = "") -> tuple[list, list]:
+    """The models to analyse and the reasons for what was left out.
+
+    names: object or collection names separated by ';' (each must exist and hold meshes). Without
+    names: the selected objects, a selected hierarchy being one model (children of a selected
+    object belong to it) and a selected preview standing for its model; selected objects that are
+    neither meshes nor parents of meshes are left out, and an error is raised when nothing is left."""
+    if names.strip():
+        models = [mesh_io.find_model(name.strip(), "model") for name in names.split(";") if name.strip()]
+        return _distinct(models), []
+    selected = list(context.selected_objects or [])
+    active = context.active_object
+    if active in selected:  # the active model first (the panel shows it)
+        selected.remove(active)
+        selected.insert(0, active)
+    if not selected:
+        raise InvalidInputError("nothing is selected: select the objects to analyse (a mesh, a parent of meshes), "
+                                "or give their names")
+    models, skipped, taken = [], [], set()
+    for ob in _preview_models(selected):
+        if isinstance(ob, str):  # a preview: its model, by name
+            if ob in bpy.data.objects or ob in bpy.data.collections:
+                models.append(mesh_io.find_model(ob, "model"))
+            continue
+        if any(parent in selected for parent in _parents(ob)):
+            continue  # part of a selected hierarchy
+        try:
+            models.append(mesh_io.model_of_object(ob, "selected object"))
+        except InvalidInputError as error:
+            skipped.append(str(error))
+    distinct = []
+    for model in _distinct(models):  # an object picked both alone and within a picked hierarchy: once
+        if not set(model.objects) & taken:
+            taken.update(model.objects)
+            distinct.append(model)
+    models = distinct
+    if not models:
+        raise InvalidInputError("; ".join(skipped) or "nothing to analyse among the selected objects")
+    return models, skipped
+
+
+def _preview_models(selected):
+    """`selected` with preview objects replaced by their model's name (once)."""
+    seen = set()
+    for ob in selected:
+        marker = ob.get(analysis_preview.MARKER)
+        if marker is not None and "model" in marker:
+            name = str(marker["model"])
+            if name not in seen:
+                seen.add(name)
+                yield name
+        else:
+            yield ob
+
+
+def _parents(ob):
+    while ob.parent is not None:
+        ob = ob.parent
+        yield ob
+
+
+def _distinct(models):
+    out, names = [], set()
+    for model in models:
+        if model.name not in names:
+            names.add(model.name)
+            out.append(model)
+    return out
+
+
+def analysis_summary(name: str, cached) -> str:
+    """One line per model: parts, contacts, symmetry, hierarchy, where the analysis came from."""
+    a = cached.analysis
+    symmetry = a.symmetry
+    pairs = sum(len(touching) for touching in a.adjacency) // 2
+    kind = symmetry["kind"]
+    sym = "no symmetry" if kind == "none" else f"{kind} symmetry (support {100 * symmetry['support']:.0f} %)"
+    timings = a.timings_ms
+    engine = (f"sampling {timings['sampling']:.0f}, contacts {timings['contacts']:.0f}, symmetry "
+              f"{timings['symmetry']:.0f}, hierarchy {timings['hierarchy']:.0f} ms")
+    if cached.from_cache:
+        source = (f"from cache ({'file next to the .blend' if cached.where == 'file' else '.blend'}, "
+                  f"{1000 * cached.seconds:.0f} ms; analysed in {timings['total']:.0f} ms: {engine})")
+    else:
+        source = f"analysed in {timings['total']:.0f} ms ({engine})"
+    return (f"'{name}': {a.part_count} parts, {pairs} contacts, {sym}, {len(a.hierarchy)} hierarchy levels, "
+            f"{source}")
+
+
+def record_analysis(settings, name: str, cached, preview, summary_line: str, seconds: float):
+    """Fills the panel's browsing state (props.ShapeblendAnalysedModel) for the model `name`."""
+    a = cached.analysis
+    item = settings.models.get(name)
+    if item is None:
+        item = settings.models.add()
+        item.name = name
+    item.preview = preview.preview
+    item.collection = preview.collection
+    item.cache_key = cached.key
+    item.from_cache = cached.from_cache
+    item.engine_ms = float(a.timings_ms["total"])
+    item.analysis_ms = 1000.0 * cached.seconds
+    item.total_ms = 1000.0 * seconds
+    item.summary = summary_line
+    item.part_count = a.part_count
+    symmetry = a.symmetry
+    item.symmetry = _symmetry_label(symmetry)
+    names = part_display_names(a)
+    item.nodes.clear()
+    levels = a.hierarchy
+    for level, nodes in enumerate(levels):
+        for index, node in enumerate(nodes):
+            row = item.nodes.add()
+            row.name = f"{level}.{index}"
+            row.level, row.index, row.parent = level, index, int(node["parent"])
+            row.children = " ".join(str(c) for c in node["children"])
+            row.parts = " ".join(str(p) for p in node["parts"])
+            row.part_names = _names_label([names[p] for p in node["parts"]])
+            row.symmetry = _symmetry_label(node["symmetry"])
+            row.area = float(node["area"])
+    item.level_count = len(levels)
+    if item.level > max(len(levels) - 1, 0):
+        item.level = max(len(levels) - 1, 0)
+    first = next((i for i, node in enumerate(item.nodes) if node.level == item.level), 0)
+    if item.active_node != first:
+        item.active_node = first  # its update colours the preview, the first node of the level highlighted
+    else:
+        analysis_preview.highlight_node(item)
+    return item
+
+
+def _forget_deleted_models(settings):
+    """Drops the panel's records, and the previews, of models deleted or renamed since they were analysed."""
+    for index in reversed(range(len(settings.models))):
+        name = settings.models[index].name
+        if name not in bpy.data.objects and name not in bpy.data.collections:
+            analysis_preview.remove(name)
+            settings.models.remove(index)
+
+
+def part_display_names(analysis) -> list[str]:
+    """A name for every part: the model's (objects, materials, vertex groups) or "part <p>"."""
+    names = analysis.part_names
+    return [names.get(int(label), f"part {p}") for p, label in enumerate(analysis.part_labels)]
+
+
+def _names_label(names: list[str], shown: int = 8) -> str:
+    """Up to `shown` names, then how many more (a root node may hold thousands of parts)."""
+    if len(names) <= shown:
+        return ", ".join(names)
+    return ", ".join(names[:shown]) + f" and {len(names) - shown} more"
+
+
+def _symmetry_label(symmetry) -> str:
+    kind = symmetry["kind"]
+    if kind == "none":
+        return "none"
+    detail = f" {symmetry['angle'] * 57.29577951308232:.0f}°" if kind == "rotation" else ""
+    return f"{kind}{detail} {100 * symmetry['support']:.0f} %"

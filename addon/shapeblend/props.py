@@ -1,4 +1,5 @@
-"""Settings of a morph: one definition shared by the operator and the panel's PropertyGroup."""
+"""Settings of a morph and of the shape analysis: one definition shared by each operator and the
+panel's PropertyGroup, plus the analysis browsing state (analysed models and their hierarchy nodes)."""
 from __future__ import annotations
 
 import bpy
@@ -44,6 +45,142 @@ def morph_options():
     }
 
 
+# ---- shape analysis (Jain et al. 2012 §3.1) ------------------------------------------
+
+#: The analysis' part sources: the morph's, plus the automatic segmentation of one-piece meshes.
+ANALYSIS_PART_SOURCES = PART_SOURCES + (
+    ('AUTOMATIC', "Automatic",
+     "Cut one-piece meshes such as characters into Part Count meaningful parts (CGAL's SDF segmentation; "
+     "slow on large meshes, closed manifold meshes only)"),
+)
+
+
+def analysis_options():
+    """The analyze operator's options (also the panel's analysis settings); the defaults are the
+    paper's values (shapeblend.analyze)."""
+    return {
+        "part_source": bpy.props.EnumProperty(name="Parts", items=ANALYSIS_PART_SOURCES, default='AUTO',
+                                              description="What makes a part"),
+        "part_count": bpy.props.IntProperty(
+            name="Part Count", default=6, min=1, max=100,
+            description="Number of parts of the automatic segmentation"),
+        "sample_spacing": bpy.props.FloatProperty(
+            name="Sample Spacing", default=1.0, min=0.05, max=50.0, precision=2, subtype='PERCENTAGE',
+            description="Distance between neighbouring samples, in % of the model's bounding-box diagonal "
+                        "(a part gets about area / spacing² samples, 8 to 4096)"),
+        "contact_distance": bpy.props.FloatProperty(
+            name="Contact Distance", default=0.1, min=0.001, max=10.0, precision=3, subtype='PERCENTAGE',
+            description="Samples closer than this (% of the bounding-box diagonal) to another part touch it "
+                        "(paper: 0.1 %)"),
+        "symmetry_support": bpy.props.FloatProperty(
+            name="Symmetry Support", default=80.0, min=1.0, max=100.0, precision=0, subtype='PERCENTAGE',
+            description="A symmetry is accepted when it maps at least this share of the parts onto "
+                        "similar parts (paper: 80 %)"),
+        "seed": bpy.props.IntProperty(name="Seed", default=0, min=0,
+                                      description="Seed of the sampling and of the symmetry search"),
+        "use_modifiers": bpy.props.BoolProperty(
+            name="Use Modifiers", default=True,
+            description="Analyse the meshes as shown (modifiers and shape keys applied); off: the base meshes"),
+    }
+
+
+def _get(options, name):
+    return options[name] if isinstance(options, dict) else getattr(options, name)
+
+
+def analyze_keywords(options) -> dict:
+    """shapeblend.analyze's keywords for the settings `options` (the operator, the panel's settings
+    or a dict with the names of analysis_options())."""
+    automatic = _get(options, "part_source") == 'AUTOMATIC'
+    return {
+        "segmentation": "automatic" if automatic else "given",
+        "part_count": int(_get(options, "part_count")),
+        "spacing": float(_get(options, "sample_spacing")) / 100.0,
+        "contact_distance": float(_get(options, "contact_distance")) / 100.0,
+        "symmetry_support": float(_get(options, "symmetry_support")) / 100.0,
+        "seed": int(_get(options, "seed")),
+    }
+
+
+def read_settings(options) -> tuple[str, bool]:
+    """mesh_io.read_model's (part_source, evaluated) for the settings `options`."""
+    part_source = _get(options, "part_source")
+    return ('AUTO' if part_source == 'AUTOMATIC' else part_source), bool(_get(options, "use_modifiers"))
+
+
+def _highlight_active_node(item, _context):
+    from . import analysis_preview  # bpy-side module; imported late to keep props light
+    analysis_preview.highlight_node(item)
+
+
+def _level_changed(item, _context):
+    if item.level_count and item.level > item.level_count - 1:
+        item.level = item.level_count - 1  # re-enters this callback once with a valid level
+        return
+    first = next((i for i, node in enumerate(item.nodes) if node.level == item.level), -1)
+    if first >= 0 and (item.active_node >= len(item.nodes) or item.nodes[item.active_node].level != item.level):
+        item.active_node = first  # highlights it
+
+
+class ShapeblendAnalysisNode(bpy.types.PropertyGroup):
+    """One node of an analysed model's part hierarchy (a row of the panel's list)."""
+    __annotations__ = {
+        "level": bpy.props.IntProperty(name="Level"),
+        "index": bpy.props.IntProperty(name="Index", description="Index of the node in its level"),
+        "parent": bpy.props.IntProperty(name="Parent", default=-1,
+                                        description="Index of the parent node in the previous level (-1: root)"),
+        "children": bpy.props.StringProperty(name="Children", description="Indices of the children in the next level"),
+        "parts": bpy.props.StringProperty(name="Parts", description="Part indices of the node, separated by spaces"),
+        "part_names": bpy.props.StringProperty(name="Part Names"),
+        "symmetry": bpy.props.StringProperty(name="Symmetry", description="The node's own symmetry"),
+        "area": bpy.props.FloatProperty(name="Area"),
+    }
+
+    def part_indices(self) -> list[int]:
+        return [int(p) for p in self.parts.split()]
+
+
+class ShapeblendAnalysedModel(bpy.types.PropertyGroup):
+    """An analysed model (`name`: the object or collection) with its preview and hierarchy."""
+    __annotations__ = {
+        "preview": bpy.props.PointerProperty(name="Preview", type=bpy.types.Object,
+                                             description="The copy of the model coloured by part"),
+        "collection": bpy.props.PointerProperty(name="Collection", type=bpy.types.Collection,
+                                                description="The collection of the preview objects"),
+        "cache_key": bpy.props.StringProperty(name="Cache Key"),
+        "from_cache": bpy.props.BoolProperty(name="From Cache",
+                                             description="The last analysis was loaded from the cache"),
+        "engine_ms": bpy.props.FloatProperty(name="Engine Time", description="Time the engine took (ms)"),
+        "analysis_ms": bpy.props.FloatProperty(
+            name="Analysis Time", description="Time the last run took to get the analysis: analysing, or loading "
+                                              "it from the cache (ms)"),
+        "total_ms": bpy.props.FloatProperty(name="Total Time", description="Time of the last run (ms)"),
+        "summary": bpy.props.StringProperty(name="Summary"),
+        "part_count": bpy.props.IntProperty(name="Parts"),
+        "symmetry": bpy.props.StringProperty(name="Symmetry"),
+        "level_count": bpy.props.IntProperty(name="Levels"),
+        "level": bpy.props.IntProperty(name="Level", min=0, default=0, update=_level_changed,
+                                       description="Hierarchy level shown in the list: 0 is the whole model, "
+                                                   "the last level its single parts"),
+        "nodes": bpy.props.CollectionProperty(type=ShapeblendAnalysisNode),
+        "active_node": bpy.props.IntProperty(name="Node", default=0, update=_highlight_active_node,
+                                             description="The node highlighted in the preview"),
+    }
+
+
+class ShapeblendAnalysisSettings(bpy.types.PropertyGroup):
+    """The panel's analysis settings and what it browses (scene.shapeblend.analysis)."""
+    __annotations__ = {
+        **analysis_options(),
+        "cache_next_to_blend": bpy.props.BoolProperty(
+            name="Cache Next to .blend", default=False,
+            description="Also keep the analyses in a folder next to the saved .blend file "
+                        "(<file>.shapeblend_cache); they are always stored inside the .blend"),
+        "models": bpy.props.CollectionProperty(type=ShapeblendAnalysedModel),
+        "active_model": bpy.props.IntProperty(name="Analysed Model", default=-1),
+    }
+
+
 def _poll_model(_self, ob):
     return ob.type in {'MESH', 'EMPTY'}
 
@@ -60,6 +197,7 @@ class ShapeblendSettings(bpy.types.PropertyGroup):
         "target_collection": bpy.props.PointerProperty(name="Target Collection", type=bpy.types.Collection,
                                                        description="Use a collection as the target instead"),
         **morph_options(),
+        "analysis": bpy.props.PointerProperty(type=ShapeblendAnalysisSettings),
     }
 
     def model_name(self, role: str) -> str:

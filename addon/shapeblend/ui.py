@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import bpy
 
-from .ops import SHAPEBLEND_OT_morph
-from .props import morph_options
+from . import analysis_preview
+from .ops import SHAPEBLEND_OT_analyze, SHAPEBLEND_OT_clear_analysis_cache, SHAPEBLEND_OT_morph
+from .props import analysis_options, morph_options
 from .shape_keys import MORPH_PROPERTY
 
 
@@ -41,3 +42,89 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             info = ob["shapeblend"]
             box.label(text=f"{info['source']} → {info['target']}", icon='SHAPEKEY_DATA')
             box.prop(ob, f'["{MORPH_PROPERTY}"]', text="Morph", slider=True)
+
+
+# ---- shape analysis ---------------------------------------------------------------------
+
+def active_analysed_model(context):
+    """The props.ShapeblendAnalysedModel of the active object (the model itself, one of its
+    objects, or one of its previews), else the last analysed model; None if there is none."""
+    settings = context.scene.shapeblend.analysis
+    models = settings.models
+    ob = context.active_object
+    if ob is not None:
+        marker = ob.get(analysis_preview.MARKER)
+        names = [str(marker["model"])] if marker is not None and "model" in marker else []
+        names.append(ob.name)
+        parent = ob.parent
+        while parent is not None:
+            names.append(parent.name)
+            parent = parent.parent
+        names.extend(collection.name for collection in ob.users_collection)
+        for name in names:
+            item = models.get(name)
+            if item is not None:
+                return item
+    if 0 <= settings.active_model < len(models):
+        return models[settings.active_model]
+    return None
+
+
+class SHAPEBLEND_UL_hierarchy(bpy.types.UIList):
+    """The nodes of one level of an analysed model's part hierarchy: their parts and symmetry."""
+    bl_idname = "SHAPEBLEND_UL_hierarchy"
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index=0, flt_flag=0):
+        row = layout.row(align=True)
+        leaf = not item.children
+        row.label(text=item.part_names or item.parts, icon='MESH_CUBE' if leaf else 'OUTLINER_COLLECTION')
+        row.label(text=item.symmetry, icon='MOD_MIRROR' if item.symmetry != "none" else 'BLANK1')
+
+    def filter_items(self, context, data, propname):
+        nodes = getattr(data, propname)
+        flags = [self.bitflag_filter_item if node.level == data.level else 0 for node in nodes]
+        return flags, []
+
+
+class SHAPEBLEND_PT_analysis(bpy.types.Panel):
+    """Shape analysis (Jain et al. 2012 §3.1): settings, the Analyze button, the part hierarchy."""
+    bl_label = "Analysis"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Shapeblend"
+    bl_parent_id = "SHAPEBLEND_PT_morph"
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.scene.shapeblend.analysis
+        column = layout.column()
+        column.prop(settings, "part_source")
+        if settings.part_source == 'AUTOMATIC':
+            column.prop(settings, "part_count")
+        for name in ("sample_spacing", "contact_distance", "symmetry_support", "seed", "use_modifiers",
+                     "cache_next_to_blend"):
+            column.prop(settings, name)
+        row = layout.row(align=True)
+        op = row.operator(SHAPEBLEND_OT_analyze.bl_idname, icon='VIEWZOOM')
+        for name in analysis_options():
+            setattr(op, name, getattr(settings, name))
+        row.operator(SHAPEBLEND_OT_clear_analysis_cache.bl_idname, text="", icon='TRASH')
+
+        item = active_analysed_model(context)
+        if item is None:
+            return
+        box = layout.box()
+        box.label(text=item.name, icon='FILE_CACHE' if item.from_cache else 'CHECKMARK')
+        box.label(text=f"{item.part_count} parts, symmetry {item.symmetry}, {item.level_count} levels")
+        if item.collection is not None:
+            box.prop(item.collection, "hide_viewport", text="Hide Preview")
+        box.prop(item, "level")
+        box.template_list(SHAPEBLEND_UL_hierarchy.bl_idname, "", item, "nodes", item, "active_node", rows=4)
+        if 0 <= item.active_node < len(item.nodes):
+            node = item.nodes[item.active_node]
+            column = box.column(align=True)
+            column.label(text=f"Node {node.level}.{node.index}: {node.part_names}")
+            column.label(text=f"Symmetry {node.symmetry}, area {node.area:.4g}")
+        space = context.space_data
+        if space is not None and getattr(space, "type", None) == 'VIEW_3D' and space.shading.type == 'SOLID':
+            box.prop(space.shading, "color_type", text="Solid Colours")

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -82,6 +83,15 @@ bool PointIndex::any_within(const Vector3& query, double radius) const {
     const CGAL::Fuzzy_sphere<Impl::Traits> sphere(to_point(query), radius, 0.0,
                                                   Impl::Traits(CGAL::make_property_map(std::as_const(impl_->points))));
     return static_cast<bool>(impl_->tree->search_any_point(sphere));
+}
+
+void PointIndex::within(const Vector3& query, double radius, std::vector<int>& out) const {
+    if (impl_->points.empty()) return;
+    const CGAL::Fuzzy_sphere<Impl::Traits> sphere(to_point(query), radius, 0.0,
+                                                  Impl::Traits(CGAL::make_property_map(std::as_const(impl_->points))));
+    std::vector<std::size_t> found;
+    impl_->tree->search(std::back_inserter(found), sphere);
+    for (const std::size_t i : found) out.push_back(static_cast<int>(i));
 }
 
 // ---- SurfaceIndex: AABB tree over triangles ----------------------------------------------

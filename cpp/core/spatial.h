@@ -2,6 +2,7 @@
 /// Spatial indices wrapping CGAL: a kd-tree over points and an AABB tree over triangles.
 /// CGAL's headers stay inside spatial.cpp.
 #include <memory>
+#include <vector>
 
 #include "core/types.h"
 
@@ -28,6 +29,8 @@ public:
     /// Whether some point lies within `radius` of the query (stops at the first one found, so it
     /// is cheaper than `nearest` whenever only the yes/no matters).
     bool any_within(const Vector3& query, double radius) const;
+    /// Rows of all points within `radius` of the query (in no particular order), appended to `out`.
+    void within(const Vector3& query, double radius, std::vector<int>& out) const;
     int size() const;
 
 private:

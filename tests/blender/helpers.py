@@ -175,3 +175,36 @@ def snapshot(ob) -> dict:
 def ids() -> dict:
     """Names of the data-blocks a morph may create or leave behind."""
     return {kind: sorted(getattr(bpy.data, kind).keys()) for kind in ("objects", "meshes", "shape_keys", "actions")}
+
+
+# ---- shape analysis -------------------------------------------------------------------
+
+def run_analysis(target: str = "", **options):
+    """bpy.ops.shapeblend.analyze (of `target`, else of the selection); returns the panel's record of the
+    active analysed model (props.ShapeblendAnalysedModel), whose from_cache says where it came from."""
+    result = bpy.ops.shapeblend.analyze(target=target, **options)
+    assert result == {'FINISHED'}
+    settings = bpy.context.scene.shapeblend.analysis
+    name = target.split(";")[0].strip() if target else None
+    return settings.models[name] if name else settings.models[settings.active_model]
+
+
+def face_colours(mesh, attribute: str) -> np.ndarray:
+    """(F, 4) colour of each face from a corner colour attribute (asserting one colour per face)."""
+    corners = np.empty(len(mesh.loops) * 4, dtype=np.float32)
+    mesh.color_attributes[attribute].data.foreach_get("color", corners)
+    corners = corners.reshape(-1, 4)
+    starts = np.empty(len(mesh.polygons), dtype=np.int32)
+    sizes = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("loop_start", starts)
+    mesh.polygons.foreach_get("loop_total", sizes)
+    faces = corners[starts]
+    assert np.array_equal(np.repeat(faces, sizes, axis=0), corners[np.concatenate(
+        [np.arange(s, s + n) for s, n in zip(starts, sizes)])]), "a face has corners of different colours"
+    return faces
+
+
+def all_ids() -> dict:
+    """ids() plus the other data-blocks an analysis may create (cache texts, collections, materials)."""
+    kinds = ("objects", "meshes", "shape_keys", "actions", "texts", "collections", "materials")
+    return {kind: sorted(getattr(bpy.data, kind).keys()) for kind in kinds}

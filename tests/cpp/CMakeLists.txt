@@ -14,7 +14,13 @@ add_executable(shapeblend_tests
   test_vertex_correspondence.cpp
   test_relink.cpp
   test_vertex_blend.cpp
-  test_mesh_file.cpp)
+  test_mesh_file.cpp
+  test_sampling.cpp
+  test_contacts.cpp
+  test_hierarchy.cpp
+  test_segmentation.cpp
+  test_symmetry.cpp
+  test_shape_analysis.cpp)
 target_include_directories(shapeblend_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shapeblend_tests PRIVATE SHAPEBLEND_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shapeblend_tests PRIVATE shapeblend_engine shapeblend_warnings GTest::gtest_main)
