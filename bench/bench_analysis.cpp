@@ -10,7 +10,7 @@
 ///                                from ≈ 12 k triangles / 11 parts to ≈ 2.5 M triangles / 572 parts;
 ///   Segmentation/<organic>       sdf_segmentation of the closed models of $SHAPEBLEND_DATA/organic.
 /// Counters: triangles, parts, samples, contacts, levels; the analysis's own stage times (ms);
-/// peak_rss_MB, the process's peak resident memory after the case (cases run smallest first).
+/// peak_rss_MB, the process's peak resident memory after the case (Fleet cases run smallest first).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -85,7 +85,6 @@ void run_segmentation(benchmark::State& state, const fs::path& path) {
     for (const auto label : labels) segments = std::max(segments, label + 1);
     state.counters["faces"] = shape.face_count();
     state.counters["segments"] = static_cast<double>(segments);
-    state.counters["peak_rss_MB"] = peak_rss_mb();
 }
 
 const bool registered = [] {
@@ -108,7 +107,8 @@ const bool registered = [] {
                                      [path](benchmark::State& state) { run_segmentation(state, path); })
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime()
-            ->Iterations(1);
+            ->Iterations(1)
+            ->Repetitions(1);
     }
     return true;
 }();

@@ -1,10 +1,11 @@
-"""Markdown summary of the benchmark results against seed 000 §7 (run by bench/run.sh).
+"""Markdown summary of the benchmark results against the papers (run by bench/run.sh).
 
-    python3 bench/summary.py ENGINE_JSON [BLENDER_JSON] [--source TEXT]
+    python3 bench/summary.py ENGINE_JSON [BLENDER_JSON] [--analysis ANALYSIS_JSON] [--source TEXT]
 
 ENGINE_JSON: Google Benchmark's --benchmark_out (JSON) of bench_vertex_blend; medians of the
 repetitions are used when there are several. BLENDER_JSON: the --json output of bench_blender.py
-(optional: left out or missing, the Blender table says so). Standard library only.
+(optional: left out or missing, the Blender table says so). ANALYSIS_JSON: bench_analysis's
+--benchmark_out (against seed 001 §5). Standard library only.
 """
 from __future__ import annotations
 
@@ -14,6 +15,8 @@ import sys
 
 PAPER = {"total": 970.0, "match": 90.0, "blend": 630.0, "relink": 70.0}  # ms, seed 000 §7
 PAPER_VERTICES = (7 * 710, 11 * 560)  # "7 and 11 parts ... about 710 and 560 vertices per part"
+PAPER_ANALYSIS_S = 10.0  # seed 001 §5: a robot of about 2.5 M polygons analysed in about 10 s
+SYMMETRY_KINDS = {0: "none", 1: "reflection", 2: "translation", 3: "rotation"}
 
 
 def engine_rows(path: str):
@@ -106,11 +109,45 @@ def blender_table(path: str | None) -> list[str]:
     return out
 
 
+def analysis_table(path: str | None) -> list[str]:
+    if not path or not os.path.isfile(path):
+        return ["(the analysis benchmark did not run or wrote no results)"]
+    rows, _context = engine_rows(path)
+    fleet = [(n, r) for n, r in rows if n.startswith("Fleet/") and "error" not in r]
+    out = ["| case | triangles | parts | samples | contacts | symmetry | levels | sampling | contacts "
+           "| symmetry | hierarchy | **total** | µs / triangle | peak memory | vs paper (≈10 s for 2.5 M) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+           f"| seed 001 §5, the paper's robot | ≈2.5 M polygons | — | — | — | — | — | — | — | — | — "
+           f"| **{1000 * PAPER_ANALYSIS_S:.0f}** | {1e6 * PAPER_ANALYSIS_S / 2.5e6:.1f} | — | 1× |"]
+    for name, r in fleet:
+        copies, _, level = name[len("Fleet/airliners:"):].partition("/subdiv:")
+        total, triangles = r["total_ms"], r["triangles"]
+        out.append(
+            f"| {copies} airliner{'s' if copies != '1' else ''}, subdivided {level}× | {triangles / 1e3:.0f} k "
+            f"| {int(r['parts'])} | {int(r['samples'])} | {int(r['contacts'])} "
+            f"| {SYMMETRY_KINDS.get(int(r['symmetry']), '?')} | {int(r['levels'])} | {fmt(r['sampling_ms'])} "
+            f"| {fmt(r['contacts_ms'])} | {fmt(r['symmetry_ms'])} | {fmt(r['hierarchy_ms'])} | **{fmt(total)}** "
+            f"| {1000 * total / triangles:.2f} | {r['peak_rss_MB']:.0f} MB "
+            f"| {f'{1000 * PAPER_ANALYSIS_S / total:.0f}× faster' if triangles >= 2e6 else '—'} |")
+    segmentation = [(n, r) for n, r in rows if n.startswith("Segmentation/") and "error" not in r]
+    if segmentation:
+        out += ["", "Automatic segmentation of one-piece meshes (CGAL's SDF, 6 parts; not in the totals above), "
+                "one run each:", "", "| model | faces | parts | time |", "|---|---|---|---|"]
+        for name, r in segmentation:
+            model = name.partition("/")[2].partition("/")[0]  # without "/iterations:1/repeats:1"
+            out.append(f"| {model} | {int(r['faces'])} | {int(r['segments'])} | {fmt(r['real_time'])} ms |")
+    return out
+
+
 def main(argv):
-    source = None
+    source = analysis = None
     if "--source" in argv:
         i = argv.index("--source")
         source = argv[i + 1]
+        argv = argv[:i] + argv[i + 2:]
+    if "--analysis" in argv:
+        i = argv.index("--analysis")
+        analysis = argv[i + 1]
         argv = argv[:i] + argv[i + 2:]
     if not argv:
         sys.exit(__doc__)
@@ -131,6 +168,13 @@ def main(argv):
     lines += engine_table(rows)
     lines += ["", "**Blender end to end** (`bench/bench_blender.py`)", ""]
     lines += blender_table(argv[1] if len(argv) > 1 else None)
+    lines += ["", "### Shape analysis against seed 001 §5", "",
+              "**Engine** (`bench/bench_analysis`, C++ Release, `analyze` with the defaults: given parts, "
+              "spacing 1 % of the diagonal, 32–4096 samples per part, contacts at 0.1 %, 400 RANSAC trials "
+              "per symmetry kind; median of 3 repetitions, ms; memory = the process's peak resident set after "
+              "the case, cases run smallest first). Inputs: copies of the sample airliner (11 parts) in rows "
+              "of eight, every polygon split into four 0 or 1 times.", ""]
+    lines += analysis_table(analysis)
     print("\n".join(lines))
 
 

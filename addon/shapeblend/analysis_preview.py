@@ -155,7 +155,7 @@ def _contacts_objects(analysis, name, collection, created):
     ob.show_in_front = True  # contacts lie where parts meet, mostly hidden inside the model
     if not len(points):
         return ob, None
-    radius = 0.01 * float(analysis.diagonal)
+    radius = 0.004 * float(analysis.diagonal)  # small: hundreds of contacts on an aircraft
     marker_mesh = bpy.data.meshes.new(f"{name}_contact_marker")
     created.append(marker_mesh)
     vertices, faces = _octahedron(radius)

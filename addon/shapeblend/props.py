@@ -62,12 +62,12 @@ def analysis_options():
         "part_source": bpy.props.EnumProperty(name="Parts", items=ANALYSIS_PART_SOURCES, default='AUTO',
                                               description="What makes a part"),
         "part_count": bpy.props.IntProperty(
-            name="Part Count", default=6, min=1, max=100,
+            name="Part Count", default=6, min=1, max=64,
             description="Number of parts of the automatic segmentation"),
         "sample_spacing": bpy.props.FloatProperty(
             name="Sample Spacing", default=1.0, min=0.05, max=50.0, precision=2, subtype='PERCENTAGE',
             description="Distance between neighbouring samples, in % of the model's bounding-box diagonal "
-                        "(a part gets about area / spacing² samples, 8 to 4096)"),
+                        "(a part gets about area / spacing² samples, 32 to 4096)"),
         "contact_distance": bpy.props.FloatProperty(
             name="Contact Distance", default=0.1, min=0.001, max=10.0, precision=3, subtype='PERCENTAGE',
             description="Samples closer than this (% of the bounding-box diagonal) to another part touch it "

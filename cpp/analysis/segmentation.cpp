@@ -22,6 +22,8 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <map>
+#include <set>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -172,6 +174,84 @@ std::vector<std::size_t> segment_mesh(const Shape& shape, Mesh& mesh, const SdfS
     return segments;
 }
 
+/// The SDF clusters fall apart into more connected regions than clusters (the man of the tests: 6
+/// clusters, 25 regions: eyes, ears, hands, feet). While there are more regions than `part_count`,
+/// the smallest region by area joins the neighbour it shares the longest boundary with, so small
+/// pieces go to the limb they sit on and the result has `part_count` parts where the surface is
+/// connected (regions of separate pieces of surface cannot join). `sets` holds the regions (over
+/// polygons) and receives the merges; `neighbours` are polygon pairs across an edge.
+void merge_smallest_regions(const Shape& shape, const Triangulation& triangulation,
+                            const std::vector<std::pair<int, int>>& neighbours, int part_count, DisjointSets& sets) {
+    const int face_count = shape.face_count();
+    std::vector<double> area(static_cast<std::size_t>(face_count), 0.0);
+    for (Eigen::Index t = 0; t < triangulation.triangles.rows(); ++t) {
+        const Eigen::RowVector3d a = shape.vertices.row(triangulation.triangles(t, 0)),
+                                 b = shape.vertices.row(triangulation.triangles(t, 1)),
+                                 c = shape.vertices.row(triangulation.triangles(t, 2));
+        area[static_cast<std::size_t>(triangulation.face[static_cast<std::size_t>(t)])] += 0.5 * (b - a).cross(c - a).norm();
+    }
+    std::map<int, double> region_area;  // root -> area
+    for (int f = 0; f < face_count; ++f) region_area[sets.find(f)] += area[static_cast<std::size_t>(f)];
+    if (static_cast<int>(region_area.size()) <= part_count) return;
+    // Boundary length between regions: the polygons of a neighbour pair share an edge; its length is
+    // that of the shortest side of the pair's first polygon that the second polygon also has.
+    auto shared_edge_length = [&](int f, int g) {
+        const int begin = shape.face_offsets[f], end = shape.face_offsets[f + 1];
+        const int gbegin = shape.face_offsets[g], gend = shape.face_offsets[g + 1];
+        double best = 0.0;
+        for (int i = begin; i < end; ++i) {
+            const int a = shape.face_indices[i], b = shape.face_indices[i + 1 < end ? i + 1 : begin];
+            for (int j = gbegin; j < gend; ++j) {
+                const int c = shape.face_indices[j], d = shape.face_indices[j + 1 < gend ? j + 1 : gbegin];
+                if ((a == d && b == c) || (a == c && b == d))
+                    best = std::max(best, (shape.vertices.row(a) - shape.vertices.row(b)).norm());
+            }
+        }
+        return best;
+    };
+    std::map<std::pair<int, int>, double> boundary;  // (root, root), first < second -> length
+    for (const auto& [f, g] : neighbours) {
+        const int a = sets.find(f), b = sets.find(g);
+        if (a != b) boundary[{std::min(a, b), std::max(a, b)}] += shared_edge_length(f, g);
+    }
+    std::map<int, std::map<int, double>> touching;  // root -> {neighbour root -> length}
+    for (const auto& [pair, length] : boundary) {
+        touching[pair.first][pair.second] += length;
+        touching[pair.second][pair.first] += length;
+    }
+    std::set<std::pair<double, int>> by_area;  // regions that can merge, smallest first
+    for (const auto& [root, a] : region_area)
+        if (touching.count(root)) by_area.emplace(a, root);
+    int count = static_cast<int>(region_area.size());
+    while (count > part_count && !by_area.empty()) {
+        const int small = by_area.begin()->second;
+        by_area.erase(by_area.begin());
+        std::map<int, double>& around = touching[small];
+        const int into = std::max_element(around.begin(), around.end(), [](const auto& x, const auto& y) {
+                             return x.second < y.second || (x.second == y.second && x.first > y.first);
+                         })->first;
+        by_area.erase({region_area[into], into});
+        sets.unite(small, into);
+        const int root = sets.find(small), gone = root == small ? into : small;
+        region_area[root] = region_area[small] + region_area[into];
+        region_area.erase(gone);
+        std::map<int, double> merged = std::move(touching[small]);
+        for (const auto& [n, length] : touching[into]) merged[n] += length;
+        touching.erase(small), touching.erase(into);
+        merged.erase(small), merged.erase(into);
+        for (const auto& [n, length] : merged) {
+            std::map<int, double>& theirs = touching[n];
+            theirs.erase(small), theirs.erase(into);
+            theirs[root] = length;
+        }
+        if (!merged.empty()) {
+            touching[root] = std::move(merged);
+            by_area.emplace(region_area[root], root);
+        }
+        --count;
+    }
+}
+
 }  // namespace
 
 std::vector<std::int64_t> sdf_segmentation(const Shape& shape, const SdfSegmentationOptions& options) {
@@ -261,11 +341,12 @@ std::vector<std::int64_t> sdf_segmentation(const Shape& shape, const SdfSegmenta
             }
         }
     }
-    // Connected regions of one segment (a polygon's majority can cut a triangle-level region),
-    // numbered 0.. in order of their first face.
+    // Connected regions of one segment (a polygon's majority can cut a triangle-level region).
     DisjointSets sets(face_count);
     for (const auto& [a, b] : neighbours)
         if (label[static_cast<std::size_t>(a)] == label[static_cast<std::size_t>(b)]) sets.unite(a, b);
+    merge_smallest_regions(shape, triangulation, neighbours, options.part_count, sets);
+    // Numbered 0.. in order of their first face.
     std::vector<std::int64_t> region_of_root(static_cast<std::size_t>(face_count), -1);
     std::vector<std::int64_t> result(static_cast<std::size_t>(face_count));
     std::int64_t next = 0;

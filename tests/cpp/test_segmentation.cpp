@@ -297,15 +297,15 @@ TEST(SdfSegmentation, HandGetsFingersAndRespondsToPartCount) {
     const Shape hand = read_shape(organic("hand.off"));
     // The hand is a fist. CGAL's default smoothing (0.26) keeps the curled fingers together: fist,
     // thumb and the ball of the thumb. A lighter smoothing cuts the fingers apart, and then the
-    // number of clusters controls how finely.
+    // number of clusters controls how finely (tests/python/test_analysis.py runs the same
+    // optimized in CI, with the man cut into head, body, arms and legs).
     const Labels fist = sdf_segmentation(hand);
     expect_valid_labels(hand, fist);
     EXPECT_GE(label_count(fist), 3);
     const Labels fingers = sdf_segmentation(hand, {.part_count = 6, .smoothing_lambda = 0.1});
     expect_valid_labels(hand, fingers);
-    EXPECT_GE(label_count(fingers), 4);
-    const int few = label_count(sdf_segmentation(hand, {.part_count = 2, .smoothing_lambda = 0.1}));
-    EXPECT_LT(few, label_count(fingers));
+    EXPECT_EQ(label_count(fingers), 6);  // more regions than clusters: the smallest merged away
+    EXPECT_EQ(label_count(sdf_segmentation(hand, {.part_count = 2, .smoothing_lambda = 0.1})), 2);
 }
 
 }  // namespace

@@ -15,7 +15,9 @@ from hypothesis import strategies as st
 import shapeblend
 from shapeblend import _core, samples
 
-PLANES = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "planes"
+DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data"
+PLANES = DATA / "planes"
+ORGANIC = DATA / "organic"
 SCALE = float(os.environ.get("SHAPEBLEND_FUZZ_SCALE", "1"))
 
 
@@ -433,3 +435,40 @@ def test_every_plane_analyses_and_mirrors_about_a_plane_through_the_fuselage(pat
     for level in a.hierarchy:
         assert sorted(p for node in level for p in node["parts"]) == list(range(a.part_count))
     assert_same(shapeblend.load_analysis(a.to_bytes(), shape), a)
+
+
+# ------------------------------------------------------------------------------ characters
+
+def _organic(name: str) -> shapeblend.Shape:
+    path = ORGANIC / f"{name}.off"
+    if not path.is_file():
+        pytest.skip(f"{path} is absent")
+    return shapeblend.read_mesh(path)
+
+
+def test_the_man_is_cut_into_head_body_arms_and_legs():
+    man = _organic("man")  # Z up, X across the body, feet at z = -0.5
+    a = shapeblend.analyze(man, segmentation="automatic", part_count=6)
+    assert a.part_count == 6
+    centres = np.array([frame["centre"] for frame in a.frames])
+    share = np.asarray(a.areas) / np.sum(a.areas)
+    head, body = int(np.argmax(centres[:, 2])), int(np.argmax(share))
+    assert centres[head, 2] > 0.35 and share[head] < 0.15  # a small part at the top
+    assert abs(centres[body, 0]) < 0.05 and -0.1 < centres[body, 2] < 0.35  # the largest in the middle
+    limbs = [p for p in range(6) if p not in (head, body)]
+    arms = [p for p in limbs if centres[p, 2] > 0.0]
+    legs = [p for p in limbs if centres[p, 2] < 0.0]
+    assert len(arms) == 2 and len(legs) == 2
+    for pair in (arms, legs):  # one on each side
+        assert np.sign(centres[pair[0], 0]) == -np.sign(centres[pair[1], 0])
+        assert min(abs(centres[pair, 0])) > 0.08
+
+
+def test_the_hand_part_count_controls_how_finely_it_is_cut():
+    hand = _organic("hand")
+    fist = shapeblend.analyze(hand, segmentation="automatic", max_samples=64)  # CGAL's smoothing 0.26
+    fingers = shapeblend.analyze(hand, segmentation="automatic", part_count=6, smoothing=0.1, max_samples=64)
+    few = shapeblend.analyze(hand, segmentation="automatic", part_count=2, smoothing=0.1, max_samples=64)
+    assert 3 <= fist.part_count <= 6 and fingers.part_count == 6 and few.part_count == 2
+    assert np.array_equal(fingers.face_parts, shapeblend.analyze(
+        hand, segmentation="automatic", part_count=6, smoothing=0.1, max_samples=64).face_parts)
