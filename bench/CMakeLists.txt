@@ -34,3 +34,10 @@ target_compile_definitions(bench_analysis PRIVATE
   SHAPEBLEND_BENCH_SAMPLES_DIR="${_samples_dir}"
   SHAPEBLEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_analysis shapeblend_bench_samples)
+
+add_executable(bench_recombine bench_recombine.cpp)
+target_link_libraries(bench_recombine PRIVATE shapeblend_engine shapeblend_warnings benchmark::benchmark_main)
+target_compile_definitions(bench_recombine PRIVATE
+  SHAPEBLEND_BENCH_SAMPLES_DIR="${_samples_dir}"
+  SHAPEBLEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(bench_recombine shapeblend_bench_samples)

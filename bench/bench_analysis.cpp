@@ -24,29 +24,6 @@ namespace {
 
 using namespace shapeblend::bench;
 
-/// `copies` airliners side by side in rows of eight, mirror-symmetric as a whole.
-const Shape& fleet(int copies, int levels) {
-    return cached("fleet/" + std::to_string(copies) + "/" + std::to_string(levels), [&] {
-        const Shape& one = sample("airliner", levels);
-        std::vector<double> xyz;
-        std::vector<std::int64_t> indices, offsets{0}, parts;
-        const int rows = (copies + 7) / 8;
-        for (int c = 0; c < copies; ++c) {
-            const double x = 50.0 * (c / 8 - 0.5 * (rows - 1)), z = 45.0 * (c % 8 - 0.5 * (std::min(copies, 8) - 1));
-            const auto base = static_cast<std::int64_t>(xyz.size() / 3);
-            for (Eigen::Index v = 0; v < one.vertices.rows(); ++v)
-                xyz.insert(xyz.end(), {one.vertices(v, 0) + x, one.vertices(v, 1), one.vertices(v, 2) + z});
-            for (int f = 0; f < one.face_count(); ++f) {
-                for (int i = one.face_offsets[f]; i < one.face_offsets[f + 1]; ++i) indices.push_back(base + one.face_indices[i]);
-                offsets.push_back(static_cast<std::int64_t>(indices.size()));
-                parts.push_back(c * one.part_count() + one.face_parts[f]);
-            }
-        }
-        const Eigen::Map<const shapeblend::RowMatrixX3d> V(xyz.data(), static_cast<Eigen::Index>(xyz.size() / 3), 3);
-        return shapeblend::make_shape("fleet", V, indices, offsets, parts);
-    });
-}
-
 double peak_rss_mb() {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
@@ -54,7 +31,7 @@ double peak_rss_mb() {
 }
 
 void run_analysis(benchmark::State& state, int copies, int levels) {
-    const Shape& shape = fleet(copies, levels);
+    const Shape& shape = fleet("airliner", copies, levels);
     shapeblend::ShapeAnalysis analysis = shapeblend::analyze(shape);  // warm-up, and the counters' source
     for (auto _ : state) {
         analysis = shapeblend::analyze(shape);

@@ -91,4 +91,28 @@ inline const Shape& plane(const std::string& name) {
     return cached(path.string(), [&] { return read_shape_file(path); });
 }
 
+/// `copies` of the sample `name` (subdivided `levels` times) in rows of eight, 50 × 45 units apart
+/// (mirror-symmetric as a whole), each copy's parts its own.
+inline const Shape& fleet(const std::string& name, int copies, int levels) {
+    return cached("fleet/" + name + "/" + std::to_string(copies) + "/" + std::to_string(levels), [&] {
+        const Shape& one = sample(name, levels);
+        std::vector<double> xyz;
+        std::vector<std::int64_t> indices, offsets{0}, parts;
+        const int rows = (copies + 7) / 8;
+        for (int c = 0; c < copies; ++c) {
+            const double x = 50.0 * (c / 8 - 0.5 * (rows - 1)), z = 45.0 * (c % 8 - 0.5 * (std::min(copies, 8) - 1));
+            const auto base = static_cast<std::int64_t>(xyz.size() / 3);
+            for (Eigen::Index v = 0; v < one.vertices.rows(); ++v)
+                xyz.insert(xyz.end(), {one.vertices(v, 0) + x, one.vertices(v, 1), one.vertices(v, 2) + z});
+            for (int f = 0; f < one.face_count(); ++f) {
+                for (int i = one.face_offsets[f]; i < one.face_offsets[f + 1]; ++i) indices.push_back(base + one.face_indices[i]);
+                offsets.push_back(static_cast<std::int64_t>(indices.size()));
+                parts.push_back(c * one.part_count() + one.face_parts[f]);
+            }
+        }
+        const Eigen::Map<const RowMatrixX3d> V(xyz.data(), static_cast<Eigen::Index>(xyz.size() / 3), 3);
+        return make_shape(name + " fleet", V, indices, offsets, parts);
+    });
+}
+
 }  // namespace shapeblend::bench

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The benchmarks in one command (./dev.sh bench calls it; run it from anywhere):
-#   1. builds bench/bench_vertex_blend and bench/bench_analysis in Release (build/bench; Ninja when available),
-#   2. runs the engine benchmarks (Google Benchmark; JSON in build/bench/results/engine.json and
-#      analysis.json: the vertex blend, the shape analysis),
-#   3. runs the Blender end-to-end benchmark (needs `blender` and the add-on installed in
-#      Blender's user add-on folder; JSON in build/bench/results/blender.json),
+#   1. builds bench/bench_vertex_blend, bench_analysis and bench_recombine in Release (build/bench;
+#      Ninja when available),
+#   2. runs the engine benchmarks (Google Benchmark; JSON in build/bench/results/engine.json,
+#      analysis.json and recombine.json: the vertex blend, the shape analysis, the recombination),
+#   3. runs the Blender end-to-end benchmarks (needs `blender` and the add-on installed in
+#      Blender's user add-on folder; JSON in build/bench/results/blender.json and
+#      blender_recombine.json: the vertex-blend operator, the recombination at 2.5 M triangles),
 #   4. prints a Markdown summary against the papers (seed 000 §7: 970 = 90 + 630 + 70 ms; seed 001
 #      §5: a 2.5 M-polygon robot analysed in about 10 s), also written to build/bench/results/summary.md.
 # Knobs (environment): SHAPEBLEND_BENCH_MIN_TIME (seconds per case and repetition, default 0.2),
@@ -29,7 +31,7 @@ PYTHON=$(command -v python3 || echo /usr/bin/python3)
 
 step() { printf '\n==> %s\n' "$*"; }
 mkdir -p "$RESULTS"
-rm -f "$RESULTS/engine.json" "$RESULTS/analysis.json" "$RESULTS/blender.json" "$RESULTS/summary.md"
+rm -f "$RESULTS"/*.json "$RESULTS/summary.md"
 
 # What is measured: the commit and whether the engine's sources differ from it (read-only git).
 SOURCE="working tree (no git)"
@@ -50,7 +52,7 @@ GENERATOR=()
 if [ ! -f "$BUILD/CMakeCache.txt" ] && command -v ninja >/dev/null; then GENERATOR=(-G Ninja); fi
 cmake -S . -B "$BUILD" "${GENERATOR[@]}" -DCMAKE_BUILD_TYPE=Release -DSHAPEBLEND_BUILD_BENCHMARKS=ON \
       -DSHAPEBLEND_BUILD_PYTHON=OFF >"$BUILD/configure.log" 2>&1 || { cat "$BUILD/configure.log"; exit 1; }
-cmake --build "$BUILD" --target bench_vertex_blend bench_analysis >"$BUILD/build.log" 2>&1 ||
+cmake --build "$BUILD" --target bench_vertex_blend bench_analysis bench_recombine >"$BUILD/build.log" 2>&1 ||
   { cat "$BUILD/build.log"; exit 1; }
 
 step "engine benchmark: vertex blend (min time ${MIN_TIME}s, $REPETITIONS repetitions; medians in the summary)"
@@ -62,6 +64,11 @@ step "engine benchmark: shape analysis (3 repetitions; the segmentations once)"
 "$BUILD/bench/bench_analysis" --benchmark_filter="$FILTER" --benchmark_min_time="$MIN_TIME" \
   --benchmark_repetitions=3 --benchmark_display_aggregates_only=true \
   --benchmark_counters_tabular=true --benchmark_out="$RESULTS/analysis.json" --benchmark_out_format=json
+
+step "engine benchmark: recombination (3 repetitions)"
+"$BUILD/bench/bench_recombine" --benchmark_filter="$FILTER" --benchmark_min_time="$MIN_TIME" \
+  --benchmark_repetitions=3 --benchmark_display_aggregates_only=true \
+  --benchmark_counters_tabular=true --benchmark_out="$RESULTS/recombine.json" --benchmark_out_format=json
 
 step "Blender end-to-end benchmark ($RUNS runs per case)"
 status=0
@@ -83,9 +90,12 @@ else
   "$BLENDER" -b --factory-startup --python-exit-code 1 --python bench/bench_blender.py -- \
     --runs "$RUNS" --pair "$PAIR" --json "$RESULTS/blender.json" 2>&1 | grep -v '^Info: Morph ' || status=$?
   [ "$status" -eq 0 ] || echo "the Blender benchmark failed (exit status $status); see the messages above" >&2
+  step "Blender recombination benchmark (2.5 M triangles per model)"
+  "$BLENDER" -b --factory-startup --python-exit-code 1 --python bench/bench_blender_recombine.py -- \
+    --runs 3 --json "$RESULTS/blender_recombine.json" || status=$?
 fi
 
 step "summary (Markdown, also in $RESULTS/summary.md)"
 "$PYTHON" bench/summary.py "$RESULTS/engine.json" "$RESULTS/blender.json" --analysis "$RESULTS/analysis.json" \
-  --source "$SOURCE" | tee "$RESULTS/summary.md"
+  --recombine "$RESULTS/recombine.json" --blender-recombine "$RESULTS/blender_recombine.json" --source "$SOURCE" | tee "$RESULTS/summary.md"
 exit "$status"

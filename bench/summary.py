@@ -1,11 +1,13 @@
 """Markdown summary of the benchmark results against the papers (run by bench/run.sh).
 
-    python3 bench/summary.py ENGINE_JSON [BLENDER_JSON] [--analysis ANALYSIS_JSON] [--source TEXT]
+    python3 bench/summary.py ENGINE_JSON [BLENDER_JSON] [--analysis ANALYSIS_JSON] [--recombine RECOMBINE_JSON]
+                             [--blender-recombine BLENDER_RECOMBINE_JSON] [--source TEXT]
 
 ENGINE_JSON: Google Benchmark's --benchmark_out (JSON) of bench_vertex_blend; medians of the
 repetitions are used when there are several. BLENDER_JSON: the --json output of bench_blender.py
 (optional: left out or missing, the Blender table says so). ANALYSIS_JSON: bench_analysis's
---benchmark_out (against seed 001 §5). Standard library only.
+--benchmark_out (against seed 001 §5); RECOMBINE_JSON: bench_recombine's, BLENDER_RECOMBINE_JSON:
+bench_blender_recombine.py's --json (against seed 001 §5's synthesis figures). Standard library only.
 """
 from __future__ import annotations
 
@@ -139,16 +141,50 @@ def analysis_table(path: str | None) -> list[str]:
     return out
 
 
+def recombine_table(path: str | None, blender_path: str | None) -> list[str]:
+    if not path or not os.path.isfile(path):
+        return ["(the recombination benchmark did not run or wrote no results)"]
+    rows = dict(engine_rows(path)[0])
+    find = lambda prefix: next((r for n, r in rows.items() if n.startswith(prefix) and "error" not in r), None)  # noqa: E731
+    plan, aligned, solve, half, keys = (find(p) for p in ("Plan/", "PlanWithAlignment/", "Solve/", "Evaluate/w:0.5",
+                                                          "Sequence/"))
+    out = ["| stage | ours | paper (seed 001 §5) | aim |", "|---|---|---|---|"]
+    if plan:
+        out.append(f"| shape matching (Algorithm 1, {int(plan['levels'])} levels, {int(plan['slots'])} matched nodes) "
+                   f"| **{fmt(plan['match_ms'])} ms** | 720 ms | ≤ 50 ms |")
+        out.append(f"| re-planning with other settings (matching + node contacts + output layout) "
+                   f"| {fmt(plan['real_time'])} ms | — | — |")
+    if aligned:
+        out.append(f"| planning from scratch (PCA alignment included) | {fmt(aligned['real_time'])} ms | — | — |")
+    if solve:
+        out.append(f"| node selection + mass-spring solve at w = 0.5 ({int(solve['springs'])} springs) "
+                   f"| **{fmt(solve['real_time'], 2)} ms** | — | ≤ 1 ms |")
+    if half:
+        out.append(f"| one in-between at w = 0.5, every vertex written | **{fmt(half['real_time'])} ms** "
+                   f"| 200 ms (5 fps) | ≤ 20 ms |")
+    if keys:
+        out.append(f"| six keys with the polygons (the MorphSequence) | {fmt(keys['real_time'])} ms | — | — |")
+    if blender_path and os.path.isfile(blender_path):
+        with open(blender_path) as fh:
+            b = json.load(fh)
+        t = b["times_ms"]
+        out.append(f"| Blender {b['blender']}: the operator with the analyses cached (read + cache "
+                   f"{fmt(t['read']['median'])}, engine {fmt(t['engine']['median'])}, writing the object and six keys "
+                   f"{fmt(t['write']['median'])}) | {fmt(t['operator']['median'])} ms | — | — |")
+        out.append(f"| Blender: analysing both models once | "
+                   f"{' + '.join(fmt(v) for v in b['analysis_ms'].values())} ms | ≈ 10 000 ms each | — |")
+    return out
+
+
 def main(argv):
-    source = analysis = None
-    if "--source" in argv:
-        i = argv.index("--source")
-        source = argv[i + 1]
-        argv = argv[:i] + argv[i + 2:]
-    if "--analysis" in argv:
-        i = argv.index("--analysis")
-        analysis = argv[i + 1]
-        argv = argv[:i] + argv[i + 2:]
+    named = {}
+    for flag in ("--source", "--analysis", "--recombine", "--blender-recombine"):
+        if flag in argv:
+            i = argv.index(flag)
+            named[flag] = argv[i + 1]
+            argv = argv[:i] + argv[i + 2:]
+    source, analysis = named.get("--source"), named.get("--analysis")
+    recombine, blender_recombine = named.get("--recombine"), named.get("--blender-recombine")
     if not argv:
         sys.exit(__doc__)
     rows, context = engine_rows(argv[0])
@@ -175,6 +211,12 @@ def main(argv):
               "the case, cases run smallest first). Inputs: copies of the sample airliner (11 parts) in rows "
               "of eight, every polygon split into four 0 or 1 times.", ""]
     lines += analysis_table(analysis)
+    lines += ["", "### Recombination against seed 001 §5", "",
+              "**Engine** (`bench/bench_recombine`, C++ Release, medians of 3 repetitions; the analyses cached) and "
+              "**Blender** (`bench/bench_blender_recombine.py`): 52 airliners (2.53 M triangles, 572 parts) into 64 "
+              "light planes (2.52 M triangles, 448 parts) in the engine; 204 airliners into 250 light planes "
+              "(2.5 M triangles each, one object each) in Blender.", ""]
+    lines += recombine_table(recombine, blender_recombine)
     print("\n".join(lines))
 
 

@@ -7,15 +7,11 @@
 #include "analysis/shape_analysis.h"
 #include "arrays.h"
 #include "bindings.h"
+#include "bound_analysis.h"
+#include "shared.h"
 
 namespace shapeblend::python {
 namespace {
-
-/// The analysis together with the options it was made with (to_bytes stores both).
-struct BoundAnalysis {
-    ShapeAnalysis analysis;
-    AnalysisOptions options;
-};
 
 constexpr const char* kSegmentations[] = {"given", "loose", "automatic"};
 constexpr const char* kSymmetryKinds[] = {"none", "reflection", "translation", "rotation"};
@@ -204,14 +200,7 @@ void bind_analysis(py::module_& m) {
             o.symmetry.min_support = symmetry_support;
             o.symmetry.trials = symmetry_trials;
             o.symmetry.seed = seed;
-            ProgressCallback callback;
-            if (progress)
-                callback = [fn = *progress](double fraction, const std::string& stage) {
-                    py::gil_scoped_acquire gil;
-                    if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C
-                    const py::object answer = fn(fraction, stage);
-                    return answer.is_none() || answer.cast<bool>();
-                };
+            ProgressCallback callback = progress_callback(progress);
             {
                 py::gil_scoped_release release;
                 out.analysis = analyze(shape, o, Progress(std::move(callback)));

@@ -8,16 +8,10 @@
 #include "arrays.h"
 #include "bindings.h"
 #include "morph/vertex_blend.h"
+#include "shared.h"
 
 namespace shapeblend::python {
 namespace {
-
-AlignmentMode parse_alignment(const std::string& name) {
-    if (name == "pca") return AlignmentMode::Pca;
-    if (name == "centres") return AlignmentMode::Centres;
-    if (name == "world") return AlignmentMode::World;
-    throw InvalidInput("alignment '" + name + "' is not known; use 'pca', 'centres' or 'world'");
-}
 
 BasicPart parse_basic_part(const std::string& name) {
     if (name == "largest") return BasicPart::Largest;
@@ -46,16 +40,6 @@ py::list labels_of(const Shape& shape, const std::vector<int>& ids) {
 py::dict report_dict(const Shape& source, const Shape& target, const VertexBlendReport& r) {
     const auto label_s = [&](int id) { return source.part_labels[id]; };
     const auto label_t = [&](int id) { return target.part_labels[id]; };
-    static const char* modes[] = {"pca", "centres", "world"};
-    py::dict alignment;
-    alignment["mode"] = modes[static_cast<int>(r.alignment.mode)];
-    alignment["candidate"] = r.alignment.candidate;
-    alignment["residual"] = r.alignment.residual;
-    alignment["rotation"] = Matrix3(r.alignment.target.rotation);
-    alignment["source_centre"] = Vector3(r.alignment.source.centre);
-    alignment["target_centre"] = Vector3(r.alignment.target.centre);
-    alignment["source_size"] = r.alignment.source_size;
-    alignment["target_size"] = r.alignment.target_size;
 
     py::list pairs, deviations, connections;
     std::vector<int> unmatched_source, unmatched_target;
@@ -92,7 +76,7 @@ py::dict report_dict(const Shape& source, const Shape& target, const VertexBlend
 
     py::dict report;
     report["method"] = "vertex_blend";
-    report["alignment"] = alignment;
+    report["alignment"] = alignment_dict(r.alignment);
     report["matching"] = matching;
     report["blended_parts"] = labels_of(source, r.blended_parts);
     report["deviations"] = deviations;
@@ -101,19 +85,6 @@ py::dict report_dict(const Shape& source, const Shape& target, const VertexBlend
     return report;
 }
 
-py::dict sequence_dict(MorphSequence&& s) {
-    const auto K = static_cast<py::ssize_t>(s.weights.size()), N = static_cast<py::ssize_t>(s.vertex_count);
-    py::dict d;
-    d["weights"] = to_numpy(s.weights);
-    d["keys"] = to_numpy(std::move(s.keys), {K, N, 3});
-    d["face_indices"] = to_numpy(s.face_indices);
-    d["face_offsets"] = to_numpy(s.face_offsets);
-    d["vertex_shape"] = to_numpy(s.vertex_shape);
-    d["vertex_index"] = to_numpy(s.vertex_index);
-    d["face_shape"] = to_numpy(s.face_shape);
-    d["face_index"] = to_numpy(s.face_index);
-    return d;
-}
 
 }  // namespace
 
@@ -126,11 +97,7 @@ void bind_morph(py::module_& m) {
            std::optional<py::function> progress) {
             VertexBlendOptions options;
             options.weights = std::move(weights);
-            options.alignment.mode = parse_alignment(alignment);
-            if (!(max_rotation_degrees >= 0.0 && max_rotation_degrees <= 180.0))
-                throw InvalidInput("max_rotation must lie in [0, 180] degrees, got " + std::to_string(max_rotation_degrees));
-            options.alignment.max_rotation = max_rotation_degrees * std::numbers::pi / 180.0;
-            options.alignment.seed = seed;
+            options.alignment = alignment_options(alignment, max_rotation_degrees, seed);
             options.matching.similarity_threshold = similarity_threshold;
             options.samples_per_part = samples_per_part;
             if (blend_parts) options.blend_parts = ids_of_labels(source, *blend_parts);
@@ -138,14 +105,7 @@ void bind_morph(py::module_& m) {
             options.relinking.basic_part = parse_basic_part(basic_part);
             options.relinking.set_tolerance = set_tolerance;
             options.seed = seed;
-            ProgressCallback callback;
-            if (progress)
-                callback = [fn = *progress](double fraction, const std::string& stage) {
-                    py::gil_scoped_acquire gil;
-                    if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C
-                    const py::object answer = fn(fraction, stage);
-                    return answer.is_none() || answer.cast<bool>();
-                };
+            ProgressCallback callback = progress_callback(progress);
             VertexBlendResult result;
             {
                 py::gil_scoped_release release;

@@ -9,5 +9,6 @@ void bind_core(pybind11::module_& m);
 void bind_analysis(pybind11::module_& m);
 void bind_matching(pybind11::module_& m);
 void bind_morph(pybind11::module_& m);
+void bind_recombine(pybind11::module_& m);
 
 }  // namespace shapeblend::python

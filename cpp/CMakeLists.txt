@@ -7,7 +7,9 @@ add_library(shapeblend_engine STATIC
   analysis/shape_analysis.cpp analysis/serialization.cpp
   matching/part_matching.cpp matching/alignment.cpp
   layout/relink.cpp
-  morph/vertex_correspondence.cpp morph/vertex_blend.cpp)
+  morph/vertex_correspondence.cpp morph/vertex_blend.cpp
+  recombine/node_frames.cpp recombine/hierarchy_matching.cpp recombine/switch_order.cpp
+  recombine/contact_enforcement.cpp recombine/recombine.cpp)
 target_include_directories(shapeblend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shapeblend_engine
   PUBLIC Eigen3::Eigen

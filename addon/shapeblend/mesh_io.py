@@ -129,7 +129,7 @@ def _new_mesh(ob, depsgraph, evaluated: bool):
     return bpy.data.meshes.new_from_object(ob_eval, preserve_all_data_layers=True, depsgraph=depsgraph)
 
 
-def _arrays(mesh):
+def polygon_arrays(mesh):
     """(V, 3) float64 positions, flat int64 polygon indices and (F+1,) offsets of `mesh`."""
     co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
     mesh.vertices.foreach_get("co", co)
@@ -142,7 +142,7 @@ def _arrays(mesh):
     return co.reshape(-1, 3).astype(np.float64), indices.astype(np.int64), offsets
 
 
-def _reversed_polygons(indices, offsets):
+def reversed_polygons(indices, offsets):
     """Each polygon's indices in reverse order (the winding a mirroring transform needs)."""
     sizes = np.diff(offsets)
     starts = np.repeat(offsets[:-1], sizes)
@@ -217,10 +217,10 @@ def _read(model: Model, meshes: list, part_source: str) -> ReadModel:
         if len(mesh.polygons) == 0:
             raise InvalidInputError(f"'{ob.name}' has no faces ({len(mesh.vertices)} vertices, "
                                     f"{len(mesh.edges)} edges); morphing needs polygons")
-        co, idx, off = _arrays(mesh)
+        co, idx, off = polygon_arrays(mesh)
         m = _matrix(ob.matrix_world)
         if np.linalg.det(m[:3, :3]) < 0:  # mirrored: keep the polygons facing outwards in world space
-            idx = _reversed_polygons(idx, off)
+            idx = reversed_polygons(idx, off)
         if part_source == 'OBJECTS':
             labels.append(np.full(len(off) - 1, number, dtype=np.int64))
             names[number] = ob.name
@@ -287,8 +287,10 @@ def part_labels_named(read: ReadModel, names: str) -> list[int] | None:
     return [by_name[n] for n in wanted]
 
 
-def new_mesh(name: str, vertices, face_indices, face_offsets):
-    """A new Blender mesh from (V, 3) positions and polygons as flat indices + (F+1,) offsets."""
+def new_mesh(name: str, vertices, face_indices, face_offsets, validate: bool = True):
+    """A new Blender mesh from (V, 3) positions and polygons as flat indices + (F+1,) offsets.
+    validate: let Blender repair invalid polygons (off: the polygons are kept as given, for
+    topologies that must stay index for index what the engine wrote)."""
     vertices = np.ascontiguousarray(vertices, dtype=np.float32).reshape(-1, 3)
     face_indices = np.ascontiguousarray(face_indices, dtype=np.int32)
     face_offsets = np.asarray(face_offsets, dtype=np.int64)
@@ -302,5 +304,6 @@ def new_mesh(name: str, vertices, face_indices, face_offsets):
     if bpy.app.version < (3, 6, 0):  # loop_total became read-only (derived from loop_start) in 3.6
         mesh.polygons.foreach_set("loop_total", np.diff(face_offsets).astype(np.int32))
     mesh.update(calc_edges=True)
-    mesh.validate()
+    if validate:
+        mesh.validate()
     return mesh

@@ -9,11 +9,14 @@ import numpy as np
 
 from . import _core
 from ._core import InvalidInputError, UnsupportedError
+from .analysis import ShapeAnalysis, analyze
 from .shape import Shape
 
-#: Methods this version implements (DESIGN.md lists the others: recombine, spherical, smooth).
-METHODS = ("vertex_blend",)
-_PLANNED = ("recombine", "spherical", "smooth")
+#: Methods this version implements (DESIGN.md lists the others: spherical, smooth).
+METHODS = ("vertex_blend", "recombine")
+_PLANNED = ("spherical", "smooth")
+#: The recombination's switching orders (§3.2.2); the first is the paper's.
+ORDERS = ("centred_by_size", "largest_first", "smallest_first", "matching", "bottom_up")
 
 
 @dataclass(frozen=True)
@@ -24,7 +27,8 @@ class MorphSequence:
     weights: (K,) float64, ascending; 0 is the source, 1 the target.
     face_indices / face_offsets: the output polygons (flat int32 indices, (F+1,) offsets).
     vertex_shape, vertex_index: (N,) where each output vertex comes from (shape 0 = source,
-    1 = target; index in that shape); face_shape, face_index likewise per face (F,).
+    1 = target, 2… the further targets of a chain; index in that shape); face_shape, face_index
+    likewise per face (F,).
     report: what the method did (matching, alignment, distances, timings); see README.
     """
 
@@ -59,16 +63,23 @@ class MorphSequence:
         return ((1.0 - t) * self.keys[k] + t * self.keys[k + 1]).astype(np.float32)
 
 
-def morph(source: Shape, target: Shape, method: str = "vertex_blend", weights: Optional[Iterable[float]] = None,
+def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional[Iterable[float]] = None,
           *, key_count: int = 6, alignment: str = "pca", max_rotation: float = 45.0, similarity_threshold: float = 0.25,
           samples_per_part: int = 400, blend_parts: Optional[Iterable[int]] = None, relink: bool = True,
           basic_part: str = "largest", set_tolerance: float = 0.01, seed: int = 0,
+          analyses: Optional[Iterable[Optional[ShapeAnalysis]]] = None, order: str = "centred_by_size",
+          symmetric_switch: bool = True, brush: Optional[Iterable[int]] = None, enforce_contacts: bool = True,
           progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> MorphSequence:
-    """Morphs `source` (w = 0) into `target` (w = 1).
+    """Morphs `source` (w = 0) into `target` (w = 1); for "recombine", `target` may be a list of
+    shapes, the chain source → target[0] → target[1] … with w spanning the whole chain.
 
     method: "vertex_blend" — seed 000's vertex-correspondence blend (§5.1) with Hausdorff part
         matching (§4), re-linking (§6) and partial blends (§7). The output keeps the source's
         polygons; target-only parts are not part of it.
+        "recombine" — Jain et al. 2012 §3.2: the hierarchies of the analyses matched (Algorithm 1),
+        matched nodes swapped one by one as w grows (§3.2.2), contacts enforced by a mass-spring
+        system (§3.2.3). The output holds every part of every shape; a part that is absent at a
+        weight is collapsed to its attachment point.
     weights: ascending values in [0, 1]; default `key_count` evenly spaced from 0 to 1.
     alignment: "pca" (centres, sizes and principal axes normalized, §3), "centres" (centres and
         sizes only) or "world" (the target stays where it stands).
@@ -81,22 +92,40 @@ def morph(source: Shape, target: Shape, method: str = "vertex_blend", weights: O
     blend_parts: source part labels that blend (§7); None = every matched part.
     relink: move parts to keep their connections (§6); basic_part: "largest" or "central";
         set_tolerance: slack of the nearest vertex sets (fraction of the shape size).
+    analyses (recombine): one ShapeAnalysis per shape (source first), e.g. from a cache; a missing
+        one (None, or no list) is computed here with analyze()'s defaults.
+    order (recombine): when matched nodes switch, one of ORDERS; "centred_by_size" (the paper's)
+        puts the largest in the middle of the blend and smaller ones towards both ends.
+    symmetric_switch (recombine): symmetric nodes switch together.
+    brush (recombine, §4 object brush): source part labels (of the source's analysis) whose nodes
+        come from the target at every weight.
+    enforce_contacts (recombine): run the §3.2.3 contact enforcement (off: parts stay where they
+        are in their own shape).
     progress: called as progress(fraction, stage); returning False cancels (CancelledError).
     """
-    if not isinstance(source, Shape) or not isinstance(target, Shape):
-        raise InvalidInputError(f"source and target must be shapeblend.Shape, got "
-                                f"{type(source).__name__} and {type(target).__name__}")
-    if source is target:
-        raise InvalidInputError("source and target are the same shape; pick two different models")
     if method in _PLANNED:
         raise UnsupportedError(f"method {method!r} is not available in this version; available: {', '.join(METHODS)}")
     if method not in METHODS:
         raise InvalidInputError(f"unknown method {method!r}; available: {', '.join(METHODS)}")
+    targets = list(target) if method == "recombine" and isinstance(target, (list, tuple)) else [target]
+    shapes = [source, *targets]
+    if not all(isinstance(shape, Shape) for shape in shapes):
+        raise InvalidInputError(f"source and target must be shapeblend.Shape (for recombine, target may be a list of "
+                                f"them), got {type(source).__name__} and "
+                                f"{', '.join(type(t).__name__ for t in targets) or 'an empty list'}")
+    if not targets:
+        raise InvalidInputError("target is an empty list; give at least one target shape")
+    if len({id(shape) for shape in shapes}) < len(shapes):
+        raise InvalidInputError("source and target are the same shape; pick two different models")
     weights = _weights(weights, key_count)
-    labels = None if blend_parts is None else _labels(blend_parts)
     if progress is not None and not callable(progress):
         raise InvalidInputError(f"progress must be a callable progress(fraction, stage) or None, "
                                 f"got {type(progress).__name__}")
+    if method == "recombine":
+        return _recombine(shapes, weights, analyses=analyses, alignment=alignment, max_rotation=max_rotation,
+                          order=order, symmetric_switch=symmetric_switch, brush=brush,
+                          enforce_contacts=enforce_contacts, seed=seed, progress=progress)
+    labels = None if blend_parts is None else _labels(blend_parts)
     result = _core.morph_vertex_blend(
         source._core, target._core, weights.tolist(), alignment=str(alignment),
         max_rotation=_real(max_rotation, "max_rotation"),
@@ -107,6 +136,49 @@ def morph(source: Shape, target: Shape, method: str = "vertex_blend", weights: O
         seed=_integer(seed, "seed", 0, 2**64 - 1), progress=None if progress is None else _answer_as_bool(progress))
     report = result.pop("report")
     report["part_names"] = {"source": dict(source.part_names), "target": dict(target.part_names)}
+    return MorphSequence(report=report, **result)
+
+
+def _recombine(shapes: list, weights: np.ndarray, *, analyses, alignment, max_rotation, order, symmetric_switch,
+               brush, enforce_contacts, seed, progress) -> MorphSequence:
+    """morph(method="recombine"): the analyses (given or computed), then the engine's blend or chain."""
+    if analyses is None:
+        analyses = [None] * len(shapes)
+    elif isinstance(analyses, ShapeAnalysis) or not isinstance(analyses, Iterable):
+        raise InvalidInputError(f"analyses must be a list of ShapeAnalysis (or None entries), one per shape, got "
+                                f"{type(analyses).__name__}")
+    analyses = list(analyses)
+    if len(analyses) != len(shapes):
+        raise InvalidInputError(f"analyses has {len(analyses)} entries for {len(shapes)} shapes (the source and "
+                                f"{len(shapes) - 1} target{'s' if len(shapes) > 2 else ''}); give one per shape or None")
+    computed = []
+    for i, (shape, analysis) in enumerate(zip(shapes, analyses)):
+        if analysis is None:
+            analyses[i] = analyze(shape, seed=_integer(seed, "seed", 0, 2**64 - 1))
+            computed.append(i)
+        elif not isinstance(analysis, ShapeAnalysis):
+            raise InvalidInputError(f"analyses[{i}] must be a ShapeAnalysis or None, got {type(analysis).__name__}")
+        elif analysis.mesh_hash != _core.shape_hash(shape._core):
+            raise InvalidInputError(f"analyses[{i}] was made for another mesh than '{shape.name}' (edited since?); "
+                                    f"analyse it again")
+    if not isinstance(order, str) or order not in ORDERS:
+        raise InvalidInputError(f"order must be one of {', '.join(map(repr, ORDERS))}, got {order!r}")
+    brush_ids = []
+    if brush is not None:
+        part_labels = [int(label) for label in analyses[0].part_labels]
+        for label in _labels(brush, "brush"):
+            if label not in part_labels:
+                raise InvalidInputError(f"brush names part {label}, which the source's analysis does not have "
+                                        f"(its parts: {part_labels[:20]}{' ...' if len(part_labels) > 20 else ''})")
+            brush_ids.append(part_labels.index(label))
+    result = _core.morph_recombine(
+        [shape._core for shape in shapes], [analysis._core for analysis in analyses], weights.tolist(),
+        alignment=str(alignment), max_rotation=_real(max_rotation, "max_rotation"), order=order,
+        symmetric_switch=bool(symmetric_switch), brush=brush_ids, enforce_contacts=bool(enforce_contacts),
+        seed=_integer(seed, "seed", 0, 2**64 - 1), progress=None if progress is None else _answer_as_bool(progress))
+    report = result.pop("report")
+    report["analysed_here"] = computed
+    report["part_names"] = [analysis.part_names for analysis in analyses]
     return MorphSequence(report=report, **result)
 
 
@@ -130,14 +202,14 @@ def _real(value, what: str, finite_non_negative: bool = False) -> float:
     return value  # the engine checks the ranges of the others and says so
 
 
-def _labels(blend_parts) -> list:
+def _labels(blend_parts, what: str = "blend_parts") -> list:
     if isinstance(blend_parts, (str, bytes)) or not isinstance(blend_parts, Iterable):
-        raise InvalidInputError(f"blend_parts must be a list of source part labels (integers) or None, "
+        raise InvalidInputError(f"{what} must be a list of source part labels (integers) or None, "
                                 f"got {blend_parts!r}")
     labels = list(blend_parts)
     for label in labels:
         if not _is_integer(label) or not -2**63 <= int(label) < 2**63:
-            raise InvalidInputError(f"blend_parts must hold part labels (64-bit integers), got {label!r} in "
+            raise InvalidInputError(f"{what} must hold part labels (64-bit integers), got {label!r} in "
                                     f"{labels!r}")
     return [int(label) for label in labels]
 

@@ -9,6 +9,7 @@ from . import analysis_cache, analysis_preview, mesh_io, shape_keys
 from ._core import Error, InvalidInputError
 from .morph import morph
 from .props import analysis_options, morph_options
+from .recombine_ops import execute_recombine
 
 
 class SHAPEBLEND_OT_morph(bpy.types.Operator):
@@ -26,6 +27,11 @@ class SHAPEBLEND_OT_morph(bpy.types.Operator):
     }
 
     def execute(self, context):
+        if self.method == 'RECOMBINE':
+            status, ob = execute_recombine(self, context, _result_collection)
+            if ob is not None:
+                self._finish(context, ob)
+            return status
         start = time.perf_counter()
         source = None
         wm = context.window_manager
@@ -55,6 +61,12 @@ class SHAPEBLEND_OT_morph(bpy.types.Operator):
             context, sequence, source, name, collection=collection,
             info={"method": self.method, "source": source_model.name, "target": target_model.name,
                   "weights": [float(w) for w in sequence.weights]})
+        self._finish(context, ob)
+        self.report({'INFO'}, summary(sequence, source, target, time.perf_counter() - start))
+        return {'FINISHED'}
+
+    def _finish(self, context, ob):
+        """Animates the result if asked and makes it the selected, active object."""
         if self.keyframe:
             shape_keys.keyframe_morph(ob, self.frame_start, self.frame_end)
         if context.mode == 'OBJECT':  # in edit mode, leave the object being edited active
@@ -62,8 +74,6 @@ class SHAPEBLEND_OT_morph(bpy.types.Operator):
                 other.select_set(False)
             context.view_layer.objects.active = ob
             ob.select_set(True)
-        self.report({'INFO'}, summary(sequence, source, target, time.perf_counter() - start))
-        return {'FINISHED'}
 
 
 def _result_collection(context, model):

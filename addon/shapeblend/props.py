@@ -9,6 +9,17 @@ from .mesh_io import PART_SOURCES
 METHOD_ITEMS = (
     ('VERTEX_BLEND', "Vertex Blend",
      "Fast part-pair blend (seed 000 §5.1): keeps the source's mesh, moves it towards the target"),
+    ('RECOMBINE', "Recombine",
+     "Part recombination (Jain et al. 2012): matched parts swap one by one, contacts are kept; the result "
+     "holds the parts of all models. Parts and analysis come from the Analysis settings (and its cache)"),
+)
+ORDER_ITEMS = (
+    ('CENTRED_BY_SIZE', "Largest in the Middle",
+     "The paper's order: the largest matched parts swap at the middle of the morph, smaller ones towards both ends"),
+    ('LARGEST_FIRST', "Largest First", "The largest matched parts swap first"),
+    ('SMALLEST_FIRST', "Smallest First", "The smallest matched parts swap first"),
+    ('MATCHING', "Hierarchy Order", "In the order of the matched part hierarchy"),
+    ('BOTTOM_UP', "Bottom Up", "The lowest parts (world Z) swap first"),
 )
 ALIGNMENT_ITEMS = (
     ('PCA', "Principal Axes", "Match centres and sizes and align the principal axes (seed 000 §3)"),
@@ -38,6 +49,22 @@ def morph_options():
         "blend_parts": bpy.props.StringProperty(
             name="Blend Only", default="",
             description="Names of the source parts that blend, separated by ';' (empty: all matched parts)"),
+        "targets": bpy.props.StringProperty(
+            name="Targets", default="",
+            description="Recombine: the chain of targets, object or collection names separated by ';' "
+                        "(source → first → second …; empty: the single target)"),
+        "order": bpy.props.EnumProperty(name="Swap Order", items=ORDER_ITEMS, default='CENTRED_BY_SIZE',
+                                        description="Recombine: when each matched part swaps"),
+        "symmetric_switch": bpy.props.BoolProperty(
+            name="Swap Symmetric Parts Together", default=True,
+            description="Recombine: mirrored or repeated parts swap in the same key"),
+        "enforce_contacts": bpy.props.BoolProperty(
+            name="Keep Contacts", default=True,
+            description="Recombine: move parts so that parts that touched still touch (mass-spring system)"),
+        "brush": bpy.props.StringProperty(
+            name="Swapped Parts", default="",
+            description="Recombine: source part labels (integers separated by spaces) that come from the target "
+                        "at every weight (the object brush)"),
         "keyframe": bpy.props.BoolProperty(name="Animate", default=False,
                                            description="Keyframe the morph slider over a frame range"),
         "frame_start": bpy.props.IntProperty(name="Start", default=1),
@@ -185,6 +212,17 @@ def _poll_model(_self, ob):
     return ob.type in {'MESH', 'EMPTY'}
 
 
+class ShapeblendChainTarget(bpy.types.PropertyGroup):
+    """One target of the panel's ordered target list (a recombination chain): an object or a collection."""
+    __annotations__ = {
+        "object": bpy.props.PointerProperty(name="Object", type=bpy.types.Object, poll=_poll_model),
+        "collection": bpy.props.PointerProperty(name="Collection", type=bpy.types.Collection),
+    }
+
+    def model_name(self) -> str:
+        return self.collection.name if self.collection else (self.object.name if self.object else "")
+
+
 class ShapeblendSettings(bpy.types.PropertyGroup):
     """The panel's choices (scene.shapeblend)."""
     __annotations__ = {
@@ -197,6 +235,10 @@ class ShapeblendSettings(bpy.types.PropertyGroup):
         "target_collection": bpy.props.PointerProperty(name="Target Collection", type=bpy.types.Collection,
                                                        description="Use a collection as the target instead"),
         **morph_options(),
+        "chain": bpy.props.CollectionProperty(
+            type=ShapeblendChainTarget, name="Targets",
+            description="Recombine: the targets in order (source → first → second …); empty: the Target above"),
+        "active_chain_target": bpy.props.IntProperty(name="Active Target", default=0),
         "analysis": bpy.props.PointerProperty(type=ShapeblendAnalysisSettings),
     }
 
@@ -204,3 +246,7 @@ class ShapeblendSettings(bpy.types.PropertyGroup):
         collection = getattr(self, f"{role}_collection")
         ob = getattr(self, f"{role}_object")
         return collection.name if collection else (ob.name if ob else "")
+
+    def chain_names(self) -> str:
+        """The ordered target list as the operator's `targets` ("B;C;D"), empty rows left out."""
+        return ";".join(name for name in (item.model_name() for item in self.chain) if name)

@@ -5,12 +5,16 @@ import bpy
 import numpy as np
 from mathutils import Matrix
 
-from . import compat
+from . import compat, mesh_io
 from .mesh_io import ReadModel
 from .morph import MorphSequence
 
 #: The custom property the slider lives in (0 = source, 1 = end of the sequence).
 MORPH_PROPERTY = "morph"
+#: Face attributes of a recombined object: the input each face comes from (0 = source, 1 = target,
+#: 2… further targets of a chain) and its face index there.
+SHAPE_ATTRIBUTE = "shapeblend_shape"
+FACE_ATTRIBUTE = "shapeblend_face"
 
 
 def write_morph_object(context, sequence: MorphSequence, source: ReadModel, name: str, *,
@@ -23,7 +27,7 @@ def write_morph_object(context, sequence: MorphSequence, source: ReadModel, name
     mesh.name = name
     ob = bpy.data.objects.new(name, mesh)
     try:
-        _write(context, ob, mesh, sequence, source, collection, info)
+        _write(context, ob, mesh, sequence, source.matrix_world, collection, info)
     except BaseException:
         bpy.data.objects.remove(ob)
         bpy.data.meshes.remove(mesh)
@@ -31,14 +35,126 @@ def write_morph_object(context, sequence: MorphSequence, source: ReadModel, name
     return ob
 
 
-def _write(context, ob, mesh, sequence, source, collection, info):
-    matrix = _placement(ob, mesh, source.matrix_world)
+def write_recombined_object(context, sequence: MorphSequence, reads: list, name: str, *,
+                            collection=None, info: dict | None = None):
+    """Creates object `name` for a sequence whose topology holds the polygons of several models
+    (`reads`, in the sequence's shape order: source first): a new mesh with their material slots,
+    UV maps (merged by name), smooth shading and the face attributes SHAPE_ATTRIBUTE and
+    FACE_ATTRIBUTE, placed like the source, with the keys of write_morph_object. The reads' meshes
+    stay the caller's. If writing fails, nothing is left behind."""
+    matrix = np.asarray(reads[0].matrix_world, dtype=np.float64)
+    indices, offsets = sequence.face_indices.astype(np.int64), sequence.face_offsets.astype(np.int64)
+    if np.linalg.det(matrix[:3, :3]) < 0:  # the polygons face outwards in the world: so in a mirrored frame
+        indices = mesh_io.reversed_polygons(indices, offsets)
+    local = _to_local(sequence.keys[:1], matrix)[0]
+    mesh = mesh_io.new_mesh(name, local, indices, offsets, validate=False)
+    ob = None
+    try:
+        _carry_attributes(mesh, sequence, reads, indices, offsets)
+        ob = bpy.data.objects.new(name, mesh)
+        _write(context, ob, mesh, sequence, matrix, collection, info)
+    except BaseException:
+        if ob is not None:
+            bpy.data.objects.remove(ob)
+        bpy.data.meshes.remove(mesh)
+        raise
+    return ob
+
+
+def _carry_attributes(mesh, sequence, reads, indices, offsets):
+    """Materials, UV maps, smooth shading and the origin attributes of every output face from the
+    face of `reads` it comes from; loops are matched by vertex (the winding may differ)."""
+    face_shape = np.asarray(sequence.face_shape, dtype=np.int64)
+    face_index = np.asarray(sequence.face_index, dtype=np.int64)
+    if np.any(np.diff(face_shape) < 0):
+        raise RuntimeError("the sequence's faces are not grouped by input shape")
+    loop_vertex = np.asarray(sequence.vertex_index, dtype=np.int64)[indices]  # the input vertex of each loop
+    material = np.zeros(len(face_shape), dtype=np.int32)
+    smooth = np.zeros(len(face_shape), dtype=bool)
+    uv_names = []
+    for read in reads:
+        uv_names += [layer.name for layer in read.mesh.uv_layers if layer.name not in uv_names]
+    uv = {name: np.zeros((len(indices), 2), dtype=np.float32) for name in uv_names}
+    bounds = np.searchsorted(face_shape, np.arange(len(reads) + 1))
+    for s, read in enumerate(reads):
+        f0, f1 = int(bounds[s]), int(bounds[s + 1])
+        if f0 == f1:
+            continue
+        l0, l1 = int(offsets[f0]), int(offsets[f1])
+        found = _source_loops(read, face_index[f0:f1], offsets[f0:f1 + 1] - l0, loop_vertex[l0:l1])
+        base = len(mesh.materials)
+        for slot in read.mesh.materials[:] or [None]:
+            mesh.materials.append(slot)
+        values = np.empty(len(read.mesh.polygons), dtype=np.int32)
+        read.mesh.polygons.foreach_get("material_index", values)
+        material[f0:f1] = base + values[face_index[f0:f1]]
+        flags = np.empty(len(read.mesh.polygons), dtype=bool)
+        read.mesh.polygons.foreach_get("use_smooth", flags)
+        smooth[f0:f1] = flags[face_index[f0:f1]]
+        for layer in read.mesh.uv_layers:
+            values = np.empty(2 * len(read.mesh.loops), dtype=np.float32)
+            layer.data.foreach_get("uv", values)
+            uv[layer.name][l0:l1] = values.reshape(-1, 2)[found]
+    mesh.polygons.foreach_set("material_index", material)
+    mesh.polygons.foreach_set("use_smooth", smooth)
+    for name, values in uv.items():
+        mesh.uv_layers.new(name=name).data.foreach_set("uv", values.ravel())
+    for attribute, values in ((SHAPE_ATTRIBUTE, face_shape), (FACE_ATTRIBUTE, face_index)):
+        mesh.attributes.new(attribute, 'INT', 'FACE').data.foreach_set("value", values.astype(np.int32))
+
+
+def _source_loops(read, faces, offsets, wanted) -> np.ndarray:
+    """For output polygons that are `faces` of read.mesh (their loops at `offsets`, relative), the
+    read.mesh loop of each output loop: the one of its face holding the same vertex (`wanted`)."""
+    _co, in_indices, in_offsets = mesh_io.polygon_arrays(read.mesh)
+    if (len(faces) == len(in_offsets) - 1 and np.array_equal(faces, np.arange(len(faces)))
+            and np.array_equal(offsets, in_offsets) and np.array_equal(in_indices, wanted)):
+        return np.arange(len(wanted))  # the usual case: the same polygons in the same order
+    sizes = np.diff(offsets)
+    loop_face = np.repeat(np.arange(len(sizes)), sizes)
+    corner = np.arange(len(wanted)) - offsets[loop_face]
+    start, size = in_offsets[faces][loop_face], np.diff(in_offsets)[faces][loop_face]
+    found = np.full(len(wanted), -1, dtype=np.int64)
+    # The engine keeps each polygon's corner order; a mirrored frame reverses it (the output's
+    # reversal, the reader's, Blender's flip_normals): try those maps first, then search.
+    guesses = [corner, size - 1 - corner, (size - corner) % size]
+    guesses += [np.full(len(wanted), k) for k in range(int(size.max()))]
+    for guess in guesses:
+        left = np.flatnonzero((found < 0) & (guess < size))
+        if not len(left):
+            continue
+        candidate = start[left] + guess[left]
+        hit = in_indices[candidate] == wanted[left]
+        found[left[hit]] = candidate[hit]
+        if (found >= 0).all():
+            return found
+    raise RuntimeError(f"'{read.model.name}': {int((found < 0).sum())} corners of the result have no "
+                       "counterpart in the model's mesh")
+
+
+def rewrite_keys(ob, sequence: MorphSequence):
+    """Replaces the positions of `ob`'s keys (written by write_recombined_object for a sequence of the
+    same topology and weights) with `sequence`'s, key 0 and the mesh included (object mode only)."""
+    key = ob.data.shape_keys
+    blocks = key.key_blocks
+    if len(blocks) != len(sequence.weights) or len(ob.data.vertices) != sequence.vertex_count:
+        raise RuntimeError(f"'{ob.name}' has {len(blocks)} keys and {len(ob.data.vertices)} vertices, the new "
+                           f"sequence {len(sequence.weights)} and {sequence.vertex_count}")
+    local = _to_local(sequence.keys, np.asarray(ob.matrix_world, dtype=np.float64))
+    for k in range(len(blocks)):
+        blocks[k].data.foreach_set("co", local[k].ravel())
+    ob.data.vertices.foreach_set("co", local[0].ravel())
+    ob.data.update()
+
+
+def _write(context, ob, mesh, sequence, matrix_world, collection, info):
+    matrix = _placement(ob, mesh, matrix_world)
     (collection or context.collection).objects.link(ob)
 
     basis = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
     mesh.vertices.foreach_get("co", basis)
     local = _to_local(sequence.keys, matrix)
-    local[0] = basis.reshape(-1, 3)  # key 0 is the source exactly, bit for bit
+    local[0] = basis.reshape(-1, 3)  # key 0 is the mesh as it is: the source, bit for bit
     compat.add_shape_key(ob, "Basis")
     for k in range(1, len(sequence.weights)):  # the fast path: set positions, then add the key
         mesh.vertices.foreach_set("co", local[k].ravel())
@@ -84,7 +200,12 @@ def keyframe_morph(ob, frame_start: int, frame_end: int):
 def _to_local(keys: np.ndarray, matrix_world: np.ndarray) -> np.ndarray:
     """(K, N, 3) world positions -> the object's local coordinates, float32."""
     inverse = np.linalg.inv(matrix_world)
-    return (keys.astype(np.float64) @ inverse[:3, :3].T + inverse[:3, 3]).astype(np.float32)
+    if np.array_equal(inverse, np.eye(4)):
+        return keys.astype(np.float32, copy=True)
+    # 2-D and float32: one BLAS call (10x faster than float64 at 2.5 M vertices; keys are float32 anyway)
+    flat = np.asarray(keys, dtype=np.float32).reshape(-1, 3) @ inverse[:3, :3].T.astype(np.float32)
+    flat += inverse[:3, 3].astype(np.float32)
+    return flat.reshape(keys.shape)
 
 
 def _drive_timeline(ob, key, weights: np.ndarray):

@@ -6,6 +6,7 @@ import bpy
 from . import analysis_preview
 from .ops import SHAPEBLEND_OT_analyze, SHAPEBLEND_OT_clear_analysis_cache, SHAPEBLEND_OT_morph
 from .props import analysis_options, morph_options
+from .recombine_ops import SHAPEBLEND_OT_chain_edit, SHAPEBLEND_OT_swap_parts, SHAPEBLEND_UL_chain
 from .shape_keys import MORPH_PROPERTY
 
 
@@ -23,8 +24,19 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             column.prop(settings, f"{role}_object")
             column.prop(settings, f"{role}_collection", text="or Collection")
         column = layout.column()
-        for name in ("method", "key_count", "part_source", "alignment", "similarity_threshold",
-                     "use_modifiers", "relink", "blend_parts", "keyframe"):
+        if settings.method == 'RECOMBINE':
+            column.label(text="Further Targets (source → target → these, in order):")
+            row = column.row()
+            row.template_list(SHAPEBLEND_UL_chain.bl_idname, "", settings, "chain", settings, "active_chain_target",
+                              rows=2)
+            buttons = row.column(align=True)
+            for action, icon in (('ADD', 'ADD'), ('REMOVE', 'REMOVE'), ('UP', 'TRIA_UP'), ('DOWN', 'TRIA_DOWN')):
+                buttons.operator(SHAPEBLEND_OT_chain_edit.bl_idname, text="", icon=icon).action = action
+        names = (("method", "key_count", "alignment", "order", "symmetric_switch", "enforce_contacts",
+                  "brush", "keyframe") if settings.method == 'RECOMBINE' else
+                 ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers", "relink",
+                  "blend_parts", "keyframe"))
+        for name in names:
             column.prop(settings, name)
         if settings.keyframe:
             row = column.row(align=True)
@@ -32,9 +44,13 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             row.prop(settings, "frame_end")
         op = layout.operator(SHAPEBLEND_OT_morph.bl_idname, icon='SHAPEKEY_DATA')
         op.source = settings.model_name("source")
-        op.target = settings.model_name("target")
         for name in morph_options():
             setattr(op, name, getattr(settings, name))
+        target, chain = settings.model_name("target"), settings.chain_names()
+        if settings.method == 'RECOMBINE' and chain:  # the chain: the Target, then the list
+            op.target, op.targets = "", ";".join(filter(None, (target, chain)))
+        else:
+            op.target = target
 
         ob = context.active_object
         if ob is not None and MORPH_PROPERTY in ob and "shapeblend" in ob:
@@ -42,6 +58,8 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             info = ob["shapeblend"]
             box.label(text=f"{info['source']} → {info['target']}", icon='SHAPEKEY_DATA')
             box.prop(ob, f'["{MORPH_PROPERTY}"]', text="Morph", slider=True)
+            if SHAPEBLEND_OT_swap_parts.poll(context):
+                box.operator(SHAPEBLEND_OT_swap_parts.bl_idname, icon='BRUSH_DATA')
 
 
 # ---- shape analysis ---------------------------------------------------------------------

@@ -208,3 +208,72 @@ def all_ids() -> dict:
     """ids() plus the other data-blocks an analysis may create (cache texts, collections, materials)."""
     kinds = ("objects", "meshes", "shape_keys", "actions", "texts", "collections", "materials")
     return {kind: sorted(getattr(bpy.data, kind).keys()) for kind in kinds}
+
+
+# ---- panels -----------------------------------------------------------------------------
+
+class FakeLayout:
+    """Records what a panel or list row draws (draw() in background has no real UILayout to draw
+    into) and checks that every property and list it shows exists."""
+
+    def __init__(self, log):
+        self.log = log
+
+    def column(self, **_):
+        return FakeLayout(self.log)
+
+    row = box = column
+
+    def label(self, **kwargs):
+        self.log.append(("label", kwargs.get("text")))
+
+    def prop(self, data, name, **_):
+        if name.startswith('["'):
+            assert name[2:-2] in data, name
+        else:
+            assert name in data.bl_rna.properties, name
+        self.log.append(("prop", name))
+
+    def template_list(self, list_id, _list_name, data, propname, active_data, active_propname, **_):
+        assert propname in data.bl_rna.properties and active_propname in active_data.bl_rna.properties
+        self.log.append(("list", list_id, propname))
+
+    def operator(self, idname, **_):
+        self.log.append(("operator", idname))
+        return FakeOperatorProperties(self.log, idname)
+
+
+def operator_properties(idname: str) -> dict:
+    module, name = idname.split(".")
+    rna = getattr(getattr(bpy.ops, module), name).get_rna_type()
+    return {p.identifier: p for p in rna.properties if p.identifier != "rna_type"}
+
+
+class FakeOperatorProperties:
+    """The operator properties a panel sets on a button: each must exist and get a valid value."""
+
+    def __init__(self, log, idname):
+        object.__setattr__(self, "log", log)
+        object.__setattr__(self, "properties", operator_properties(idname))
+
+    def __setattr__(self, name, value):
+        assert name in self.properties, f"the operator has no property {name!r}"
+        prop = self.properties[name]
+        if prop.type == 'ENUM':
+            assert value in {item.identifier for item in prop.enum_items}, (name, value)
+        elif prop.type == 'INT':
+            assert isinstance(value, int) and prop.hard_min <= value <= prop.hard_max, (name, value)
+        elif prop.type == 'FLOAT':
+            assert isinstance(value, float) and prop.hard_min <= value <= prop.hard_max, (name, value)
+        elif prop.type == 'BOOLEAN':
+            assert isinstance(value, bool), (name, value)
+        else:
+            assert isinstance(value, str), (name, value)
+        self.log.append(("set", name, value))
+
+
+def draw_panel(panel_class) -> list:
+    log = []
+    panel = type("PanelStandIn", (), {"layout": FakeLayout(log)})()  # draw() only uses self.layout
+    panel_class.draw(panel, bpy.context)
+    return log

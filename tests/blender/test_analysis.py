@@ -512,7 +512,7 @@ def level_rows(item, level):
 def test_list_rows_show_the_parts_and_the_symmetry(table):
     item = helpers.run_analysis()
     log = []
-    SHAPEBLEND_UL_hierarchy.draw_item(None, bpy.context, FakeLayout(log), item, item.nodes[0], 0, item,
+    SHAPEBLEND_UL_hierarchy.draw_item(None, bpy.context, helpers.FakeLayout(log), item, item.nodes[0], 0, item,
                                       "active_node", 0)
     labels = [entry[1] for entry in log if entry[0] == "label"]
     assert labels == ["part 0, part 1, part 2, part 3, part 4", item.nodes[0].symmetry]
@@ -558,50 +558,8 @@ def test_selecting_a_node_highlights_its_parts_in_the_preview(table):
     assert item.level == item.level_count - 1  # clamped
 
 
-class FakeLayout:
-    """Records what the analysis panel draws and checks each property it shows exists."""
-
-    def __init__(self, log):
-        self.log = log
-
-    def column(self, **_):
-        return FakeLayout(self.log)
-
-    row = box = column
-
-    def label(self, **kwargs):
-        self.log.append(("label", kwargs.get("text")))
-
-    def prop(self, data, name, **_):
-        assert name in data.bl_rna.properties, name
-        self.log.append(("prop", name))
-
-    def template_list(self, list_id, _list_name, data, propname, active_data, active_propname, **_):
-        assert propname in data.bl_rna.properties and active_propname in active_data.bl_rna.properties
-        self.log.append(("list", list_id, propname))
-
-    def operator(self, idname, **_):
-        self.log.append(("operator", idname))
-        return FakeOperatorProperties(self.log, idname)
-
-
-class FakeOperatorProperties:
-    def __init__(self, log, idname):
-        module, name = idname.split(".")
-        properties = getattr(getattr(bpy.ops, module), name).get_rna_type().properties
-        object.__setattr__(self, "log", log)
-        object.__setattr__(self, "properties", {p.identifier for p in properties})
-
-    def __setattr__(self, name, value):
-        assert name in self.properties, f"the operator has no property {name!r}"
-        self.log.append(("set", name, value))
-
-
 def draw_analysis_panel():
-    log = []
-    panel = type("PanelStandIn", (), {"layout": FakeLayout(log)})()
-    SHAPEBLEND_PT_analysis.draw(panel, bpy.context)
-    return log
+    return helpers.draw_panel(SHAPEBLEND_PT_analysis)
 
 
 def test_panel_shows_the_settings_the_button_and_the_active_models_hierarchy(table):

@@ -22,7 +22,7 @@ OPERATOR_OPTIONS = ("source", "target", *morph_options())
 
 
 def operator_properties():
-    return {p.identifier: p for p in bpy.ops.shapeblend.morph.get_rna_type().properties if p.identifier != "rna_type"}
+    return helpers.operator_properties("shapeblend.morph")
 
 
 def test_operator_panel_and_settings_are_registered():
@@ -61,59 +61,8 @@ def test_panel_settings_are_saved_with_the_file(tmp_path):
     assert (settings.key_count, settings.source_object.name, settings.target_collection.name) == (9, "Box", "Shelf")
 
 
-class FakeLayout:
-    """Records what a panel draws and checks each property it shows exists (draw() in background has no
-    real UILayout to draw into)."""
-
-    def __init__(self, log):
-        self.log = log
-
-    def column(self, **_):
-        return FakeLayout(self.log)
-
-    row = box = column
-
-    def label(self, **kwargs):
-        self.log.append(("label", kwargs.get("text")))
-
-    def prop(self, data, name, **_):
-        if name.startswith('["'):
-            assert name[2:-2] in data, name
-        else:
-            assert name in data.bl_rna.properties, name
-        self.log.append(("prop", name))
-
-    def operator(self, idname, **_):
-        self.log.append(("operator", idname))
-        return FakeOperatorProperties(self.log)
-
-
-class FakeOperatorProperties:
-    def __init__(self, log):
-        object.__setattr__(self, "log", log)
-        object.__setattr__(self, "properties", operator_properties())
-
-    def __setattr__(self, name, value):
-        assert name in self.properties, f"the operator has no property {name!r}"
-        prop = self.properties[name]
-        if prop.type == 'ENUM':
-            assert value in {item.identifier for item in prop.enum_items}, (name, value)
-        elif prop.type == 'INT':
-            assert isinstance(value, int) and prop.hard_min <= value <= prop.hard_max, (name, value)
-        elif prop.type == 'FLOAT':
-            assert isinstance(value, float) and prop.hard_min <= value <= prop.hard_max, (name, value)
-        elif prop.type == 'BOOLEAN':
-            assert isinstance(value, bool), (name, value)
-        else:
-            assert isinstance(value, str), (name, value)
-        self.log.append(("set", name, value))
-
-
 def draw_panel():
-    log = []
-    panel = type("PanelStandIn", (), {"layout": FakeLayout(log)})()  # draw() only uses self.layout
-    SHAPEBLEND_PT_morph.draw(panel, bpy.context)
-    return log
+    return helpers.draw_panel(SHAPEBLEND_PT_morph)
 
 
 def test_panel_draws_every_setting_and_passes_them_to_the_operator(box_and_sphere):

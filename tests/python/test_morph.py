@@ -474,7 +474,7 @@ def test_unknown_method_is_invalid_input(table, table3):
             shapeblend.morph(table, table3, method=method)
 
 
-@pytest.mark.parametrize("method", ["spherical", "recombine", "smooth"])
+@pytest.mark.parametrize("method", ["spherical", "smooth"])
 def test_planned_methods_are_unsupported(table, table3, method):
     with pytest.raises(shapeblend.UnsupportedError, match=f"'{method}' is not available") as info:
         shapeblend.morph(table, table3, method=method)
@@ -545,7 +545,8 @@ def test_bad_options_are_invalid_input(table, table3, option, value, match):
 def test_source_and_target_must_be_two_different_shapes(table, table3):
     with pytest.raises(shapeblend.InvalidInputError, match="the same shape"):
         shapeblend.morph(table, table)
-    with pytest.raises(shapeblend.InvalidInputError, match="must be shapeblend.Shape, got ndarray and Shape"):
+    with pytest.raises(shapeblend.InvalidInputError,
+                       match=r"must be shapeblend.Shape \(for recombine, target may be a list of them\), got ndarray"):
         shapeblend.morph(table.vertices, table3)
 
 

@@ -1,0 +1,135 @@
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+#include "bindings.h"
+#include "bound_analysis.h"
+#include "recombine/recombine.h"
+#include "shared.h"
+
+namespace shapeblend::python {
+namespace {
+
+constexpr const char* kOrders[] = {"centred_by_size", "largest_first", "smallest_first", "matching", "bottom_up"};
+
+SwitchOrder parse_order(const std::string& name) {
+    for (int i = 0; i < 5; ++i)
+        if (name == kOrders[i]) return static_cast<SwitchOrder>(i);
+    throw InvalidInput("order '" + name +
+                       "' is not known; use 'centred_by_size' (the paper's), 'largest_first', 'smallest_first', "
+                       "'matching' or 'bottom_up'");
+}
+
+/// The report of a two-shape blend: placement, Algorithm 1's outcome, the slots (matched finest
+/// nodes) with their part labels (the analyses') and switching weights, symmetric groups, node contacts, timings.
+py::dict plan_report(const RecombinePlan& plan, const ShapeAnalysis& source, const ShapeAnalysis& target) {
+    const auto labels = [](const ShapeAnalysis& a, const std::vector<int>& parts) {
+        py::list out;
+        for (const int p : parts) out.append(a.part_labels[static_cast<std::size_t>(p)]);
+        return out;
+    };
+    const auto& s_nodes = plan.match.source_finest();
+    const auto& t_nodes = plan.match.target_finest();
+    py::list slots;
+    for (int j = 0; j < plan.slot_count(); ++j) {
+        py::dict slot;
+        slot["source_parts"] = labels(source, s_nodes[static_cast<std::size_t>(j)].parts);
+        slot["target_parts"] = labels(target, t_nodes[static_cast<std::size_t>(j)].parts);
+        const double threshold = plan.schedule.threshold[static_cast<std::size_t>(j)];
+        slot["switch_weight"] = std::isfinite(threshold) ? threshold : 0.0;  // −∞: forced by the brush
+        slot["brushed"] = !std::isfinite(threshold);
+        slots.append(slot);
+    }
+    py::list groups;
+    for (const auto& group : plan.schedule.groups)
+        if (group.size() > 1) groups.append(group);
+    py::dict matching;
+    matching["levels"] = plan.match.source.size();
+    matching["source_merges"] = plan.match.source_merges;
+    matching["target_regrouped"] = plan.match.target_regrouped;
+    matching["target_disconnected"] = plan.match.target_disconnected;
+    py::dict timings;
+    timings["align"] = plan.ms_align;
+    timings["match"] = plan.ms_match;
+    timings["contacts"] = plan.ms_contacts;
+    timings["layout"] = plan.ms_layout;
+    timings["plan"] = plan.ms_total;
+    py::dict report;
+    report["alignment"] = alignment_dict(plan.alignment);
+    report["matching"] = matching;
+    report["slots"] = slots;
+    report["symmetric_groups"] = groups;
+    report["node_contacts"] = plan.contacts.contacts[0].size() + plan.contacts.contacts[1].size();
+    report["timings_ms"] = timings;
+    return report;
+}
+
+}  // namespace
+
+void bind_recombine(py::module_& m) {
+    m.def(
+        "morph_recombine",
+        [](const std::vector<const Shape*>& shapes, const std::vector<const BoundAnalysis*>& analyses,
+           std::vector<double> weights, const std::string& alignment, double max_rotation_degrees,
+           const std::string& order, bool symmetric_switch, std::vector<int> brush,
+           bool enforce_contacts, std::uint64_t seed, std::optional<py::function> progress) {
+            if (shapes.size() != analyses.size())
+                throw InvalidInput("got " + std::to_string(shapes.size()) + " shapes but " + std::to_string(analyses.size()) +
+                                   " analyses; give one analysis per shape, in the same order");
+            for (std::size_t i = 0; i < shapes.size(); ++i)
+                if (shapes[i] == nullptr || analyses[i] == nullptr)
+                    throw InvalidInput("shape or analysis " + std::to_string(i) + " is None");
+            RecombineOptions options;
+            options.weights = std::move(weights);
+            options.alignment = alignment_options(alignment, max_rotation_degrees, seed);
+            options.order = parse_order(order);
+            options.symmetric_switch = symmetric_switch;
+            options.brush = std::move(brush);  // the engine checks the part ids
+            options.enforcement.enabled = enforce_contacts;
+            if (!analyses.empty()) options.contact_distance = analyses[0]->options.contacts.relative_distance;
+            std::vector<const ShapeAnalysis*> engine_analyses;
+            for (const BoundAnalysis* a : analyses) engine_analyses.push_back(a ? &a->analysis : nullptr);
+            ProgressCallback callback = progress_callback(progress);
+            const auto start = std::chrono::steady_clock::now();
+            py::dict out;
+            if (shapes.size() == 2) {
+                RecombineResult result;
+                {
+                    py::gil_scoped_release release;
+                    result = recombine(*shapes[0], *engine_analyses[0], *shapes[1], *engine_analyses[1], options,
+                                       Progress(std::move(callback)));
+                }
+                out = sequence_dict(std::move(result.sequence));
+                out["report"] = plan_report(result.plan, *engine_analyses[0], *engine_analyses[1]);
+            } else {
+                MorphSequence sequence;
+                {
+                    py::gil_scoped_release release;
+                    sequence = recombine_chain(shapes, engine_analyses, options, Progress(std::move(callback)));
+                }
+                out = sequence_dict(std::move(sequence));
+                out["report"] = py::dict();
+            }
+            const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+            py::dict report = out["report"];
+            if (!report.contains("timings_ms")) report["timings_ms"] = py::dict();
+            py::dict timings = report["timings_ms"];
+            timings["total"] = ms;
+            report["method"] = "recombine";
+            return out;
+        },
+        py::arg("shapes"), py::arg("analyses"), py::arg("weights"), py::kw_only(), py::arg("alignment") = "pca",
+        py::arg("max_rotation") = AlignmentOptions{}.max_rotation * 180.0 / std::numbers::pi,
+        py::arg("order") = "centred_by_size", py::arg("symmetric_switch") = true, py::arg("brush") = std::vector<int>{},
+        py::arg("enforce_contacts") = true, py::arg("seed") = 0, py::arg("progress") = py::none(),
+        "Jain et al. 2012 §3.2 part recombination of shapes[0] into shapes[1] (→ shapes[2] …: one chain)\n"
+        "with their analyses; brush: part ids (0..P-1) of shapes[0]'s analysis. Returns a dict: weights (K,), keys (K, N, 3) float32, the polygons of all\n"
+        "shapes, vertex/face origins (vertex_shape = position in the chain) and the report.");
+}
+
+}  // namespace shapeblend::python

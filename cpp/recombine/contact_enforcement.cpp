@@ -1,0 +1,286 @@
+#include "recombine/contact_enforcement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+
+#include "core/errors.h"
+
+namespace shapeblend {
+namespace {
+
+void check_side(const ContactSide& side, const char* name) {
+    if (!side.contacts || !side.samples || !side.part_node || !side.nodes)
+        throw InvalidInput(std::string("build_contact_graph: the ") + name + " side lacks contacts, samples, part_node or nodes");
+    if (side.part_node->size() != side.samples->size())
+        throw InvalidInput(std::string("build_contact_graph: the ") + name + " has " + std::to_string(side.samples->size()) +
+                           " sampled parts but " + std::to_string(side.part_node->size()) + " part nodes");
+    const int n = static_cast<int>(side.nodes->size());
+    for (const int j : *side.part_node)
+        if (j < 0 || j >= n)
+            throw InvalidInput(std::string("build_contact_graph: a part of the ") + name + " has node " + std::to_string(j) +
+                               " of " + std::to_string(n));
+    const int P = static_cast<int>(side.samples->size());
+    for (const Contact& c : *side.contacts) {
+        if (c.part_a < 0 || c.part_b < 0 || c.part_a >= P || c.part_b >= P)
+            throw InvalidInput(std::string("build_contact_graph: a contact of the ") + name + " names parts out of range");
+        for (const int i : c.samples)
+            if (i < 0 || i >= (*side.samples)[static_cast<std::size_t>(c.part_a)].points.rows())
+                throw InvalidInput(std::string("build_contact_graph: a contact of the ") + name + " names sample " +
+                                   std::to_string(i) + " out of range");
+    }
+}
+
+/// Node contacts of one shape (stand-ins filled in later).
+std::vector<NodeContact> node_contacts(const ContactSide& side) {
+    const auto n = static_cast<std::int64_t>(side.nodes->size());
+    struct Accumulator {
+        Vector3 sum = Vector3::Zero();
+        int count = 0;
+    };
+    std::unordered_map<std::int64_t, Accumulator> accumulated;
+    for (const Contact& c : *side.contacts) {
+        const int a = (*side.part_node)[static_cast<std::size_t>(c.part_a)], b = (*side.part_node)[static_cast<std::size_t>(c.part_b)];
+        if (a == b || c.samples.empty()) continue;
+        Accumulator& acc = accumulated[a * n + b];
+        const RowMatrixX3d& points = (*side.samples)[static_cast<std::size_t>(c.part_a)].points;
+        for (const int i : c.samples) acc.sum += side.rotation * points.row(i).transpose() + side.translation;
+        acc.count += static_cast<int>(c.samples.size());
+    }
+    std::vector<NodeContact> result;
+    result.reserve(accumulated.size());
+    for (const auto& [key, acc] : accumulated) {
+        NodeContact nc;
+        nc.node = static_cast<int>(key / n), nc.partner = static_cast<int>(key % n);
+        nc.point = acc.sum / acc.count;
+        nc.samples = acc.count;
+        result.push_back(nc);
+    }
+    std::sort(result.begin(), result.end(), [](const NodeContact& x, const NodeContact& y) {
+        return x.node < y.node || (x.node == y.node && x.partner < y.partner);
+    });
+    const auto find = [&](int node, int partner) {
+        const auto it = std::lower_bound(result.begin(), result.end(), std::pair{node, partner},
+                                         [](const NodeContact& c, const std::pair<int, int>& k) {
+                                             return c.node < k.first || (c.node == k.first && c.partner < k.second);
+                                         });
+        return it != result.end() && it->node == node && it->partner == partner ? static_cast<int>(it - result.begin()) : -1;
+    };
+    for (NodeContact& c : result) c.reverse = find(c.partner, c.node);
+    return result;
+}
+
+/// Evenly strided samples of one node (rest configuration), at most `limit`.
+std::vector<Vector3> strided_samples(const ContactSide& side, int node, int limit) {
+    const MatchedNode& m = (*side.nodes)[static_cast<std::size_t>(node)];
+    Eigen::Index total = 0;
+    for (const int p : m.parts) total += (*side.samples)[static_cast<std::size_t>(p)].points.rows();
+    const Eigen::Index stride = std::max<Eigen::Index>(1, (total + limit - 1) / std::max(1, limit));
+    std::vector<Vector3> result;
+    Eigen::Index index = 0;
+    for (const int p : m.parts) {
+        const RowMatrixX3d& points = (*side.samples)[static_cast<std::size_t>(p)].points;
+        for (Eigen::Index i = 0; i < points.rows(); ++i, ++index)
+            if (index % stride == 0) result.push_back(side.rotation * points.row(i).transpose() + side.translation);
+    }
+    return result;
+}
+
+int find_root(std::vector<int>& parent, int x) {
+    while (parent[static_cast<std::size_t>(x)] != x)
+        x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    return x;
+}
+
+}  // namespace
+
+ContactGraph build_contact_graph(const ContactSide& source, const ContactSide& target, double contact_distance,
+                                 const NodeContactOptions& options) {
+    check_side(source, "source");
+    check_side(target, "target");
+    if (source.nodes->size() != target.nodes->size())
+        throw InvalidInput("build_contact_graph: the source has " + std::to_string(source.nodes->size()) +
+                           " finest nodes but the target " + std::to_string(target.nodes->size()) + "; match them first");
+    if (!(contact_distance >= 0.0) || !std::isfinite(contact_distance))
+        throw InvalidInput("build_contact_graph: the contact distance must be finite and non-negative");
+    ContactGraph g;
+    g.contact_distance = contact_distance;
+    const std::array<const ContactSide*, 2> sides = {&source, &target};
+    const int n = static_cast<int>(source.nodes->size());
+    for (int s = 0; s < 2; ++s) {
+        g.contacts[static_cast<std::size_t>(s)] = node_contacts(*sides[static_cast<std::size_t>(s)]);
+        g.of_node[static_cast<std::size_t>(s)].assign(static_cast<std::size_t>(n), {});
+        for (std::size_t i = 0; i < g.contacts[static_cast<std::size_t>(s)].size(); ++i)
+            g.of_node[static_cast<std::size_t>(s)][static_cast<std::size_t>(g.contacts[static_cast<std::size_t>(s)][i].node)]
+                .push_back(static_cast<int>(i));
+        for (const MatchedNode& node : *sides[static_cast<std::size_t>(s)]->nodes) {
+            g.centre[static_cast<std::size_t>(s)].push_back(node.frame.centre);
+            g.area[static_cast<std::size_t>(s)].push_back(node.area);
+        }
+    }
+    // Stand-ins: node A of shape s attaching to the other shape's node at slot B.
+    for (int s = 0; s < 2; ++s) {
+        const ContactSide& own = *sides[static_cast<std::size_t>(s)];
+        const ContactSide& other = *sides[static_cast<std::size_t>(1 - s)];
+        std::vector<std::vector<Vector3>> cache(static_cast<std::size_t>(n));
+        std::vector<char> cached(static_cast<std::size_t>(n), 0);
+        for (NodeContact& c : g.contacts[static_cast<std::size_t>(s)]) {
+            const Vector3 facing = c.reverse >= 0 ? g.contacts[static_cast<std::size_t>(s)][static_cast<std::size_t>(c.reverse)].point
+                                                  : c.point;
+            const EigenTransform& from = (*own.nodes)[static_cast<std::size_t>(c.partner)].frame;
+            const EigenTransform& to = (*other.nodes)[static_cast<std::size_t>(c.partner)].frame;
+            const Vector3 carried = to.inverse(from.apply(facing));
+            if (!cached[static_cast<std::size_t>(c.partner)]) {
+                cache[static_cast<std::size_t>(c.partner)] = strided_samples(other, c.partner, options.stand_in_samples);
+                cached[static_cast<std::size_t>(c.partner)] = 1;
+            }
+            c.stand_in = carried;
+            double best = std::numeric_limits<double>::infinity();
+            for (const Vector3& p : cache[static_cast<std::size_t>(c.partner)]) {
+                const double d = (p - carried).squaredNorm();
+                if (d < best) best = d, c.stand_in = p;
+            }
+        }
+    }
+    return g;
+}
+
+ContactSolution enforce_contacts(const ContactGraph& g, const std::vector<char>& from_target,
+                                 const ContactEnforcementOptions& options) {
+    const int n = g.slot_count();
+    if (static_cast<int>(from_target.size()) != n)
+        throw InvalidInput("enforce_contacts: " + std::to_string(from_target.size()) + " slot choices for " +
+                           std::to_string(n) + " slots");
+    if (!(options.omega > 0.0 && options.omega < 2.0))
+        throw InvalidInput("enforce_contacts: omega is " + std::to_string(options.omega) + "; it must lie in (0, 2)");
+    const auto present = [&](int s, int j) { return (from_target[static_cast<std::size_t>(j)] != 0) == (s == 1); };
+    const auto id = [n](int s, int j) { return s * n + j; };
+    ContactSolution out;
+    out.from_target = from_target;
+    for (int s = 0; s < 2; ++s) {
+        out.translation[static_cast<std::size_t>(s)].assign(static_cast<std::size_t>(n), Vector3::Zero());
+        out.collapse[static_cast<std::size_t>(s)].assign(static_cast<std::size_t>(n), Vector3::Zero());
+    }
+    std::vector<ContactSpring> wishes;  // unidirectional
+    if (options.enabled) {
+        for (int s = 0; s < 2; ++s) {
+            const auto& contacts = g.contacts[static_cast<std::size_t>(s)];
+            const auto& other = g.contacts[static_cast<std::size_t>(1 - s)];
+            for (const NodeContact& c : contacts) {
+                if (!present(s, c.node)) continue;
+                if (present(s, c.partner)) {
+                    if (c.reverse >= 0 && c.node < c.partner) {
+                        const NodeContact& r = contacts[static_cast<std::size_t>(c.reverse)];
+                        out.springs.push_back({s, c.node, s, c.partner, c.point, r.point, r.point - c.point, true, c.samples});
+                    } else if (c.reverse < 0) {
+                        // The partner has no samples in this contact (a coarse sampling of a large part):
+                        // tie the node's contact point to the same point of the partner.
+                        out.springs.push_back({s, c.node, s, c.partner, c.point, c.point, Vector3::Zero(), true, c.samples});
+                    }
+                    continue;
+                }
+                // The partner is absent: the stand-in is the other shape's node at its slot. Does it
+                // want this node back (its own partner at this slot being absent too)?
+                int back = -1;
+                for (const int i : g.of_node[static_cast<std::size_t>(1 - s)][static_cast<std::size_t>(c.partner)])
+                    if (other[static_cast<std::size_t>(i)].partner == c.node) back = i;
+                if (back >= 0) {
+                    if (s == 0)
+                        out.springs.push_back({0, c.node, 1, c.partner, c.point, other[static_cast<std::size_t>(back)].point,
+                                               Vector3::Zero(), true, c.samples + other[static_cast<std::size_t>(back)].samples});
+                } else {
+                    wishes.push_back({s, c.node, 1 - s, c.partner, c.point, c.stand_in, Vector3::Zero(), false, c.samples});
+                }
+            }
+        }
+        std::vector<int> parent(static_cast<std::size_t>(2 * n));
+        std::iota(parent.begin(), parent.end(), 0);
+        const auto join = [&](int a, int b) {
+            const int ra = find_root(parent, a), rb = find_root(parent, b);
+            if (ra == rb) return false;
+            parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+            return true;
+        };
+        for (const ContactSpring& e : out.springs) join(id(e.shape_a, e.node_a), id(e.shape_b, e.node_b));
+        std::stable_sort(wishes.begin(), wishes.end(), [](const ContactSpring& a, const ContactSpring& b) { return a.samples > b.samples; });
+        for (const ContactSpring& e : wishes) {
+            if (join(id(e.shape_a, e.node_a), id(e.shape_b, e.node_b))) out.springs.push_back(e);
+            else out.conflicting.push_back(e);
+        }
+
+        // Pin the largest node of every connected set.
+        std::vector<int> anchor(static_cast<std::size_t>(2 * n), -1);
+        for (int s = 0; s < 2; ++s)
+            for (int j = 0; j < n; ++j) {
+                if (!present(s, j)) continue;
+                const int r = find_root(parent, id(s, j));
+                const int a = anchor[static_cast<std::size_t>(r)];
+                if (a < 0 || g.area[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)] >
+                                 g.area[static_cast<std::size_t>(a / n)][static_cast<std::size_t>(a % n)])
+                    anchor[static_cast<std::size_t>(r)] = id(s, j);
+            }
+        std::vector<char> pinned(static_cast<std::size_t>(2 * n), 0);
+        for (const int a : anchor)
+            if (a >= 0) pinned[static_cast<std::size_t>(a)] = 1;
+
+        // Jacobi with successive over-relaxation.
+        std::vector<Vector3> t(static_cast<std::size_t>(2 * n), Vector3::Zero()), correction(t.size());
+        std::vector<int> count(t.size());
+        const double tolerance = options.relative_tolerance * g.contact_distance;
+        for (out.iterations = 0;; ++out.iterations) {
+            std::fill(correction.begin(), correction.end(), Vector3::Zero());
+            std::fill(count.begin(), count.end(), 0);
+            double worst = 0.0;
+            for (const ContactSpring& e : out.springs) {
+                const int a = id(e.shape_a, e.node_a), b = id(e.shape_b, e.node_b);
+                const Vector3 d = (e.point_b + t[static_cast<std::size_t>(b)]) - (e.point_a + t[static_cast<std::size_t>(a)]) - e.rest;
+                worst = std::max(worst, d.norm());
+                const double wa = pinned[static_cast<std::size_t>(a)] ? 0.0 : 1.0, wb = pinned[static_cast<std::size_t>(b)] ? 0.0 : 1.0;
+                if (wa + wb == 0.0) continue;
+                correction[static_cast<std::size_t>(a)] += d * (wa / (wa + wb));
+                correction[static_cast<std::size_t>(b)] -= d * (wb / (wa + wb));
+                ++count[static_cast<std::size_t>(a)], ++count[static_cast<std::size_t>(b)];
+            }
+            out.residual = worst;
+            if (worst <= tolerance || out.iterations >= options.max_iterations) break;
+            double moved = 0.0;
+            for (std::size_t i = 0; i < t.size(); ++i)
+                if (count[i] > 0 && !pinned[i]) {
+                    const Vector3 step = options.omega * correction[i] / count[i];
+                    t[i] += step;
+                    moved = std::max(moved, step.norm());
+                }
+            if (moved <= tolerance) break;  // converged to the least-squares compromise of conflicting springs
+        }
+        for (int s = 0; s < 2; ++s)
+            for (int j = 0; j < n; ++j)
+                if (present(s, j)) out.translation[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)] = t[static_cast<std::size_t>(id(s, j))];
+    }
+
+    // Collapse points of the absent nodes.
+    for (int s = 0; s < 2; ++s) {
+        const auto& contacts = g.contacts[static_cast<std::size_t>(s)];
+        for (int j = 0; j < n; ++j) {
+            if (present(s, j)) continue;
+            const NodeContact* best = nullptr;
+            for (const int i : g.of_node[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)])
+                if (!best || contacts[static_cast<std::size_t>(i)].samples > best->samples) best = &contacts[static_cast<std::size_t>(i)];
+            Vector3& point = out.collapse[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)];
+            if (!best) {
+                point = g.centre[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)] +
+                        out.translation[static_cast<std::size_t>(1 - s)][static_cast<std::size_t>(j)];
+            } else if (present(s, best->partner)) {
+                const Vector3 facing = best->reverse >= 0 ? contacts[static_cast<std::size_t>(best->reverse)].point : best->point;
+                point = facing + out.translation[static_cast<std::size_t>(s)][static_cast<std::size_t>(best->partner)];
+            } else {
+                point = best->stand_in + out.translation[static_cast<std::size_t>(1 - s)][static_cast<std::size_t>(best->partner)];
+            }
+        }
+    }
+    return out;
+}
+
+}  // namespace shapeblend

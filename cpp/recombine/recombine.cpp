@@ -1,0 +1,410 @@
+#include "recombine/recombine.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <string>
+
+#include "analysis/normalization.h"
+#include "core/errors.h"
+#include "morph/vertex_blend.h"
+
+namespace shapeblend {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+
+void check_analysis(const Shape& shape, const ShapeAnalysis& a, const std::string& name) {
+    const auto P = static_cast<std::size_t>(a.part_count());
+    const auto fail = [&](const std::string& what) {
+        throw InvalidInput("the analysis of " + name + " ('" + shape.name + "') does not fit it: " + what +
+                           "; analyse the shape again (or clear its cached analysis)");
+    };
+    if (P == 0) fail("it has no parts");
+    if (a.face_parts.size() != static_cast<std::size_t>(shape.face_count()))
+        fail(std::to_string(a.face_parts.size()) + " face labels for " + std::to_string(shape.face_count()) + " faces");
+    if (a.samples.size() != P || a.frames.size() != P || a.areas.size() != P || a.adjacency.size() != P)
+        fail("per-part arrays of different lengths");
+    for (const int p : a.face_parts)
+        if (p < 0 || static_cast<std::size_t>(p) >= P) fail("a face has part " + std::to_string(p));
+    for (std::size_t p = 0; p < P; ++p)
+        if (a.samples[p].points.rows() == 0) fail("part " + std::to_string(p) + " has no samples");
+    if (a.hierarchy.levels.empty()) fail("it has no hierarchy");
+    if (!(a.diagonal > 0.0) || !std::isfinite(a.diagonal)) fail("its diagonal is not positive");
+}
+
+std::vector<PointMoments> placed_moments(const ShapeAnalysis& a, const RigidPlacement& x, const Vector3& raw_origin) {
+    std::vector<PointMoments> result;
+    result.reserve(a.samples.size());
+    for (const PartSamples& s : a.samples) result.push_back(point_moments(s.points, raw_origin).rotated(x.rotation));
+    return result;
+}
+
+ShapeLayout build_layout(const Shape& shape, const ShapeAnalysis& a, const RigidPlacement& x) {
+    ShapeLayout layout;
+    layout.placement = x;
+    const int P = a.part_count(), F = shape.face_count();
+    // Faces grouped by part (a counting sort, skipped when the labels already ascend).
+    std::vector<int> face_begin(static_cast<std::size_t>(P) + 1, 0), faces(static_cast<std::size_t>(F));
+    for (const int p : a.face_parts) ++face_begin[static_cast<std::size_t>(p) + 1];
+    for (int p = 0; p < P; ++p) face_begin[static_cast<std::size_t>(p) + 1] += face_begin[static_cast<std::size_t>(p)];
+    if (std::is_sorted(a.face_parts.begin(), a.face_parts.end())) {
+        std::iota(faces.begin(), faces.end(), 0);
+    } else {
+        std::vector<int> fill(face_begin.begin(), face_begin.end() - 1);
+        for (int f = 0; f < F; ++f) faces[static_cast<std::size_t>(fill[static_cast<std::size_t>(a.face_parts[static_cast<std::size_t>(f)])]++)] = f;
+    }
+    // Per input vertex: the last part that used it and its output id there.
+    struct Stamp {
+        int part = -1, id = -1;
+    };
+    std::vector<Stamp> stamp(static_cast<std::size_t>(shape.vertex_count()));
+    layout.part_begin.assign(static_cast<std::size_t>(P) + 1, 0);
+    layout.corner.resize(shape.face_indices.size());
+    layout.vertex.reserve(std::min<std::size_t>(shape.face_indices.size(), 2 * static_cast<std::size_t>(shape.vertex_count())));
+    for (int p = 0; p < P; ++p) {
+        for (int i = face_begin[static_cast<std::size_t>(p)]; i < face_begin[static_cast<std::size_t>(p) + 1]; ++i) {
+            const int f = faces[static_cast<std::size_t>(i)];
+            for (int c = shape.face_offsets[static_cast<std::size_t>(f)]; c < shape.face_offsets[static_cast<std::size_t>(f) + 1]; ++c) {
+                const int v = shape.face_indices[static_cast<std::size_t>(c)];
+                Stamp& st = stamp[static_cast<std::size_t>(v)];
+                if (st.part != p) {
+                    st.part = p, st.id = static_cast<int>(layout.vertex.size());
+                    layout.vertex.push_back(v);
+                }
+                layout.corner[static_cast<std::size_t>(c)] = st.id;
+            }
+        }
+        layout.part_begin[static_cast<std::size_t>(p) + 1] = static_cast<int>(layout.vertex.size());
+    }
+    layout.rest.resize(3 * layout.vertex.size());
+    const bool identity = x.rotation == Matrix3::Identity() && x.translation.isZero();
+    for (std::size_t i = 0; i < layout.vertex.size(); ++i) {
+        const auto row = shape.vertices.row(layout.vertex[i]);
+        float* out = layout.rest.data() + 3 * i;
+        if (identity) {
+            out[0] = static_cast<float>(row(0)), out[1] = static_cast<float>(row(1)), out[2] = static_cast<float>(row(2));
+        } else {
+            const Vector3 placed = x.apply(row.transpose());
+            out[0] = static_cast<float>(placed(0)), out[1] = static_cast<float>(placed(1)), out[2] = static_cast<float>(placed(2));
+        }
+    }
+    return layout;
+}
+
+/// The slots of the brush's source parts.
+std::vector<int> brush_slots(const RecombinePlan& plan, const std::vector<int>& brush) {
+    std::vector<int> slots;
+    const auto& part_slot = plan.part_slot[0];
+    for (const int p : brush) {
+        if (p < 0 || static_cast<std::size_t>(p) >= part_slot.size())
+            throw InvalidInput("the object brush names source part " + std::to_string(p) + " but the source has " +
+                               std::to_string(part_slot.size()) + " parts (ids 0.." + std::to_string(part_slot.size()) +
+                               "−1 of its analysis)");
+        slots.push_back(part_slot[static_cast<std::size_t>(p)]);
+    }
+    std::sort(slots.begin(), slots.end());
+    slots.erase(std::unique(slots.begin(), slots.end()), slots.end());
+    return slots;
+}
+
+void check_options(const RecombineOptions& o) {
+    if (!(o.contact_distance >= 0.0) || !std::isfinite(o.contact_distance))
+        throw InvalidInput("contact_distance is " + std::to_string(o.contact_distance) +
+                           "; it must be a non-negative fraction of the source's diagonal (default 0.001)");
+    if (!(o.enforcement.omega > 0.0 && o.enforcement.omega < 2.0))
+        throw InvalidInput("enforcement.omega is " + std::to_string(o.enforcement.omega) + "; it must lie in (0, 2) (default 1.5)");
+    if (o.enforcement.max_iterations < 0)
+        throw InvalidInput("enforcement.max_iterations is " + std::to_string(o.enforcement.max_iterations) + "; it must be ≥ 0");
+    if (!(o.enforcement.relative_tolerance >= 0.0))
+        throw InvalidInput("enforcement.relative_tolerance must be non-negative (default 1e-4)");
+    if (o.node_contacts.stand_in_samples < 1)
+        throw InvalidInput("node_contacts.stand_in_samples is " + std::to_string(o.node_contacts.stand_in_samples) +
+                           "; it must be at least 1");
+}
+
+/// Plans the blend of `source` (standing at `source_placement`) into `target`.
+RecombinePlan plan_impl(const Shape& source, const ShapeAnalysis& sa, const RigidPlacement& source_placement,
+                        const Shape& target, const ShapeAnalysis& ta, const RecombineOptions& options,
+                        const Progress& progress) {
+    const auto start = Clock::now();
+    check_options(options);
+    check_analysis(source, sa, "the source");
+    check_analysis(target, ta, "the target");
+    RecombinePlan plan;
+    plan.enforcement = options.enforcement;
+
+    // DESIGN.md Placement: the target aligned to the (placed) source, its own size kept.
+    progress.report(0.0, "place");
+    auto t0 = Clock::now();
+    if (options.placement) {
+        plan.alignment = *options.placement;
+    } else {
+        const Triangulation st = triangulate(source), tt = triangulate(target);
+        plan.alignment = align_pair(source, st, shape_frame(source, st), target, tt, shape_frame(target, tt), options.alignment);
+    }
+    RigidPlacement target_placement = source_placement;
+    if (plan.alignment.mode != AlignmentMode::World) {
+        // x ↦ X_s(R (x − c_t) + c_s)
+        const Matrix3& R = plan.alignment.target.rotation;
+        target_placement.rotation = source_placement.rotation * R;
+        target_placement.translation =
+            source_placement.apply(plan.alignment.source.centre - R * plan.alignment.target.centre);
+    }
+    plan.ms_align = ms_since(t0);
+
+    // §3.2.1 Algorithm 1.
+    progress.report(0.2, "match hierarchies");
+    t0 = Clock::now();
+    const Vector3 so_raw = sa.hierarchy.levels[0][0].frame.centre, to_raw = ta.hierarchy.levels[0][0].frame.centre;
+    const std::vector<PointMoments> sm = placed_moments(sa, source_placement, so_raw);
+    const std::vector<PointMoments> tm = placed_moments(ta, target_placement, to_raw);
+    const MatchingSide sside{&sm, source_placement.apply(so_raw), &sa.areas, &sa.adjacency};
+    const MatchingSide tside{&tm, target_placement.apply(to_raw), &ta.areas, &ta.adjacency};
+    plan.match = match_hierarchies(sa.hierarchy, sside, tside, options.matching);
+    plan.part_slot[0] = finest_node_of_parts(plan.match.source, sa.part_count());
+    plan.part_slot[1] = finest_node_of_parts(plan.match.target, ta.part_count());
+    plan.ms_match = ms_since(t0);
+
+    // §3.2.3 node contacts; §3.2.2 sizes, symmetric slots and the schedule.
+    progress.report(0.4, "node contacts");
+    t0 = Clock::now();
+    ContactSide scs{&sa.contacts, &sa.samples, &plan.part_slot[0], &plan.match.source_finest(), source_placement.rotation,
+                    source_placement.translation};
+    ContactSide tcs{&ta.contacts, &ta.samples, &plan.part_slot[1], &plan.match.target_finest(), target_placement.rotation,
+                    target_placement.translation};
+    plan.contacts = build_contact_graph(scs, tcs, options.contact_distance * sa.diagonal, options.node_contacts);
+    const int n = plan.slot_count();
+    plan.switch_input.size.resize(static_cast<std::size_t>(n));
+    plan.switch_input.height.resize(static_cast<std::size_t>(n));
+    for (int j = 0; j < n; ++j) {
+        const MatchedNode& a = plan.match.source_finest()[static_cast<std::size_t>(j)];
+        const MatchedNode& b = plan.match.target_finest()[static_cast<std::size_t>(j)];
+        plan.switch_input.size[static_cast<std::size_t>(j)] = a.area + b.area;
+        const double total = a.area + b.area;
+        plan.switch_input.height[static_cast<std::size_t>(j)] =
+            total > 0.0 ? (a.area * a.frame.centre.z() + b.area * b.frame.centre.z()) / total
+                        : 0.5 * (a.frame.centre.z() + b.frame.centre.z());
+    }
+    plan.symmetric = symmetric_slot_pairs(sa.hierarchy, plan.part_slot[0], sa.areas, n);
+    for (const auto& pair : symmetric_slot_pairs(ta.hierarchy, plan.part_slot[1], ta.areas, n))
+        if (std::find(plan.symmetric.begin(), plan.symmetric.end(), pair) == plan.symmetric.end()) plan.symmetric.push_back(pair);
+    std::sort(plan.symmetric.begin(), plan.symmetric.end());
+    reschedule(plan, options.order, options.symmetric_switch, options.brush);
+    plan.ms_contacts = ms_since(t0);
+
+    // The output vertices.
+    progress.report(0.6, "layout");
+    t0 = Clock::now();
+    plan.layout[0] = build_layout(source, sa, source_placement);
+    plan.layout[1] = build_layout(target, ta, target_placement);
+    plan.ms_layout = ms_since(t0);
+    plan.ms_total = ms_since(start);
+    return plan;
+}
+
+void check_weight(double w) {
+    if (!std::isfinite(w) || w < 0.0 || w > 1.0)
+        throw InvalidInput("blend weight " + std::to_string(w) + " is outside [0, 1] (0 = source, 1 = target)");
+}
+
+/// Faces of one shape into the sequence, vertices offset by `base`.
+void append_faces(MorphSequence& seq, const Shape& shape, const ShapeLayout& layout, int base, int shape_id) {
+    const int offset0 = seq.face_indices.empty() ? 0 : static_cast<int>(seq.face_indices.size());
+    for (std::size_t c = 0; c < layout.corner.size(); ++c) seq.face_indices.push_back(base + layout.corner[c]);
+    if (seq.face_offsets.empty()) seq.face_offsets.push_back(0);
+    for (int f = 0; f < shape.face_count(); ++f) {
+        seq.face_offsets.push_back(offset0 + shape.face_offsets[static_cast<std::size_t>(f) + 1]);
+        seq.face_shape.push_back(shape_id);
+        seq.face_index.push_back(f);
+    }
+    for (const int v : layout.vertex) {
+        seq.vertex_shape.push_back(shape_id);
+        seq.vertex_index.push_back(v);
+    }
+}
+
+void reserve(MorphSequence& seq, std::size_t corners, std::size_t faces, std::size_t vertices) {
+    seq.face_indices.reserve(corners);
+    seq.face_offsets.reserve(faces + 1);
+    seq.face_shape.reserve(faces);
+    seq.face_index.reserve(faces);
+    seq.vertex_shape.reserve(vertices);
+    seq.vertex_index.reserve(vertices);
+}
+
+void check_layout_fits(const Shape& shape, const ShapeLayout& layout, const std::string& name) {
+    if (layout.corner.size() != shape.face_indices.size() || layout.part_begin.empty())
+        throw InvalidInput("the plan was made for another " + name + " than '" + shape.name + "' (" +
+                           std::to_string(shape.face_indices.size()) + " polygon corners, the plan's " +
+                           std::to_string(layout.corner.size()) + "); plan again");
+}
+
+}  // namespace
+
+RecombinePlan plan_recombination(const Shape& source, const ShapeAnalysis& source_analysis, const Shape& target,
+                                 const ShapeAnalysis& target_analysis, const RecombineOptions& options,
+                                 const Progress& progress) {
+    return plan_impl(source, source_analysis, RigidPlacement{}, target, target_analysis, options, progress);
+}
+
+void reschedule(RecombinePlan& plan, SwitchOrder order, bool symmetric_switch, const std::vector<int>& brush) {
+    plan.switch_input.groups = symmetric_switch ? slot_groups(plan.slot_count(), plan.symmetric) : std::vector<std::vector<int>>{};
+    plan.switch_input.forced = brush_slots(plan, brush);
+    plan.schedule = schedule_switches(plan.switch_input, order);
+}
+
+std::vector<char> slots_from_target(const RecombinePlan& plan, double w) {
+    check_weight(w);
+    std::vector<char> result(static_cast<std::size_t>(plan.slot_count()));
+    for (int j = 0; j < plan.slot_count(); ++j) result[static_cast<std::size_t>(j)] = plan.schedule.from_target(j, w) ? 1 : 0;
+    return result;
+}
+
+ContactSolution solve_layout(const RecombinePlan& plan, double w) {
+    return enforce_contacts(plan.contacts, slots_from_target(plan, w), plan.enforcement);
+}
+
+void write_positions(const RecombinePlan& plan, const ContactSolution& solution, float* source_out, float* target_out) {
+    const std::array<float*, 2> out = {source_out, target_out};
+    const int n = plan.slot_count();
+    for (int s = 0; s < 2; ++s) {
+        if (!out[static_cast<std::size_t>(s)]) continue;
+        const ShapeLayout& layout = plan.layout[static_cast<std::size_t>(s)];
+        const auto& nodes = s == 0 ? plan.match.source_finest() : plan.match.target_finest();
+        const auto& translation = solution.translation[static_cast<std::size_t>(s)];
+        const auto& collapse = solution.collapse[static_cast<std::size_t>(s)];
+        for (int j = 0; j < n; ++j) {
+            const bool absent = (solution.from_target[static_cast<std::size_t>(j)] != 0) != (s == 1);
+            const float tx = static_cast<float>(translation[static_cast<std::size_t>(j)].x()),
+                        ty = static_cast<float>(translation[static_cast<std::size_t>(j)].y()),
+                        tz = static_cast<float>(translation[static_cast<std::size_t>(j)].z());
+            const float cx = static_cast<float>(collapse[static_cast<std::size_t>(j)].x()),
+                        cy = static_cast<float>(collapse[static_cast<std::size_t>(j)].y()),
+                        cz = static_cast<float>(collapse[static_cast<std::size_t>(j)].z());
+            for (const int p : nodes[static_cast<std::size_t>(j)].parts) {
+                const std::size_t begin = 3 * static_cast<std::size_t>(layout.part_begin[static_cast<std::size_t>(p)]);
+                const std::size_t end = 3 * static_cast<std::size_t>(layout.part_begin[static_cast<std::size_t>(p) + 1]);
+                float* dst = out[static_cast<std::size_t>(s)];
+                const float* src = layout.rest.data();
+                if (absent) {
+                    for (std::size_t i = begin; i < end; i += 3) dst[i] = cx, dst[i + 1] = cy, dst[i + 2] = cz;
+                } else if (tx == 0.0f && ty == 0.0f && tz == 0.0f) {
+                    std::memcpy(dst + begin, src + begin, (end - begin) * sizeof(float));
+                } else {
+                    for (std::size_t i = begin; i < end; i += 3)
+                        dst[i] = src[i] + tx, dst[i + 1] = src[i + 1] + ty, dst[i + 2] = src[i + 2] + tz;
+                }
+            }
+        }
+    }
+}
+
+void evaluate(const RecombinePlan& plan, double w, float* out) {
+    const ContactSolution solution = solve_layout(plan, w);
+    write_positions(plan, solution, out, out + 3 * static_cast<std::size_t>(plan.layout[0].vertex_count()));
+}
+
+MorphSequence recombination_sequence(const RecombinePlan& plan, const Shape& source, const Shape& target,
+                                     const std::vector<double>& weights, const Progress& progress) {
+    check_weights(weights);
+    check_layout_fits(source, plan.layout[0], "source");
+    check_layout_fits(target, plan.layout[1], "target");
+    MorphSequence seq;
+    seq.weights = weights;
+    seq.vertex_count = plan.vertex_count();
+    reserve(seq, source.face_indices.size() + target.face_indices.size(),
+            static_cast<std::size_t>(source.face_count() + target.face_count()), static_cast<std::size_t>(seq.vertex_count));
+    append_faces(seq, source, plan.layout[0], 0, 0);
+    append_faces(seq, target, plan.layout[1], plan.layout[0].vertex_count(), 1);
+    const std::size_t N3 = 3 * static_cast<std::size_t>(seq.vertex_count);
+    seq.keys.resize(weights.size() * N3);
+    for (std::size_t k = 0; k < weights.size(); ++k) {
+        evaluate(plan, weights[k], seq.keys.data() + k * N3);
+        progress.report(static_cast<double>(k + 1) / static_cast<double>(weights.size()), "write keys");
+    }
+    return seq;
+}
+
+RecombineResult recombine(const Shape& source, const ShapeAnalysis& source_analysis, const Shape& target,
+                          const ShapeAnalysis& target_analysis, const RecombineOptions& options, const Progress& progress) {
+    check_weights(options.weights);
+    RecombineResult result;
+    result.plan = plan_recombination(source, source_analysis, target, target_analysis, options, progress);
+    result.sequence = recombination_sequence(result.plan, source, target, options.weights, progress);
+    return result;
+}
+
+ChainPlan plan_chain(const std::vector<const Shape*>& shapes, const std::vector<const ShapeAnalysis*>& analyses,
+                     const RecombineOptions& options, const Progress& progress) {
+    if (shapes.size() < 2)
+        throw InvalidInput("a multi-shape blend needs at least two shapes (the source and one target); got " +
+                           std::to_string(shapes.size()));
+    if (analyses.size() != shapes.size())
+        throw InvalidInput("a multi-shape blend got " + std::to_string(shapes.size()) + " shapes but " +
+                           std::to_string(analyses.size()) + " analyses; give one analysis per shape");
+    for (std::size_t i = 0; i < shapes.size(); ++i)
+        if (!shapes[i] || !analyses[i]) throw InvalidInput("shape or analysis " + std::to_string(i) + " of the chain is missing");
+    ChainPlan chain;
+    RigidPlacement placement;
+    for (std::size_t i = 0; i + 1 < shapes.size(); ++i) {
+        RecombineOptions o = options;
+        if (i > 0) o.brush.clear(), o.placement.reset();
+        chain.blends.push_back(plan_impl(*shapes[i], *analyses[i], placement, *shapes[i + 1], *analyses[i + 1], o, progress));
+        placement = chain.blends.back().layout[1].placement;
+    }
+    chain.vertex_offset.push_back(0);
+    chain.vertex_offset.push_back(chain.blends[0].layout[0].vertex_count());
+    for (const RecombinePlan& plan : chain.blends) chain.vertex_offset.push_back(chain.vertex_offset.back() + plan.layout[1].vertex_count());
+    return chain;
+}
+
+void evaluate_chain(const ChainPlan& chain, double w, float* out) {
+    check_weight(w);
+    const int segments = static_cast<int>(chain.blends.size());
+    const int i = std::min(static_cast<int>(std::floor(w * segments)), segments - 1);
+    const double local = std::clamp(w * segments - i, 0.0, 1.0);
+    const auto at = [&](int shape) { return out + 3 * static_cast<std::size_t>(chain.vertex_offset[static_cast<std::size_t>(shape)]); };
+    for (int b = 0; b < segments; ++b) {
+        const RecombinePlan& plan = chain.blends[static_cast<std::size_t>(b)];
+        if (b == i) {
+            write_positions(plan, solve_layout(plan, local), at(b), at(b + 1));
+        } else if (b < i) {
+            // Blend b is over: its source S_b stays collapsed as it left it (w = 1); S_{b+1} is written by a later blend.
+            write_positions(plan, solve_layout(plan, 1.0), at(b), nullptr);
+        } else {
+            // Blend b has not begun: its target S_{b+1} is collapsed where it would start (w = 0).
+            write_positions(plan, solve_layout(plan, 0.0), nullptr, at(b + 1));
+        }
+    }
+}
+
+MorphSequence recombine_chain(const std::vector<const Shape*>& shapes, const std::vector<const ShapeAnalysis*>& analyses,
+                              const RecombineOptions& options, const Progress& progress) {
+    check_weights(options.weights);
+    const ChainPlan chain = plan_chain(shapes, analyses, options, progress);
+    MorphSequence seq;
+    seq.weights = options.weights;
+    seq.vertex_count = chain.vertex_count();
+    std::size_t corners = 0, faces = 0;
+    for (const Shape* shape : shapes) corners += shape->face_indices.size(), faces += static_cast<std::size_t>(shape->face_count());
+    reserve(seq, corners, faces, static_cast<std::size_t>(seq.vertex_count));
+    check_layout_fits(*shapes[0], chain.blends[0].layout[0], "source");
+    append_faces(seq, *shapes[0], chain.blends[0].layout[0], 0, 0);
+    for (std::size_t b = 0; b < chain.blends.size(); ++b) {
+        check_layout_fits(*shapes[b + 1], chain.blends[b].layout[1], "target");
+        append_faces(seq, *shapes[b + 1], chain.blends[b].layout[1], chain.vertex_offset[b + 1], static_cast<int>(b + 1));
+    }
+    const std::size_t N3 = 3 * static_cast<std::size_t>(seq.vertex_count);
+    seq.keys.resize(options.weights.size() * N3);
+    for (std::size_t k = 0; k < options.weights.size(); ++k) {
+        evaluate_chain(chain, options.weights[k], seq.keys.data() + k * N3);
+        progress.report(static_cast<double>(k + 1) / static_cast<double>(options.weights.size()), "write keys");
+    }
+    return seq;
+}
+
+}  // namespace shapeblend
