@@ -1,9 +1,12 @@
-"""The main job on the built-in sample: morph a light plane (7 parts) into an airliner (11 parts).
+"""The main job on the built-in samples: morph a light plane (7 parts) into an airliner (11 parts)
+with the vertex blend, and a four-legged table into a taller six-legged one with the part
+recombination.
 
 Run inside Blender (./dev.sh demo does it):
     blender -b --factory-startup --python-exit-code 1 --python scripts/demo.py -- OUT_FOLDER
-Writes OUT_FOLDER/demo.blend (the two planes and the morph object with its `morph` slider,
-animated over frames 1-96) and OUT_FOLDER/contact_sheet.png (the six keys rendered by Cycles).
+Writes OUT_FOLDER/demo.blend (the models and both morph objects with their `morph` sliders,
+animated over frames 1-96), OUT_FOLDER/contact_sheet.png and OUT_FOLDER/recombine_sheet.png (the
+six keys of each, rendered by Cycles).
 """
 import math
 import os
@@ -27,17 +30,7 @@ def main(out: str):
     objects = {}
     for mesh, name, colour, x in ((source, "LightPlane", (0.85, 0.35, 0.12, 1), 0.0),
                                   (target, "Airliner", (0.75, 0.78, 0.85, 1), 45.0)):
-        data = mesh_io.new_mesh(name, mesh.vertices, mesh.face_indices, mesh.face_offsets)
-        material = bpy.data.materials.new(f"{name} paint")
-        material.diffuse_color = colour
-        material.use_nodes = True
-        material.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = colour
-        data.materials.append(material)
-        ob = bpy.data.objects.new(name, data)
-        ob.location.x = x
-        ob.rotation_euler.x = math.pi / 2  # the samples are modelled Y-up, Blender is Z-up
-        bpy.context.collection.objects.link(ob)
-        objects[name] = ob
+        objects[name] = _painted(mesh_io, mesh, name, colour, (x, 0.0, 0.0))  # the samples are Y-up
 
     result = bpy.ops.shapeblend.morph(source="LightPlane", target="Airliner", key_count=6,
                                       keyframe=True, frame_start=1, frame_end=96)
@@ -47,15 +40,48 @@ def main(out: str):
     morph.location.x = -45.0  # the morph, the source and the target side by side
     bpy.context.scene.frame_start, bpy.context.scene.frame_end = 1, 96
 
+    for mesh, name, colour, x in ((samples.table(legs=4), "Table4", (0.85, 0.55, 0.25, 1), 0.0),
+                                  (samples.table(legs=6, top_size=(1.8, 0.05, 0.8), height=0.9), "Table6",
+                                   (0.3, 0.55, 0.85, 1), 3.0)):
+        objects[name] = _painted(mesh_io, mesh, name, colour, (x, 30.0, 0.0))
+    result = bpy.ops.shapeblend.morph(method='RECOMBINE', source="Table4", target="Table6", key_count=6,
+                                      keyframe=True, frame_start=1, frame_end=96)
+    if result != {'FINISHED'}:
+        _fail(RuntimeError(f"the recombine operator returned {result}"))
+    tables = bpy.data.objects["Table4_to_Table6"]
+    tables.location.x = -3.0
+
+    sheets = []
     for ob in objects.values():
         ob.hide_render = True
-    sheet = contact_sheet.render_contact_sheet(bpy.context, morph, os.path.join(out, "contact_sheet.png"),
-                                               morph["shapeblend"]["weights"])
+    for result_ob, file in ((morph, "contact_sheet.png"), (tables, "recombine_sheet.png")):
+        others = [o for o in (morph, tables) if o is not result_ob]
+        for other in others:
+            other.hide_render = True
+        sheets.append(contact_sheet.render_contact_sheet(bpy.context, result_ob, os.path.join(out, file),
+                                                         result_ob["shapeblend"]["weights"]))
+        for other in others:
+            other.hide_render = False
     for ob in objects.values():
         ob.hide_render = False
     blend = os.path.join(out, "demo.blend")
     bpy.ops.wm.save_as_mainfile(filepath=blend)
-    print(f"shapeblend {shapeblend.__version__}: wrote {blend} and {sheet}")
+    print(f"shapeblend {shapeblend.__version__}: wrote {blend} and {' and '.join(sheets)}")
+
+
+def _painted(mesh_io, mesh, name, colour, location, rotation_x=math.pi / 2):
+    """An object `name` of the sample `mesh` with a paint material, Y-up turned Z-up."""
+    data = mesh_io.new_mesh(name, mesh.vertices, mesh.face_indices, mesh.face_offsets)
+    material = bpy.data.materials.new(f"{name} paint")
+    material.diffuse_color = colour
+    material.use_nodes = True
+    material.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = colour
+    data.materials.append(material)
+    ob = bpy.data.objects.new(name, data)
+    ob.location = location
+    ob.rotation_euler.x = rotation_x
+    bpy.context.collection.objects.link(ob)
+    return ob
 
 
 def _fail(error):

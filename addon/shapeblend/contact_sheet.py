@@ -26,7 +26,7 @@ def render_contact_sheet(context, ob, path: str, weights, *, tile=(480, 320), co
     animation = ob.animation_data.action if ob.animation_data else None
     if animation:  # keyframes on `morph` would override the values set below
         ob.animation_data.action = None
-    created = _stage(scene, ob, direction)
+    created = _stage(scene, ob, direction, tile[0] / tile[1])
     tiles = []
     try:
         scene.render.engine = 'CYCLES'
@@ -63,14 +63,15 @@ def render_contact_sheet(context, ob, path: str, weights, *, tile=(480, 320), co
     return path
 
 
-def _stage(scene, ob, direction):
-    """An orthographic camera framing every key of `ob`, a sun and a sky; returns what it made."""
+def _stage(scene, ob, direction, aspect: float = 1.0):
+    """An orthographic camera framing every key of `ob` in a tile `aspect` = width / height, a sun and
+    a sky; returns what it made."""
     corners = _key_bounds(ob)
     centre = (corners[0] + corners[1]) / 2
     size = float(np.linalg.norm(corners[1] - corners[0]))
     camera_data = bpy.data.cameras.new("shapeblend_camera")
     camera_data.type = 'ORTHO'
-    camera_data.ortho_scale = 1.05 * size
+    camera_data.ortho_scale = 1.05 * size * max(aspect, 1.0)  # the scale spans the tile's wider side
     camera = bpy.data.objects.new("shapeblend_camera", camera_data)
     d = Vector(direction).normalized()
     camera.location = Vector(centre.tolist()) + d * 2.0 * size
