@@ -161,7 +161,7 @@ def _names(shape: Shape, core) -> dict:
     return {int(label): shape.part_names[int(label)] for label in core.part_labels if int(label) in shape.part_names}
 
 
-def _is_integer(value) -> bool:
+def _is_integer(value) -> bool:  # (also morph.py's argument checks)
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 

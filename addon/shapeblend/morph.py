@@ -9,7 +9,7 @@ import numpy as np
 
 from . import _core
 from ._core import InvalidInputError, UnsupportedError
-from .analysis import ShapeAnalysis, analyze
+from .analysis import ShapeAnalysis, _integer, _is_integer, analyze
 from .shape import Shape
 
 #: Methods this version implements (DESIGN.md lists the others: spherical, smooth).
@@ -180,16 +180,6 @@ def _recombine(shapes: list, weights: np.ndarray, *, analyses, alignment, max_ro
     report["analysed_here"] = computed
     report["part_names"] = [analysis.part_names for analysis in analyses]
     return MorphSequence(report=report, **result)
-
-
-def _is_integer(value) -> bool:
-    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
-
-
-def _integer(value, what: str, lowest: int, highest: int) -> int:
-    if not _is_integer(value) or not lowest <= int(value) <= highest:
-        raise InvalidInputError(f"{what} must be an integer in [{lowest}, {highest}], got {value!r}")
-    return int(value)
 
 
 def _real(value, what: str, finite_non_negative: bool = False) -> float:
