@@ -10,5 +10,6 @@ void bind_analysis(pybind11::module_& m);
 void bind_matching(pybind11::module_& m);
 void bind_morph(pybind11::module_& m);
 void bind_recombine(pybind11::module_& m);
+void bind_spherical(pybind11::module_& m);
 
 }  // namespace shapeblend::python

@@ -8,4 +8,5 @@ PYBIND11_MODULE(_core, m) {
     shapeblend::python::bind_matching(m);
     shapeblend::python::bind_morph(m);
     shapeblend::python::bind_recombine(m);
+    shapeblend::python::bind_spherical(m);
 }

@@ -1,0 +1,702 @@
+#include "spherical/spherical_parameterization.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <queue>
+#include <string>
+#include <tuple>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "core/errors.h"
+
+namespace shapeblend {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Tri = std::array<int, 3>;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// A point in plain doubles: the inner loops stay fast in unoptimized (sanitizer) builds too.
+struct P3 {
+    double x, y, z;
+};
+P3 operator+(P3 a, P3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+P3 operator-(P3 a, P3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+P3 operator*(double s, P3 a) { return {s * a.x, s * a.y, s * a.z}; }
+double dot(P3 a, P3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+double det3(P3 a, P3 b, P3 c) {
+    return a.x * (b.y * c.z - b.z * c.y) + a.y * (b.z * c.x - b.x * c.z) + a.z * (b.x * c.y - b.y * c.x);
+}
+double norm(P3 a) { return std::sqrt(dot(a, a)); }
+P3 normalized(P3 a) {
+    const double n = norm(a);
+    return n > 0 ? (1.0 / n) * a : a;
+}
+P3 at(const RowMatrixX3d& X, int i) {
+    const double* p = X.data() + 3 * static_cast<std::ptrdiff_t>(i);
+    return {p[0], p[1], p[2]};
+}
+void put(RowMatrixX3d& X, int i, P3 q) {
+    double* p = X.data() + 3 * static_cast<std::ptrdiff_t>(i);
+    p[0] = q.x, p[1] = q.y, p[2] = q.z;
+}
+
+/// det[a,b,c] > 0, exactly. A static filter first: for coordinates of magnitude <= 1 + 1e-12 the
+/// rounding error of the double determinant is below 1e-14, so a larger |det| decides; otherwise
+/// CGAL's exact predicate (EPICK orientation with the origin) on the stored doubles.
+bool positive(P3 a, P3 b, P3 c) {
+    constexpr double filter = 1e-13, bound = 1.0 + 1e-12;
+    const double det = det3(a, b, c);
+    const double m = std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z), std::abs(b.x), std::abs(b.y),
+                               std::abs(b.z), std::abs(c.x), std::abs(c.y), std::abs(c.z)});
+    if (m <= bound) {
+        if (det > filter) return true;
+        if (det < -filter) return false;
+    }
+    static const Point origin(0, 0, 0);
+    return CGAL::orientation(origin, Point(a.x, a.y, a.z), Point(b.x, b.y, b.z), Point(c.x, c.y, c.z)) ==
+           CGAL::POSITIVE;
+}
+bool positive(const Vector3& a, const Vector3& b, const Vector3& c) {
+    return positive(P3{a.x(), a.y(), a.z()}, P3{b.x(), b.y(), b.z()}, P3{c.x(), c.y(), c.z()});
+}
+
+/// Signed area of the spherical triangle abc (unit vectors), Van Oosterom–Strackee.
+double spherical_area(P3 a, P3 b, P3 c) {
+    return 2.0 * std::atan2(det3(a, b, c), 1.0 + dot(a, b) + dot(b, c) + dot(c, a));
+}
+double spherical_area(const Vector3& a, const Vector3& b, const Vector3& c) {
+    return spherical_area(P3{a.x(), a.y(), a.z()}, P3{b.x(), b.y(), b.z()}, P3{c.x(), c.y(), c.z()});
+}
+
+Vector3 row(const RowMatrixX3d& M, int i) { return M.row(i).transpose(); }
+
+std::uint64_t key(int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); }
+
+/// Working state: positions on the sphere and, per vertex, its alive incident faces.
+struct SphereMesh {
+    RowMatrixX3d X;                      // #V×3 unit vectors (rows of removed vertices unused)
+    std::vector<Tri> tri;                // current vertex triple of each input face
+    std::vector<char> alive;             // face alive at the current level
+    std::vector<std::vector<int>> vf;    // alive faces incident to each vertex
+
+    bool face_ok(int f, int v, P3 p) const {
+        const Tri& t = tri[static_cast<std::size_t>(f)];
+        return positive(t[0] == v ? p : at(X, t[0]), t[1] == v ? p : at(X, t[1]), t[2] == v ? p : at(X, t[2]));
+    }
+    /// Non-positive triangles around v if v were at p; stops counting above `limit`.
+    int bad_faces(int v, P3 p, int limit = std::numeric_limits<int>::max()) const {
+        int bad = 0;
+        for (const int f : vf[static_cast<std::size_t>(v)])
+            if (!face_ok(f, v, p) && ++bad > limit) break;
+        return bad;
+    }
+    int bad_faces(int v, const Vector3& p) const { return bad_faces(v, P3{p.x(), p.y(), p.z()}); }
+    /// Uniform Laplacian target of eq. 8–9 (every neighbour appears in two incident faces).
+    P3 laplacian_target(int v) const {
+        P3 s{0, 0, 0};
+        for (const int f : vf[static_cast<std::size_t>(v)])
+            for (const int u : tri[static_cast<std::size_t>(f)])
+                if (u != v) s = s + at(X, u);
+        return norm(s) > 0 ? normalized(s) : at(X, v);
+    }
+    Vector3 laplacian_target_vec(int v) const {
+        const P3 q = laplacian_target(v);
+        return {q.x, q.y, q.z};
+    }
+    /// Area-weighted target: the spherical-area-weighted mean of the incident triangles' centroids
+    /// (pulls a vertex toward its larger triangles, so compressed regions spread out).
+    P3 area_target(int v) const {
+        P3 s{0, 0, 0};
+        for (const int f : vf[static_cast<std::size_t>(v)]) {
+            const Tri& t = tri[static_cast<std::size_t>(f)];
+            const P3 a = at(X, t[0]), b = at(X, t[1]), c = at(X, t[2]);
+            s = s + std::max(spherical_area(a, b, c), 0.0) * (a + b + c);
+        }
+        return norm(s) > 0 ? normalized(s) : at(X, v);
+    }
+    /// One Gauss–Seidel sweep of eq. 9 over `vertices` (area-weighted targets if `area_weighted`).
+    /// A move never increases the number of non-positive incident triangles (from a valid state it
+    /// keeps every triangle positive): the step is halved up to 4 times, then rejected.
+    int safe_sweep(const std::vector<int>& vertices, bool area_weighted = false) {
+        int moved = 0;
+        for (const int v : vertices) {
+            const P3 x = at(X, v);
+            P3 target = area_weighted ? area_target(v) : laplacian_target(v);
+            if (dot(x, target) < 0.5) {  // keep the chord well-conditioned: at most 60° along the geodesic
+                const P3 d = target - dot(x, target) * x;
+                if (!(norm(d) > 1e-12)) continue;
+                target = normalized(0.5 * x + (std::sqrt(3.0) / 2) * normalized(d));
+            }
+            const int before = bad_faces(v, x);
+            const int limit = std::max(before - 1, 0);
+            double t = 1.0;
+            for (int attempt = 0; attempt < 5; ++attempt, t *= 0.5) {
+                const P3 p = normalized(x + t * (target - x));
+                if (bad_faces(v, p, limit) <= limit) {
+                    put(X, v, p);
+                    ++moved;
+                    break;
+                }
+            }
+        }
+        return moved;
+    }
+};
+
+SphericalCheck check(const RowMatrixX3d& S, const std::vector<Tri>& tri, const std::vector<char>* alive) {
+    SphericalCheck c;
+    c.min_orientation = std::numeric_limits<double>::infinity();
+    for (std::size_t f = 0; f < tri.size(); ++f) {
+        if (alive && !(*alive)[f]) continue;
+        const Vector3 a = row(S, tri[f][0]), b = row(S, tri[f][1]), d = row(S, tri[f][2]);
+        if (!positive(a, b, d)) ++c.inverted_triangles;
+        c.min_orientation = std::min(c.min_orientation, a.dot(b.cross(d)));
+        c.total_area += spherical_area(a, b, d);
+    }
+    return c;
+}
+
+std::vector<Tri> to_tris(const RowMatrixX3i& T) {
+    std::vector<Tri> tri(static_cast<std::size_t>(T.rows()));
+    for (Eigen::Index f = 0; f < T.rows(); ++f) tri[static_cast<std::size_t>(f)] = {T(f, 0), T(f, 1), T(f, 2)};
+    return tri;
+}
+
+bool valid(const SphericalCheck& c) {
+    return c.inverted_triangles == 0 && std::abs(c.total_area - 4.0 * std::numbers::pi) < 1e-6;
+}
+
+/// Mirror the sphere (x -> -x) when most triangles are negative: an inward-oriented input.
+void orient_positive(RowMatrixX3d& X, const std::vector<Tri>& tri, const std::vector<char>* alive) {
+    int pos = 0, neg = 0;
+    for (std::size_t f = 0; f < tri.size(); ++f) {
+        if (alive && !(*alive)[f]) continue;
+        (positive(row(X, tri[f][0]), row(X, tri[f][1]), row(X, tri[f][2])) ? pos : neg)++;
+    }
+    if (neg > pos) X.col(0) = -X.col(0);
+}
+
+/// Winding number of point c with respect to the closed mesh (sum of solid angles / 4π).
+double winding_number(const RowMatrixX3d& V, const std::vector<Tri>& tri, const Vector3& c) {
+    double w = 0;
+    for (const Tri& t : tri) {
+        const Vector3 a = row(V, t[0]) - c, b = row(V, t[1]) - c, d = row(V, t[2]) - c;
+        const double la = a.norm(), lb = b.norm(), ld = d.norm();
+        w += 2.0 * std::atan2(a.dot(b.cross(d)), la * lb * ld + a.dot(b) * ld + b.dot(d) * la + d.dot(a) * lb);
+    }
+    return w / (4.0 * std::numbers::pi);
+}
+
+/// The paper's own method (§5.2.2): centre projection, then Jacobi sweeps of eq. 9 with
+/// re-normalization. Returns false when the centroid is not inside the mesh.
+bool paper_embedding(const RowMatrixX3d& V, const std::vector<Tri>& tri, int sweeps, RowMatrixX3d& X) {
+    const Vector3 c = V.colwise().mean().transpose();
+    if (std::abs(winding_number(V, tri, c)) < 0.5) return false;  // centroid outside: not this path
+    X.resize(V.rows(), 3);
+    for (Eigen::Index i = 0; i < V.rows(); ++i) {
+        const Vector3 d = row(V, static_cast<int>(i)) - c;
+        if (!(d.norm() > 0)) return false;
+        X.row(i) = d.normalized().transpose();
+    }
+    std::vector<std::vector<int>> nb(static_cast<std::size_t>(V.rows()));
+    for (const Tri& t : tri)
+        for (int k = 0; k < 3; ++k) nb[static_cast<std::size_t>(t[k])].push_back(t[(k + 1) % 3]);  // each neighbour once
+    RowMatrixX3d Y(V.rows(), 3);
+    for (int s = 0; s < sweeps; ++s) {
+        for (Eigen::Index i = 0; i < V.rows(); ++i) {
+            Vector3 m = Vector3::Zero();
+            for (const int j : nb[static_cast<std::size_t>(i)]) m += row(X, j);
+            m /= static_cast<double>(nb[static_cast<std::size_t>(i)].size());  // v + Σ (v_j − v)/|i*|
+            if (m.norm() > 0) Y.row(i) = m.normalized().transpose(); else Y.row(i) = X.row(i);
+        }
+        std::swap(X, Y);
+    }
+    return true;
+}
+
+/// One half-edge collapse u -> w, with the faces around u just before it (current triples).
+struct Collapse {
+    int u, w;
+    std::vector<std::pair<int, Tri>> faces;
+};
+
+/// Möbius map of the unit sphere moving point a (|a| < 1) of the ball to the centre.
+Vector3 mobius(const Vector3& x, const Vector3& a) {
+    const Vector3 d = x - a;
+    return ((1.0 - a.squaredNorm()) * d / d.squaredNorm() - a).normalized();
+}
+
+/// Uniform Tutte embedding of the alive mesh on the sphere: the vertex p of highest degree goes to
+/// the north pole, its link to a regular polygon on the unit circle of the plane (the equator), the
+/// rest is the uniform Tutte solution inside (SimplicialLDLT), lifted by inverse stereographic
+/// projection. Every face at p is a positive lune; a face across a link edge (b, a, x) has
+/// det = -x_z sin(Δθ) > 0 because x lies in the southern hemisphere, so the boundary cannot fold
+/// (a fixed outer *triangle* would: its straight edges map to circles, not great circles).
+void tutte_embedding(SphereMesh& sm, const std::vector<int>& alive_list, int n) {
+    int pole = alive_list.front();
+    for (const int v : alive_list)
+        if (sm.vf[static_cast<std::size_t>(v)].size() > sm.vf[static_cast<std::size_t>(pole)].size()) pole = v;
+    // the link of the pole as a cycle: face (p, a, b) gives next[a] = b
+    std::unordered_map<int, int> next;
+    for (const int f : sm.vf[static_cast<std::size_t>(pole)]) {
+        const Tri& t = sm.tri[static_cast<std::size_t>(f)];
+        const int k = t[0] == pole ? 0 : t[1] == pole ? 1 : 2;
+        next[t[static_cast<std::size_t>((k + 1) % 3)]] = t[static_cast<std::size_t>((k + 2) % 3)];
+    }
+    std::vector<int> ring;
+    int start = next.begin()->first;
+    for (const auto& [a, b] : next) start = std::min(start, a);  // deterministic start
+    for (int v = start;;) {
+        ring.push_back(v);
+        v = next.at(v);
+        if (v == start || ring.size() > next.size()) break;
+    }
+    std::vector<int> index(static_cast<std::size_t>(n), -1);  // -1 interior unknown, -2 pole, -3-i ring i
+    index[static_cast<std::size_t>(pole)] = -2;
+    for (std::size_t i = 0; i < ring.size(); ++i) index[static_cast<std::size_t>(ring[i])] = -3 - static_cast<int>(i);
+    std::vector<int> interior;
+    for (const int v : alive_list)
+        if (index[static_cast<std::size_t>(v)] == -1) {
+            index[static_cast<std::size_t>(v)] = static_cast<int>(interior.size());
+            interior.push_back(v);
+        }
+    const auto ring_point = [&](std::size_t i) {
+        const double a = 2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(ring.size());
+        return Eigen::Vector2d(std::cos(a), std::sin(a));
+    };
+    const int ni = static_cast<int>(interior.size());
+    std::vector<Eigen::Triplet<double>> entries;
+    Eigen::MatrixX2d rhs = Eigen::MatrixX2d::Zero(ni, 2);
+    for (int r = 0; r < ni; ++r) {
+        const int v = interior[static_cast<std::size_t>(r)];
+        int degree = 0;  // neighbours of v: the vertex after v in each incident face (each once)
+        for (const int f : sm.vf[static_cast<std::size_t>(v)]) {
+            const Tri& t = sm.tri[static_cast<std::size_t>(f)];
+            const int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+            const int u = t[static_cast<std::size_t>((k + 1) % 3)];
+            ++degree;
+            const int iu = index[static_cast<std::size_t>(u)];
+            if (iu >= 0)
+                entries.emplace_back(r, iu, -1.0);
+            else
+                rhs.row(r) += ring_point(static_cast<std::size_t>(-3 - iu)).transpose();  // interior: never the pole
+        }
+        entries.emplace_back(r, r, static_cast<double>(degree));
+    }
+    Eigen::MatrixX2d P(ni, 2);
+    if (ni > 0) {
+        Eigen::SparseMatrix<double> L(ni, ni);
+        L.setFromTriplets(entries.begin(), entries.end());
+        Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
+        if (solver.info() != Eigen::Success) throw Error("spherical parameterization: the Tutte system could not be factored");
+        P = solver.solve(rhs);
+    }
+    const auto lift = [](const Eigen::Vector2d& q) {
+        const double r2 = q.squaredNorm();
+        return Vector3(2 * q.x() / (1 + r2), 2 * q.y() / (1 + r2), (r2 - 1) / (1 + r2)).normalized();
+    };
+    sm.X.row(pole) = Vector3(0, 0, 1).transpose();
+    for (std::size_t i = 0; i < ring.size(); ++i) sm.X.row(ring[i]) = lift(ring_point(i)).transpose();
+    for (int r = 0; r < ni; ++r) sm.X.row(interior[static_cast<std::size_t>(r)]) = lift(P.row(r).transpose()).transpose();
+}
+
+}  // namespace
+
+void check_closed_genus0(const RowMatrixX3d& V, const RowMatrixX3i& T) {
+    const int n = static_cast<int>(V.rows());
+    const int m = static_cast<int>(T.rows());
+    if (n == 0 || m == 0)
+        throw InvalidInput("spherical parameterization received an empty mesh (" + std::to_string(n) +
+                           " vertices, " + std::to_string(m) + " triangles)");
+    for (int i = 0; i < n; ++i)
+        if (!V.row(i).allFinite())
+            throw InvalidInput("vertices contain NaN or infinity (first bad row: " + std::to_string(i) +
+                               "); fix or delete those vertices");
+    std::vector<int> used(static_cast<std::size_t>(n), 0);
+    for (int f = 0; f < m; ++f) {
+        for (int k = 0; k < 3; ++k)
+            if (T(f, k) < 0 || T(f, k) >= n)
+                throw InvalidInput("triangle " + std::to_string(f) + " has vertex index " + std::to_string(T(f, k)) +
+                                   " outside [0, " + std::to_string(n) + ")");
+        if (T(f, 0) == T(f, 1) || T(f, 1) == T(f, 2) || T(f, 2) == T(f, 0))
+            throw Unsupported("triangle " + std::to_string(f) +
+                              " repeats a vertex (degenerate); the spherical method needs a closed manifold "
+                              "genus-0 mesh: remove degenerate faces first");
+        for (int k = 0; k < 3; ++k) used[static_cast<std::size_t>(T(f, k))] = 1;
+    }
+    for (int i = 0; i < n; ++i)
+        if (!used[static_cast<std::size_t>(i)])
+            throw Unsupported("vertex " + std::to_string(i) +
+                              " belongs to no triangle; remove unreferenced vertices before the spherical method");
+    // directed edges: each exactly once, each with its twin (closed, edge-manifold, oriented)
+    std::unordered_map<std::uint64_t, int> corner;  // directed edge a->b -> 3 f + (corner of a)
+    corner.reserve(static_cast<std::size_t>(3 * m));
+    for (int f = 0; f < m; ++f)
+        for (int k = 0; k < 3; ++k)
+            if (!corner.emplace(key(T(f, k), T(f, (k + 1) % 3)), 3 * f + k).second)
+                throw Unsupported("edge (" + std::to_string(T(f, k)) + ", " + std::to_string(T(f, (k + 1) % 3)) +
+                                  ") is used twice in the same direction: the mesh is non-manifold or not "
+                                  "consistently oriented; the spherical method needs a closed manifold genus-0 mesh");
+    int boundary = 0;
+    for (const auto& [e, c] : corner)
+        if (!corner.contains(key(static_cast<int>(e & 0xffffffffu), static_cast<int>(e >> 32)))) ++boundary;
+    if (boundary > 0)
+        throw Unsupported("the mesh is not closed: " + std::to_string(boundary) +
+                          " boundary edges; fill its holes before the spherical method");
+    // vertex-manifold: the corners around each vertex form one cycle
+    std::vector<char> seen(static_cast<std::size_t>(3 * m), 0);
+    std::vector<int> fans(static_cast<std::size_t>(n), 0);
+    for (int c0 = 0; c0 < 3 * m; ++c0) {
+        if (seen[static_cast<std::size_t>(c0)]) continue;
+        const int v = T(c0 / 3, c0 % 3);
+        ++fans[static_cast<std::size_t>(v)];
+        for (int c = c0; !seen[static_cast<std::size_t>(c)];) {
+            seen[static_cast<std::size_t>(c)] = 1;
+            const int f = c / 3, k = c % 3;
+            const int b = T(f, (k + 1) % 3);
+            const int g = corner.at(key(b, v)) / 3;  // face across edge v-b holds b->v
+            int kv = 0;
+            while (T(g, kv) != v) ++kv;
+            c = 3 * g + kv;
+        }
+    }
+    for (int i = 0; i < n; ++i)
+        if (fans[static_cast<std::size_t>(i)] != 1)
+            throw Unsupported("vertex " + std::to_string(i) + " is non-manifold (" +
+                              std::to_string(fans[static_cast<std::size_t>(i)]) +
+                              " separate fans of triangles); the spherical method needs a closed manifold genus-0 mesh");
+    // connected
+    std::vector<int> parent(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = i;
+    const auto find = [&](int x) {
+        while (parent[static_cast<std::size_t>(x)] != x)
+            x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+        return x;
+    };
+    int components = n;
+    for (int f = 0; f < m; ++f)
+        for (int k = 0; k < 2; ++k) {
+            const int a = find(T(f, k)), b = find(T(f, k + 1));
+            if (a != b) parent[static_cast<std::size_t>(a)] = b, --components;
+        }
+    if (components != 1)
+        throw Unsupported("the mesh has " + std::to_string(components) +
+                          " connected pieces; parameterize each closed genus-0 piece separately");
+    const long long euler = static_cast<long long>(n) - 3LL * m / 2 + m;
+    if (euler != 2)
+        throw Unsupported("the mesh is not genus 0 (Euler characteristic V - E + F = " + std::to_string(euler) +
+                          ", genus " + std::to_string((2 - euler) / 2) +
+                          "); the spherical method maps only sphere-like (genus-0) parts: close its handles or use "
+                          "the vertex blend");
+    if (n < 4) throw Unsupported("a closed mesh needs at least 4 vertices for the spherical method");
+}
+
+SphericalCheck check_spherical_embedding(const RowMatrixX3d& S, const RowMatrixX3i& T) {
+    return check(S, to_tris(T), nullptr);
+}
+
+SphericalEmbedding spherical_parameterization(const RowMatrixX3d& V, const RowMatrixX3i& T,
+                                              const SphericalOptions& options) {
+    const auto t_start = Clock::now();
+    SphericalEmbedding out;
+    check_closed_genus0(V, T);
+    const std::vector<Tri> input = to_tris(T);
+    const int n = static_cast<int>(V.rows());
+    const int m = static_cast<int>(T.rows());
+    out.timings.validate_ms = ms_since(t_start);
+
+    const auto finish = [&](RowMatrixX3d X) {
+        const auto t0 = Clock::now();
+        const SphericalCheck c = check(X, input, nullptr);
+        out.positions = std::move(X);
+        out.inverted_triangles = c.inverted_triangles;
+        out.min_orientation = c.min_orientation;
+        out.total_area = c.total_area;
+        out.timings.check_ms = ms_since(t0);
+        out.timings.total_ms = ms_since(t_start);
+        return out;
+    };
+
+    if (options.try_paper_first) {
+        const auto t0 = Clock::now();
+        RowMatrixX3d X;
+        if (paper_embedding(V, input, options.relaxation_sweeps, X)) {
+            orient_positive(X, input, nullptr);
+            const bool ok = valid(check(X, input, nullptr));
+            out.timings.paper_ms = ms_since(t0);
+            if (ok) {
+                out.paper_method = true;
+                return finish(std::move(X));
+            }
+        } else {
+            out.timings.paper_ms = ms_since(t0);
+        }
+    }
+
+    // 1. simplification by half-edge collapses (link condition: OpenMesh is_collapse_ok), shortest
+    //    first, all the way down to a tetrahedron; the state at `coarse_vertices` is kept for Tutte
+    auto t0 = Clock::now();
+    SphereMesh sm;
+    sm.tri = input;
+    sm.alive.assign(static_cast<std::size_t>(m), 1);
+    std::vector<Collapse> collapses;
+    std::vector<char> vertex_alive(static_cast<std::size_t>(n), 1);
+    int alive_vertices = n;
+    const int target = std::max(options.coarse_vertices, 4);
+    struct Snapshot {
+        std::vector<Tri> tri;
+        std::vector<char> alive, vertex_alive;
+        std::size_t collapses = 0;
+        int vertices = 0;
+    } coarse;
+    const auto snapshot = [&] { coarse = {sm.tri, sm.alive, vertex_alive, collapses.size(), alive_vertices}; };
+    if (alive_vertices <= target) snapshot();
+    {
+        using Mesh = OpenMesh::TriMesh_ArrayKernelT<>;
+        Mesh mesh;
+        mesh.request_vertex_status();
+        mesh.request_edge_status();
+        mesh.request_face_status();
+        mesh.request_halfedge_status();
+        for (int i = 0; i < n; ++i) mesh.add_vertex(Mesh::Point(V(i, 0), V(i, 1), V(i, 2)));
+        for (int f = 0; f < m; ++f) {
+            const auto fh = mesh.add_face(Mesh::VertexHandle(T(f, 0)), Mesh::VertexHandle(T(f, 1)),
+                                          Mesh::VertexHandle(T(f, 2)));
+            if (!fh.is_valid() || fh.idx() != f)
+                throw Unsupported("triangle " + std::to_string(f) + " could not be added to a half-edge mesh");
+        }
+        using Entry = std::tuple<double, int>;  // (squared length, halfedge index), smallest first
+        std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+        const auto length2 = [&](Mesh::HalfedgeHandle h) {
+            return (mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h))).sqrnorm();
+        };
+        bool progress = true;
+        while (alive_vertices > 4) {
+            if (queue.empty()) {  // refill: collapses refused earlier may be allowed now
+                if (!progress) break;
+                progress = false;
+                for (int h = 0; h < static_cast<int>(mesh.n_halfedges()); ++h)
+                    if (!mesh.status(mesh.edge_handle(Mesh::HalfedgeHandle(h))).deleted())
+                        queue.emplace(length2(Mesh::HalfedgeHandle(h)), h);
+                continue;
+            }
+            const auto [len, hi] = queue.top();
+            queue.pop();
+            const Mesh::HalfedgeHandle h(hi);
+            if (mesh.status(mesh.edge_handle(h)).deleted()) continue;
+            if (const double now = length2(h); now != len) {  // a halfedge moved from u to w: requeue
+                queue.emplace(now, hi);
+                continue;
+            }
+            if (!mesh.is_collapse_ok(h)) continue;
+            const int u = mesh.from_vertex_handle(h).idx(), w = mesh.to_vertex_handle(h).idx();
+            Collapse c{u, w, {}};
+            for (auto fit = mesh.vf_iter(Mesh::VertexHandle(u)); fit.is_valid(); ++fit)
+                c.faces.emplace_back(fit->idx(), sm.tri[static_cast<std::size_t>(fit->idx())]);
+            std::sort(c.faces.begin(), c.faces.end());
+            mesh.collapse(h);
+            for (const auto& [f, t] : c.faces) {
+                if (mesh.status(Mesh::FaceHandle(f)).deleted()) {
+                    sm.alive[static_cast<std::size_t>(f)] = 0;
+                } else {
+                    for (int& x : sm.tri[static_cast<std::size_t>(f)])
+                        if (x == u) x = w;
+                }
+            }
+            vertex_alive[static_cast<std::size_t>(u)] = 0;
+            --alive_vertices;
+            collapses.push_back(std::move(c));
+            progress = true;
+            if (alive_vertices == target) snapshot();
+        }
+    }
+    out.timings.simplify_ms = ms_since(t0);
+
+    // 2. coarse embedding: uniform Tutte of the coarse mesh (outer face fixed), inverse stereographic,
+    //    Möbius centring; accepted only if every triangle is positive (exact) and none is thinner
+    //    than min_coarse_orientation. Otherwise the regular tetrahedron at the end of the collapses.
+    t0 = Clock::now();
+    sm.X = RowMatrixX3d::Zero(n, 3);
+    const auto build_vf = [&] {
+        sm.vf.assign(static_cast<std::size_t>(n), {});
+        for (int f = 0; f < m; ++f)
+            if (sm.alive[static_cast<std::size_t>(f)])
+                for (const int v : sm.tri[static_cast<std::size_t>(f)]) sm.vf[static_cast<std::size_t>(v)].push_back(f);
+    };
+    std::vector<int> alive_list;
+    const auto list_alive = [&] {
+        alive_list.clear();
+        for (int v = 0; v < n; ++v)
+            if (vertex_alive[static_cast<std::size_t>(v)]) alive_list.push_back(v);
+    };
+    std::size_t start = collapses.size();  // collapses still applied at the coarse level
+    bool tutte_ok = false;
+    if (coarse.vertices > 4) {
+        Snapshot finest{sm.tri, sm.alive, vertex_alive, collapses.size(), alive_vertices};
+        std::swap(sm.tri, coarse.tri);
+        std::swap(sm.alive, coarse.alive);
+        std::swap(vertex_alive, coarse.vertex_alive);
+        alive_vertices = coarse.vertices;
+        build_vf();
+        list_alive();
+        tutte_embedding(sm, alive_list, n);
+        SphericalCheck c = check(sm.X, sm.tri, &sm.alive);
+        // Möbius centring of the vertex centroid; each step re-checked (a Möbius map can flip a great-arc triangle)
+        for (int it = 0; it < options.centring_iterations && c.inverted_triangles == 0; ++it) {
+            Vector3 centroid = Vector3::Zero();
+            for (const int v : alive_list) centroid += row(sm.X, v);
+            centroid /= static_cast<double>(alive_list.size());
+            if (centroid.norm() < 1e-3) break;
+            RowMatrixX3d Y = sm.X;
+            const Vector3 a = 0.5 * centroid;
+            for (const int v : alive_list) Y.row(v) = mobius(row(sm.X, v), a).transpose();
+            const SphericalCheck cy = check(Y, sm.tri, &sm.alive);
+            if (cy.inverted_triangles > 0) break;
+            sm.X = std::move(Y);
+            c = cy;
+        }
+        tutte_ok = valid(c) && c.min_orientation > options.min_coarse_orientation;
+        if (tutte_ok) {
+            start = coarse.collapses;
+        } else {
+            sm.tri = std::move(finest.tri);
+            sm.alive = std::move(finest.alive);
+            vertex_alive = std::move(finest.vertex_alive);
+            alive_vertices = finest.vertices;
+        }
+    }
+    if (!tutte_ok) {
+        build_vf();
+        list_alive();
+        if (alive_vertices == 4) {
+            // regular tetrahedron, the first alive face positive (then all four are)
+            const std::array<Vector3, 4> p = {Vector3(1, 1, 1).normalized(), Vector3(1, -1, -1).normalized(),
+                                              Vector3(-1, 1, -1).normalized(), Vector3(-1, -1, 1).normalized()};
+            for (int k = 0; k < 4; ++k) sm.X.row(alive_list[static_cast<std::size_t>(k)]) = p[static_cast<std::size_t>(k)].transpose();
+            orient_positive(sm.X, sm.tri, &sm.alive);
+        } else {
+            tutte_embedding(sm, alive_list, n);  // simplification stalled: best effort, reported below
+        }
+    }
+    out.coarse_tutte = tutte_ok;
+    out.coarse_vertex_count = alive_vertices;
+    for (int s = 0; s < options.level_sweeps; ++s) sm.safe_sweep(alive_list, options.area_weighted_levels);
+    out.timings.embed_ms = ms_since(t0);
+
+    // 3. undo the collapses level by level; each vertex inside the kernel of its one-ring
+    t0 = Clock::now();
+    double next_level = std::max(1.0, alive_vertices * options.level_growth);
+    for (auto it = collapses.rbegin() + static_cast<std::ptrdiff_t>(collapses.size() - start); it != collapses.rend(); ++it) {
+        const int u = it->u, w = it->w;
+        // restore the faces around u; faces that were collapsed come back alive
+        auto& fw = sm.vf[static_cast<std::size_t>(w)];
+        for (const auto& [f, t] : it->faces) {
+            const auto fi = static_cast<std::size_t>(f);
+            if (sm.alive[fi]) {
+                fw.erase(std::find(fw.begin(), fw.end(), f));
+            } else {
+                sm.alive[fi] = 1;
+                for (const int x : t)
+                    if (x != u) sm.vf[static_cast<std::size_t>(x)].push_back(f);
+            }
+            sm.tri[fi] = t;
+            sm.vf[static_cast<std::size_t>(u)].push_back(f);
+        }
+        vertex_alive[static_cast<std::size_t>(u)] = 1;
+        ++alive_vertices;
+        const Vector3 xw = row(sm.X, w);
+        sm.X.row(u) = xw.transpose();  // so that laplacian_target sees only the one-ring
+        const Vector3 mean = sm.laplacian_target_vec(u);
+        bool placed = false;
+        if (sm.bad_faces(u, mean) == 0) {
+            sm.X.row(u) = mean.transpose();
+            placed = true;
+        }
+        // wedge direction at w: inside both re-created faces (u, w, x) / (w, u, x)
+        Vector3 d = Vector3::Zero();
+        double reach = 0;
+        for (const auto& [f, t] : it->faces) {
+            for (const int x : t)
+                if (x != u) reach = std::max(reach, (row(sm.X, x) - xw).norm());
+            const bool has_w = t[0] == w || t[1] == w || t[2] == w;
+            if (!has_w) continue;
+            int k = 0;
+            while (t[static_cast<std::size_t>(k)] != u) ++k;
+            const int next = t[static_cast<std::size_t>((k + 1) % 3)], prev = t[static_cast<std::size_t>((k + 2) % 3)];
+            // (u, w, x): d·(w×x) > 0; (u, x, w) = (w, u, x): d·(x×w) > 0
+            const Vector3 normal = next == w ? xw.cross(row(sm.X, prev)) : row(sm.X, next).cross(xw);
+            if (normal.norm() > 0) d += normal.normalized();
+        }
+        int best_bad = std::numeric_limits<int>::max();
+        Vector3 best = xw;
+        const auto try_at = [&](const Vector3& p) {
+            const int bad = sm.bad_faces(u, p);
+            if (bad < best_bad) best_bad = bad, best = p;
+            return bad == 0;
+        };
+        for (double t = 0.5; !placed && t * reach > 1e-15; t *= 0.5) {
+            if (const Vector3 pa = (xw + t * (mean - xw)).normalized(); try_at(pa)) {
+                sm.X.row(u) = pa.transpose();
+                placed = true;
+            } else if (d.norm() > 0) {
+                if (const Vector3 pb = (xw + t * reach * d.normalized()).normalized(); try_at(pb)) {
+                    sm.X.row(u) = pb.transpose();
+                    placed = true;
+                    ++out.fallback_placements;
+                }
+            }
+        }
+        if (!placed) {
+            // the kernel is numerically empty (a region compressed below double precision): take the
+            // best candidate and let safe moves of u and its one-ring remove the inversions; the final
+            // exact check reports any that remain
+            ++out.repaired_placements;
+            sm.X.row(u) = best.transpose();
+            std::vector<int> local{u};
+            for (const auto& [f, t] : it->faces)
+                for (const int x : t)
+                    if (std::find(local.begin(), local.end(), x) == local.end()) local.push_back(x);
+            for (int s = 0; s < 100 && sm.bad_faces(u, row(sm.X, u)) > 0; ++s) sm.safe_sweep(local);
+        }
+        if (alive_vertices >= next_level || it + 1 == collapses.rend()) {
+            ++out.levels;
+            next_level = alive_vertices * options.level_growth;
+            alive_list.clear();
+            for (int v = 0; v < n; ++v)
+                if (vertex_alive[static_cast<std::size_t>(v)]) alive_list.push_back(v);
+            if (it + 1 != collapses.rend())
+                for (int s = 0; s < options.level_sweeps; ++s) sm.safe_sweep(alive_list, options.area_weighted_levels);
+        }
+    }
+    out.timings.refine_ms = ms_since(t0);
+
+    // 4. the paper's relaxation (eq. 8–9) as a safe smoother on the full mesh
+    t0 = Clock::now();
+    alive_list.resize(static_cast<std::size_t>(n));
+    for (int v = 0; v < n; ++v) alive_list[static_cast<std::size_t>(v)] = v;
+    for (int s = 0; s < options.relaxation_sweeps; ++s) sm.safe_sweep(alive_list);
+    out.timings.relax_ms = ms_since(t0);
+    return finish(std::move(sm.X));
+}
+
+}  // namespace shapeblend

@@ -1,0 +1,85 @@
+#pragma once
+/// Foldover-free spherical parameterization of a closed genus-0 triangle mesh (seed 000
+/// §5.2.2, eq. 8–9), made safe with a coarse-to-fine embedding (../shared/NOTES.md,
+/// "Spherical parameterization: what was measured"; Praun & Hoppe 2003 is the published form).
+#include "core/types.h"
+
+namespace shapeblend {
+
+/// Options of spherical_parameterization. Defaults: the paper's 50 relaxation sweeps; the
+/// coarse-to-fine numbers are the ones NOTES.md recommends.
+struct SphericalOptions {
+    int relaxation_sweeps = 50;    ///< sweeps of eq. 8–9 (uniform weights 1/|i*|, re-normalized; paper: 50)
+    bool try_paper_first = true;   ///< return the paper's own centre projection + relaxation when it is fold-free
+    int coarse_vertices = 1500;    ///< simplification target of the coarse mesh (NOTES.md: 1–3 k)
+    double level_growth = 1.5;     ///< vertex-count ratio between two refinement levels (NOTES.md: 1.25–2)
+    int level_sweeps = 4;          ///< safe relaxation sweeps after each refinement level
+    bool area_weighted_levels = true;  ///< level sweeps move toward the area-weighted centroid (spreads limbs)
+    int centring_iterations = 100; ///< Möbius centring steps on the coarse embedding (each re-checked exactly)
+    double min_coarse_orientation = 1e-9;  ///< thinnest det[a,b,c] accepted from the coarse Tutte embedding
+};
+
+/// Wall-clock times of the stages, in milliseconds.
+struct SphericalTimings {
+    double validate_ms = 0, paper_ms = 0, simplify_ms = 0, embed_ms = 0, refine_ms = 0, relax_ms = 0,
+           check_ms = 0, total_ms = 0;
+};
+
+/// Validity of a spherical embedding of triangles T.
+struct SphericalCheck {
+    int inverted_triangles = 0;    ///< triangles with det[a,b,c] <= 0 (CGAL exact orientation predicate)
+    double min_orientation = 0;    ///< smallest det[a,b,c] (double)
+    double total_area = 0;         ///< sum of the spherical triangles' signed areas: 4π for a valid embedding
+};
+
+/// A spherical embedding: one unit vector per input vertex.
+struct SphericalEmbedding {
+    RowMatrixX3d positions;        ///< #V×3, unit vectors, same order as the input vertices
+    int inverted_triangles = 0;    ///< 0 on success (reported, never hidden)
+    double min_orientation = 0;    ///< smallest det[a,b,c] over the triangles
+    double total_area = 0;         ///< 4π when the embedding covers the sphere once
+    bool paper_method = false;     ///< true when the paper's centre projection + relaxation alone was fold-free
+    int coarse_vertex_count = 0;   ///< vertices of the coarse mesh (0 with the paper's method)
+    bool coarse_tutte = false;     ///< coarse mesh embedded by Tutte (else: simplified to a tetrahedron)
+    int levels = 0;                ///< refinement levels
+    int fallback_placements = 0;   ///< re-inserted vertices placed in the wedge next to the vertex they split from
+    int repaired_placements = 0;   ///< re-inserted vertices whose kernel was numerically empty (then repaired locally)
+    SphericalTimings timings;
+};
+
+/// Throws Unsupported unless T is a closed, edge- and vertex-manifold, consistently oriented,
+/// connected triangle mesh of genus 0 (V − E + F = 2) using every vertex; InvalidInput for bad
+/// values (indices out of range, NaN).
+/// V: #V×3 float64, T: #T×3 int32 vertex indices.
+void check_closed_genus0(const RowMatrixX3d& V, const RowMatrixX3i& T);
+
+/// Exact orientation test of every triangle of the embedding S (#V×3 unit vectors) and the total
+/// spherical area (Van Oosterom–Strackee per triangle).
+SphericalCheck check_spherical_embedding(const RowMatrixX3d& S, const RowMatrixX3i& T);
+
+/// Spherical parameterization of a closed genus-0 triangle mesh (seed 000 §5.2.2).
+/// 1. (try_paper_first) the paper: centre projection around the vertex centroid (only when the
+///    centroid is inside the mesh: winding number), then `relaxation_sweeps` Jacobi sweeps of eq. 9,
+///    v_i ← normalize(v_i + Σ_j w_ij (v_j − v_i)), w_ij = 1/|i*| (eq. 8); returned only if no
+///    triangle is inverted and the area is 4π. (The "closest interior point" centre of the paper
+///    for a centroid outside is not implemented: such meshes go to step 2.)
+/// 2. otherwise coarse-to-fine: half-edge collapses with the link condition (OpenMesh
+///    is_collapse_ok, shortest edge first) down to a tetrahedron, remembering the state at
+///    `coarse_vertices`. That coarse mesh is embedded by uniform Tutte with its highest-degree vertex
+///    at the north pole (SimplicialLDLT, inverse stereographic, Möbius centring) and kept only if
+///    every triangle is positive and det >= min_coarse_orientation; else the hierarchy starts from a
+///    regular tetrahedron. The collapses are undone one by one, each vertex placed inside the
+///    spherical kernel of its one-ring (exact predicates), else just inside the wedge next to the
+///    vertex it split from, else (kernel numerically empty) repaired by safe moves of its one-ring;
+///    `level_sweeps` safe sweeps after each level (×level_growth vertices) and `relaxation_sweeps`
+///    safe sweeps of eq. 8–9 at the end (a move that would invert a triangle is halved, then
+///    rejected).
+/// V: #V×3 float64; T: #T×3 int32 (a RowMatrixX3i, so numpy arrays map without copies),
+/// consistently oriented either way. Deterministic (no randomness, fixed orders).
+/// The result always passes the exact check or reports its inverted count; very long limbs
+/// (camel, man) end with triangles whose det is ~1e-17: positive exactly, not in double.
+/// \throws Unsupported for open, non-manifold or non-genus-0 meshes (see check_closed_genus0).
+SphericalEmbedding spherical_parameterization(const RowMatrixX3d& V, const RowMatrixX3i& T,
+                                              const SphericalOptions& options = {});
+
+}  // namespace shapeblend
