@@ -10,7 +10,8 @@ add_library(shapeblend_engine STATIC
   morph/vertex_correspondence.cpp morph/vertex_blend.cpp
   recombine/node_frames.cpp recombine/hierarchy_matching.cpp recombine/switch_order.cpp
   recombine/contact_enforcement.cpp recombine/recombine.cpp
-  spherical/spherical_parameterization.cpp)
+  spherical/spherical_parameterization.cpp
+  spherical/spherical_overlay.cpp)
 target_include_directories(shapeblend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shapeblend_engine
   PUBLIC Eigen3::Eigen

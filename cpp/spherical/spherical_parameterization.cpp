@@ -46,6 +46,7 @@ double dot(P3 a, P3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 double det3(P3 a, P3 b, P3 c) {
     return a.x * (b.y * c.z - b.z * c.y) + a.y * (b.z * c.x - b.x * c.z) + a.z * (b.x * c.y - b.y * c.x);
 }
+P3 cross(P3 a, P3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 double norm(P3 a) { return std::sqrt(dot(a, a)); }
 P3 normalized(P3 a) {
     const double n = norm(a);
@@ -98,6 +99,7 @@ struct SphereMesh {
     std::vector<Tri> tri;                // current vertex triple of each input face
     std::vector<char> alive;             // face alive at the current level
     std::vector<std::vector<int>> vf;    // alive faces incident to each vertex
+    std::vector<double> weight;          // target area of each alive face (area_step)
 
     bool face_ok(int f, int v, P3 p) const {
         const Tri& t = tri[static_cast<std::size_t>(f)];
@@ -123,25 +125,118 @@ struct SphereMesh {
         const P3 q = laplacian_target(v);
         return {q.x, q.y, q.z};
     }
-    /// Area-weighted target: the spherical-area-weighted mean of the incident triangles' centroids
-    /// (pulls a vertex toward its larger triangles, so compressed regions spread out).
-    P3 area_target(int v) const {
-        P3 s{0, 0, 0};
+    /// Area-equalizing move of v (the final position, or x when no move helps). With the one-ring
+    /// fixed, det_f(v) = v·(a_f × b_f) is linear in v, so on the tangent plane at x the barrier
+    /// E(u) = Σ_f c_f² / det_f(x + u) (c_f = `weight[f]`, the face's target area) is convex inside
+    /// the spherical kernel and infinite on its border; its minimum has det_f ∝ c_f (the ring's total
+    /// det being nearly fixed), i.e. spherical areas proportional to the target areas. A damped
+    /// Newton step, each det kept above half its value, E never increased; normalizing v scales every
+    /// det alike. Dets are formed from the small differences a − x, b − x (accurate for tiny triangles).
+    P3 area_step(int v) const {
+        const P3 x = at(X, v);
+        const P3 helper = std::abs(x.x) < 0.6 ? P3{1, 0, 0} : P3{0, 1, 0};
+        const P3 e1 = normalized(cross(helper, x)), e2 = cross(x, e1);
+        struct Term {
+            double d, g0, g1, c;
+        };
+        thread_local std::vector<Term> terms;
+        terms.clear();
+        double gr0 = 0, gr1 = 0, h00 = 0, h01 = 0, h11 = 0;
         for (const int f : vf[static_cast<std::size_t>(v)]) {
             const Tri& t = tri[static_cast<std::size_t>(f)];
-            const P3 a = at(X, t[0]), b = at(X, t[1]), c = at(X, t[2]);
-            s = s + std::max(spherical_area(a, b, c), 0.0) * (a + b + c);
+            const int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+            const P3 al = at(X, t[static_cast<std::size_t>((k + 1) % 3)]) - x, be = at(X, t[static_cast<std::size_t>((k + 2) % 3)]) - x;
+            const P3 ab = cross(al, be);
+            const P3 n = ab + cross(x, be - al);  // a × b
+            // det[x, a, b]; the caller checked it positive exactly, so a double value rounded to <= 0
+            // is a positive det below the rounding error: a strong barrier term
+            const double d = std::max(dot(x, ab), 1e-30);
+            const double c = weight[static_cast<std::size_t>(f)] * weight[static_cast<std::size_t>(f)];
+            const double g0 = dot(e1, n), g1 = dot(e2, n);
+            const double id = 1.0 / d, s1 = c * id * id, s2 = 2.0 * s1 * id;
+            gr0 -= s1 * g0, gr1 -= s1 * g1;
+            h00 += s2 * g0 * g0, h01 += s2 * g0 * g1, h11 += s2 * g1 * g1;
+            terms.push_back({d, g0, g1, c});
         }
-        return norm(s) > 0 ? normalized(s) : at(X, v);
+        // a term of a det far below its target dominates H (nearly rank 1): regularize, so that the
+        // step along its gradient stays well defined
+        const double reg = 1e-9 * (h00 + h11);
+        h00 += reg, h11 += reg;
+        const double detH = h00 * h11 - h01 * h01;
+        if (!(detH > 0) || !std::isfinite(detH)) return x;
+        double u0 = -(h11 * gr0 - h01 * gr1) / detH, u1 = -(h00 * gr1 - h01 * gr0) / detH;
+        double limit = 0.25 / std::max(std::sqrt(u0 * u0 + u1 * u1), 1e-300);  // local: |u| <= 0.25
+        for (const Term& q : terms) {  // every det stays above half its value
+            const double slope = u0 * q.g0 + u1 * q.g1;
+            if (slope < 0) limit = std::min(limit, 0.5 * q.d / -slope);
+        }
+        const auto energy = [&](double s) {
+            double e = 0;
+            for (const Term& q : terms) e += q.c / (q.d + s * (u0 * q.g0 + u1 * q.g1));
+            return e;
+        };
+        // line search along the Newton direction: from a det far below its target the barrier's
+        // Newton step only grows it by half, so extrapolate (double the step) while E decreases
+        double step = std::min(1.0, limit), e = energy(step);
+        const double e0 = energy(0);
+        if (e < e0) {
+            while (2 * step <= limit) {
+                const double e2 = energy(2 * step);
+                if (!(e2 < e)) break;
+                step *= 2, e = e2;
+            }
+            return normalized(x + (step * u0) * e1 + (step * u1) * e2);
+        }
+        for (int attempt = 0; attempt < 8; ++attempt) {
+            step *= 0.5;
+            if (energy(step) < e0) return normalized(x + (step * u0) * e1 + (step * u1) * e2);
+        }
+        return x;
     }
-    /// One Gauss–Seidel sweep of eq. 9 over `vertices` (area-weighted targets if `area_weighted`).
+    /// `sweeps` Gauss–Seidel sweeps of area-equalizing moves over `vertices`; each move re-checked
+    /// exactly (halved up to 4 times, then rejected), so a valid state stays valid.
+    void area_sweeps(const std::vector<int>& vertices, int sweeps) {
+        for (int s = 0; s < sweeps; ++s)
+            for (const int v : vertices) {
+                const P3 x = at(X, v);
+                const P3 target = area_step(v);
+                if (target.x == x.x && target.y == x.y && target.z == x.z) continue;
+                if (bad_faces(v, x) > 0) continue;
+                double t = 1.0;
+                for (int attempt = 0; attempt < 5; ++attempt, t *= 0.5) {
+                    const P3 p = attempt == 0 ? target : normalized(x + t * (target - x));
+                    if (bad_faces(v, p, 0) == 0) {
+                        put(X, v, p);
+                        break;
+                    }
+                }
+            }
+    }
+    /// Target areas of the alive faces: their 3D areas in V at the current vertex triples, plus
+    /// `floor` times the mean (so that near-degenerate input triangles still get room).
+    void set_weights(const RowMatrixX3d& V, double floor) {
+        weight.assign(tri.size(), 0.0);
+        double total = 0;
+        int count = 0;
+        for (std::size_t f = 0; f < tri.size(); ++f) {
+            if (!alive[f]) continue;
+            const P3 a = at(V, tri[f][0]), b = at(V, tri[f][1]), c = at(V, tri[f][2]);
+            weight[f] = 0.5 * norm(cross(b - a, c - a));
+            total += weight[f];
+            ++count;
+        }
+        const double add = count > 0 ? floor * total / count : 0.0;
+        for (std::size_t f = 0; f < tri.size(); ++f)
+            if (alive[f]) weight[f] += add;
+    }
+    /// One Gauss–Seidel sweep of eq. 9 over `vertices` (uniform Laplacian targets).
     /// A move never increases the number of non-positive incident triangles (from a valid state it
     /// keeps every triangle positive): the step is halved up to 4 times, then rejected.
-    int safe_sweep(const std::vector<int>& vertices, bool area_weighted = false) {
+    int safe_sweep(const std::vector<int>& vertices) {
         int moved = 0;
         for (const int v : vertices) {
             const P3 x = at(X, v);
-            P3 target = area_weighted ? area_target(v) : laplacian_target(v);
+            P3 target = laplacian_target(v);
             if (dot(x, target) < 0.5) {  // keep the chord well-conditioned: at most 60° along the geodesic
                 const P3 d = target - dot(x, target) * x;
                 if (!(norm(d) > 1e-12)) continue;
@@ -453,250 +548,273 @@ SphericalEmbedding spherical_parameterization(const RowMatrixX3d& V, const RowMa
         }
     }
 
-    // 1. simplification by half-edge collapses (link condition: OpenMesh is_collapse_ok), shortest
-    //    first, all the way down to a tetrahedron; the state at `coarse_vertices` is kept for Tutte
-    auto t0 = Clock::now();
-    SphereMesh sm;
-    sm.tri = input;
-    sm.alive.assign(static_cast<std::size_t>(m), 1);
-    std::vector<Collapse> collapses;
-    std::vector<char> vertex_alive(static_cast<std::size_t>(n), 1);
-    int alive_vertices = n;
-    const int target = std::max(options.coarse_vertices, 4);
-    struct Snapshot {
-        std::vector<Tri> tri;
-        std::vector<char> alive, vertex_alive;
-        std::size_t collapses = 0;
-        int vertices = 0;
-    } coarse;
-    const auto snapshot = [&] { coarse = {sm.tri, sm.alive, vertex_alive, collapses.size(), alive_vertices}; };
-    if (alive_vertices <= target) snapshot();
-    {
-        using Mesh = OpenMesh::TriMesh_ArrayKernelT<>;
-        Mesh mesh;
-        mesh.request_vertex_status();
-        mesh.request_edge_status();
-        mesh.request_face_status();
-        mesh.request_halfedge_status();
-        for (int i = 0; i < n; ++i) mesh.add_vertex(Mesh::Point(V(i, 0), V(i, 1), V(i, 2)));
-        for (int f = 0; f < m; ++f) {
-            const auto fh = mesh.add_face(Mesh::VertexHandle(T(f, 0)), Mesh::VertexHandle(T(f, 1)),
-                                          Mesh::VertexHandle(T(f, 2)));
-            if (!fh.is_valid() || fh.idx() != f)
-                throw Unsupported("triangle " + std::to_string(f) + " could not be added to a half-edge mesh");
-        }
-        using Entry = std::tuple<double, int>;  // (squared length, halfedge index), smallest first
-        std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-        const auto length2 = [&](Mesh::HalfedgeHandle h) {
-            return (mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h))).sqrnorm();
-        };
-        bool progress = true;
-        while (alive_vertices > 4) {
-            if (queue.empty()) {  // refill: collapses refused earlier may be allowed now
-                if (!progress) break;
-                progress = false;
-                for (int h = 0; h < static_cast<int>(mesh.n_halfedges()); ++h)
-                    if (!mesh.status(mesh.edge_handle(Mesh::HalfedgeHandle(h))).deleted())
-                        queue.emplace(length2(Mesh::HalfedgeHandle(h)), h);
-                continue;
+    // coarse to fine; should the result fail the check (a repair around a numerically empty kernel
+    // can leave a double cover), it is run again with twice the smoothing per level
+    const auto coarse_to_fine = [&](const SphericalOptions& options) -> RowMatrixX3d {
+        out.levels = out.fallback_placements = out.repaired_placements = 0;
+        // 1. simplification by half-edge collapses (link condition: OpenMesh is_collapse_ok), shortest
+        //    first, all the way down to a tetrahedron; the state at `coarse_vertices` is kept for Tutte
+        auto t0 = Clock::now();
+        SphereMesh sm;
+        sm.tri = input;
+        sm.alive.assign(static_cast<std::size_t>(m), 1);
+        std::vector<Collapse> collapses;
+        std::vector<char> vertex_alive(static_cast<std::size_t>(n), 1);
+        int alive_vertices = n;
+        const int target = std::max(options.coarse_vertices, 4);
+        struct Snapshot {
+            std::vector<Tri> tri;
+            std::vector<char> alive, vertex_alive;
+            std::size_t collapses = 0;
+            int vertices = 0;
+        } coarse;
+        const auto snapshot = [&] { coarse = {sm.tri, sm.alive, vertex_alive, collapses.size(), alive_vertices}; };
+        if (alive_vertices <= target) snapshot();
+        {
+            using Mesh = OpenMesh::TriMesh_ArrayKernelT<>;
+            Mesh mesh;
+            mesh.request_vertex_status();
+            mesh.request_edge_status();
+            mesh.request_face_status();
+            mesh.request_halfedge_status();
+            for (int i = 0; i < n; ++i) mesh.add_vertex(Mesh::Point(V(i, 0), V(i, 1), V(i, 2)));
+            for (int f = 0; f < m; ++f) {
+                const auto fh = mesh.add_face(Mesh::VertexHandle(T(f, 0)), Mesh::VertexHandle(T(f, 1)),
+                                              Mesh::VertexHandle(T(f, 2)));
+                if (!fh.is_valid() || fh.idx() != f)
+                    throw Unsupported("triangle " + std::to_string(f) + " could not be added to a half-edge mesh");
             }
-            const auto [len, hi] = queue.top();
-            queue.pop();
-            const Mesh::HalfedgeHandle h(hi);
-            if (mesh.status(mesh.edge_handle(h)).deleted()) continue;
-            if (const double now = length2(h); now != len) {  // a halfedge moved from u to w: requeue
-                queue.emplace(now, hi);
-                continue;
-            }
-            if (!mesh.is_collapse_ok(h)) continue;
-            const int u = mesh.from_vertex_handle(h).idx(), w = mesh.to_vertex_handle(h).idx();
-            Collapse c{u, w, {}};
-            for (auto fit = mesh.vf_iter(Mesh::VertexHandle(u)); fit.is_valid(); ++fit)
-                c.faces.emplace_back(fit->idx(), sm.tri[static_cast<std::size_t>(fit->idx())]);
-            std::sort(c.faces.begin(), c.faces.end());
-            mesh.collapse(h);
-            for (const auto& [f, t] : c.faces) {
-                if (mesh.status(Mesh::FaceHandle(f)).deleted()) {
-                    sm.alive[static_cast<std::size_t>(f)] = 0;
-                } else {
-                    for (int& x : sm.tri[static_cast<std::size_t>(f)])
-                        if (x == u) x = w;
+            using Entry = std::tuple<double, int>;  // (squared length, halfedge index), smallest first
+            std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+            const auto length2 = [&](Mesh::HalfedgeHandle h) {
+                return (mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h))).sqrnorm();
+            };
+            bool progress = true;
+            while (alive_vertices > 4) {
+                if (queue.empty()) {  // refill: collapses refused earlier may be allowed now
+                    if (!progress) break;
+                    progress = false;
+                    for (int h = 0; h < static_cast<int>(mesh.n_halfedges()); ++h)
+                        if (!mesh.status(mesh.edge_handle(Mesh::HalfedgeHandle(h))).deleted())
+                            queue.emplace(length2(Mesh::HalfedgeHandle(h)), h);
+                    continue;
                 }
-            }
-            vertex_alive[static_cast<std::size_t>(u)] = 0;
-            --alive_vertices;
-            collapses.push_back(std::move(c));
-            progress = true;
-            if (alive_vertices == target) snapshot();
-        }
-    }
-    out.timings.simplify_ms = ms_since(t0);
-
-    // 2. coarse embedding: uniform Tutte of the coarse mesh (outer face fixed), inverse stereographic,
-    //    Möbius centring; accepted only if every triangle is positive (exact) and none is thinner
-    //    than min_coarse_orientation. Otherwise the regular tetrahedron at the end of the collapses.
-    t0 = Clock::now();
-    sm.X = RowMatrixX3d::Zero(n, 3);
-    const auto build_vf = [&] {
-        sm.vf.assign(static_cast<std::size_t>(n), {});
-        for (int f = 0; f < m; ++f)
-            if (sm.alive[static_cast<std::size_t>(f)])
-                for (const int v : sm.tri[static_cast<std::size_t>(f)]) sm.vf[static_cast<std::size_t>(v)].push_back(f);
-    };
-    std::vector<int> alive_list;
-    const auto list_alive = [&] {
-        alive_list.clear();
-        for (int v = 0; v < n; ++v)
-            if (vertex_alive[static_cast<std::size_t>(v)]) alive_list.push_back(v);
-    };
-    std::size_t start = collapses.size();  // collapses still applied at the coarse level
-    bool tutte_ok = false;
-    if (coarse.vertices > 4) {
-        Snapshot finest{sm.tri, sm.alive, vertex_alive, collapses.size(), alive_vertices};
-        std::swap(sm.tri, coarse.tri);
-        std::swap(sm.alive, coarse.alive);
-        std::swap(vertex_alive, coarse.vertex_alive);
-        alive_vertices = coarse.vertices;
-        build_vf();
-        list_alive();
-        tutte_embedding(sm, alive_list, n);
-        SphericalCheck c = check(sm.X, sm.tri, &sm.alive);
-        // Möbius centring of the vertex centroid; each step re-checked (a Möbius map can flip a great-arc triangle)
-        for (int it = 0; it < options.centring_iterations && c.inverted_triangles == 0; ++it) {
-            Vector3 centroid = Vector3::Zero();
-            for (const int v : alive_list) centroid += row(sm.X, v);
-            centroid /= static_cast<double>(alive_list.size());
-            if (centroid.norm() < 1e-3) break;
-            RowMatrixX3d Y = sm.X;
-            const Vector3 a = 0.5 * centroid;
-            for (const int v : alive_list) Y.row(v) = mobius(row(sm.X, v), a).transpose();
-            const SphericalCheck cy = check(Y, sm.tri, &sm.alive);
-            if (cy.inverted_triangles > 0) break;
-            sm.X = std::move(Y);
-            c = cy;
-        }
-        tutte_ok = valid(c) && c.min_orientation > options.min_coarse_orientation;
-        if (tutte_ok) {
-            start = coarse.collapses;
-        } else {
-            sm.tri = std::move(finest.tri);
-            sm.alive = std::move(finest.alive);
-            vertex_alive = std::move(finest.vertex_alive);
-            alive_vertices = finest.vertices;
-        }
-    }
-    if (!tutte_ok) {
-        build_vf();
-        list_alive();
-        if (alive_vertices == 4) {
-            // regular tetrahedron, the first alive face positive (then all four are)
-            const std::array<Vector3, 4> p = {Vector3(1, 1, 1).normalized(), Vector3(1, -1, -1).normalized(),
-                                              Vector3(-1, 1, -1).normalized(), Vector3(-1, -1, 1).normalized()};
-            for (int k = 0; k < 4; ++k) sm.X.row(alive_list[static_cast<std::size_t>(k)]) = p[static_cast<std::size_t>(k)].transpose();
-            orient_positive(sm.X, sm.tri, &sm.alive);
-        } else {
-            tutte_embedding(sm, alive_list, n);  // simplification stalled: best effort, reported below
-        }
-    }
-    out.coarse_tutte = tutte_ok;
-    out.coarse_vertex_count = alive_vertices;
-    for (int s = 0; s < options.level_sweeps; ++s) sm.safe_sweep(alive_list, options.area_weighted_levels);
-    out.timings.embed_ms = ms_since(t0);
-
-    // 3. undo the collapses level by level; each vertex inside the kernel of its one-ring
-    t0 = Clock::now();
-    double next_level = std::max(1.0, alive_vertices * options.level_growth);
-    for (auto it = collapses.rbegin() + static_cast<std::ptrdiff_t>(collapses.size() - start); it != collapses.rend(); ++it) {
-        const int u = it->u, w = it->w;
-        // restore the faces around u; faces that were collapsed come back alive
-        auto& fw = sm.vf[static_cast<std::size_t>(w)];
-        for (const auto& [f, t] : it->faces) {
-            const auto fi = static_cast<std::size_t>(f);
-            if (sm.alive[fi]) {
-                fw.erase(std::find(fw.begin(), fw.end(), f));
-            } else {
-                sm.alive[fi] = 1;
-                for (const int x : t)
-                    if (x != u) sm.vf[static_cast<std::size_t>(x)].push_back(f);
-            }
-            sm.tri[fi] = t;
-            sm.vf[static_cast<std::size_t>(u)].push_back(f);
-        }
-        vertex_alive[static_cast<std::size_t>(u)] = 1;
-        ++alive_vertices;
-        const Vector3 xw = row(sm.X, w);
-        sm.X.row(u) = xw.transpose();  // so that laplacian_target sees only the one-ring
-        const Vector3 mean = sm.laplacian_target_vec(u);
-        bool placed = false;
-        if (sm.bad_faces(u, mean) == 0) {
-            sm.X.row(u) = mean.transpose();
-            placed = true;
-        }
-        // wedge direction at w: inside both re-created faces (u, w, x) / (w, u, x)
-        Vector3 d = Vector3::Zero();
-        double reach = 0;
-        for (const auto& [f, t] : it->faces) {
-            for (const int x : t)
-                if (x != u) reach = std::max(reach, (row(sm.X, x) - xw).norm());
-            const bool has_w = t[0] == w || t[1] == w || t[2] == w;
-            if (!has_w) continue;
-            int k = 0;
-            while (t[static_cast<std::size_t>(k)] != u) ++k;
-            const int next = t[static_cast<std::size_t>((k + 1) % 3)], prev = t[static_cast<std::size_t>((k + 2) % 3)];
-            // (u, w, x): d·(w×x) > 0; (u, x, w) = (w, u, x): d·(x×w) > 0
-            const Vector3 normal = next == w ? xw.cross(row(sm.X, prev)) : row(sm.X, next).cross(xw);
-            if (normal.norm() > 0) d += normal.normalized();
-        }
-        int best_bad = std::numeric_limits<int>::max();
-        Vector3 best = xw;
-        const auto try_at = [&](const Vector3& p) {
-            const int bad = sm.bad_faces(u, p);
-            if (bad < best_bad) best_bad = bad, best = p;
-            return bad == 0;
-        };
-        for (double t = 0.5; !placed && t * reach > 1e-15; t *= 0.5) {
-            if (const Vector3 pa = (xw + t * (mean - xw)).normalized(); try_at(pa)) {
-                sm.X.row(u) = pa.transpose();
-                placed = true;
-            } else if (d.norm() > 0) {
-                if (const Vector3 pb = (xw + t * reach * d.normalized()).normalized(); try_at(pb)) {
-                    sm.X.row(u) = pb.transpose();
-                    placed = true;
-                    ++out.fallback_placements;
+                const auto [len, hi] = queue.top();
+                queue.pop();
+                const Mesh::HalfedgeHandle h(hi);
+                if (mesh.status(mesh.edge_handle(h)).deleted()) continue;
+                if (const double now = length2(h); now != len) {  // a halfedge moved from u to w: requeue
+                    queue.emplace(now, hi);
+                    continue;
                 }
+                if (!mesh.is_collapse_ok(h)) continue;
+                const int u = mesh.from_vertex_handle(h).idx(), w = mesh.to_vertex_handle(h).idx();
+                Collapse c{u, w, {}};
+                for (auto fit = mesh.vf_iter(Mesh::VertexHandle(u)); fit.is_valid(); ++fit)
+                    c.faces.emplace_back(fit->idx(), sm.tri[static_cast<std::size_t>(fit->idx())]);
+                std::sort(c.faces.begin(), c.faces.end());
+                mesh.collapse(h);
+                for (const auto& [f, t] : c.faces) {
+                    if (mesh.status(Mesh::FaceHandle(f)).deleted()) {
+                        sm.alive[static_cast<std::size_t>(f)] = 0;
+                    } else {
+                        for (int& x : sm.tri[static_cast<std::size_t>(f)])
+                            if (x == u) x = w;
+                    }
+                }
+                vertex_alive[static_cast<std::size_t>(u)] = 0;
+                --alive_vertices;
+                collapses.push_back(std::move(c));
+                progress = true;
+                if (alive_vertices == target) snapshot();
             }
         }
-        if (!placed) {
-            // the kernel is numerically empty (a region compressed below double precision): take the
-            // best candidate and let safe moves of u and its one-ring remove the inversions; the final
-            // exact check reports any that remain
-            ++out.repaired_placements;
-            sm.X.row(u) = best.transpose();
-            std::vector<int> local{u};
-            for (const auto& [f, t] : it->faces)
-                for (const int x : t)
-                    if (std::find(local.begin(), local.end(), x) == local.end()) local.push_back(x);
-            for (int s = 0; s < 100 && sm.bad_faces(u, row(sm.X, u)) > 0; ++s) sm.safe_sweep(local);
-        }
-        if (alive_vertices >= next_level || it + 1 == collapses.rend()) {
-            ++out.levels;
-            next_level = alive_vertices * options.level_growth;
+        out.timings.simplify_ms = ms_since(t0);
+    
+        // 2. coarse embedding: uniform Tutte of the coarse mesh (outer face fixed), inverse stereographic,
+        //    Möbius centring; accepted only if every triangle is positive (exact) and none is thinner
+        //    than min_coarse_orientation. Otherwise the regular tetrahedron at the end of the collapses.
+        t0 = Clock::now();
+        sm.X = RowMatrixX3d::Zero(n, 3);
+        const auto build_vf = [&] {
+            sm.vf.assign(static_cast<std::size_t>(n), {});
+            for (int f = 0; f < m; ++f)
+                if (sm.alive[static_cast<std::size_t>(f)])
+                    for (const int v : sm.tri[static_cast<std::size_t>(f)]) sm.vf[static_cast<std::size_t>(v)].push_back(f);
+        };
+        std::vector<int> alive_list;
+        const auto list_alive = [&] {
             alive_list.clear();
             for (int v = 0; v < n; ++v)
                 if (vertex_alive[static_cast<std::size_t>(v)]) alive_list.push_back(v);
-            if (it + 1 != collapses.rend())
-                for (int s = 0; s < options.level_sweeps; ++s) sm.safe_sweep(alive_list, options.area_weighted_levels);
+        };
+        std::size_t start = collapses.size();  // collapses still applied at the coarse level
+        bool tutte_ok = false;
+        if (coarse.vertices > 4) {
+            Snapshot finest{sm.tri, sm.alive, vertex_alive, collapses.size(), alive_vertices};
+            std::swap(sm.tri, coarse.tri);
+            std::swap(sm.alive, coarse.alive);
+            std::swap(vertex_alive, coarse.vertex_alive);
+            alive_vertices = coarse.vertices;
+            build_vf();
+            list_alive();
+            tutte_embedding(sm, alive_list, n);
+            SphericalCheck c = check(sm.X, sm.tri, &sm.alive);
+            // Möbius centring of the vertex centroid; each step re-checked (a Möbius map can flip a great-arc triangle)
+            for (int it = 0; it < options.centring_iterations && c.inverted_triangles == 0; ++it) {
+                Vector3 centroid = Vector3::Zero();
+                for (const int v : alive_list) centroid += row(sm.X, v);
+                centroid /= static_cast<double>(alive_list.size());
+                if (centroid.norm() < 1e-3) break;
+                RowMatrixX3d Y = sm.X;
+                const Vector3 a = 0.5 * centroid;
+                for (const int v : alive_list) Y.row(v) = mobius(row(sm.X, v), a).transpose();
+                const SphericalCheck cy = check(Y, sm.tri, &sm.alive);
+                if (cy.inverted_triangles > 0) break;
+                sm.X = std::move(Y);
+                c = cy;
+            }
+            tutte_ok = valid(c) && c.min_orientation > options.min_coarse_orientation;
+            if (tutte_ok) {
+                start = coarse.collapses;
+            } else {
+                sm.tri = std::move(finest.tri);
+                sm.alive = std::move(finest.alive);
+                vertex_alive = std::move(finest.vertex_alive);
+                alive_vertices = finest.vertices;
+            }
         }
+        if (!tutte_ok) {
+            build_vf();
+            list_alive();
+            if (alive_vertices == 4) {
+                // regular tetrahedron, the first alive face positive (then all four are)
+                const std::array<Vector3, 4> p = {Vector3(1, 1, 1).normalized(), Vector3(1, -1, -1).normalized(),
+                                                  Vector3(-1, 1, -1).normalized(), Vector3(-1, -1, 1).normalized()};
+                for (int k = 0; k < 4; ++k) sm.X.row(alive_list[static_cast<std::size_t>(k)]) = p[static_cast<std::size_t>(k)].transpose();
+                orient_positive(sm.X, sm.tri, &sm.alive);
+            } else {
+                tutte_embedding(sm, alive_list, n);  // simplification stalled: best effort, reported below
+            }
+        }
+        out.coarse_tutte = tutte_ok;
+        out.coarse_vertex_count = alive_vertices;
+        const auto level_smooth = [&] {
+            if (options.area_weighted_levels) {
+                sm.set_weights(V, options.area_floor);
+                sm.area_sweeps(alive_list, options.level_sweeps);
+            } else {
+                for (int s = 0; s < options.level_sweeps; ++s) sm.safe_sweep(alive_list);
+            }
+        };
+        level_smooth();
+        out.timings.embed_ms = ms_since(t0);
+    
+        // 3. undo the collapses level by level; each vertex inside the kernel of its one-ring
+        t0 = Clock::now();
+        double next_level = std::max(1.0, alive_vertices * options.level_growth);
+        for (auto it = collapses.rbegin() + static_cast<std::ptrdiff_t>(collapses.size() - start); it != collapses.rend(); ++it) {
+            const int u = it->u, w = it->w;
+            // restore the faces around u; faces that were collapsed come back alive
+            auto& fw = sm.vf[static_cast<std::size_t>(w)];
+            for (const auto& [f, t] : it->faces) {
+                const auto fi = static_cast<std::size_t>(f);
+                if (sm.alive[fi]) {
+                    fw.erase(std::find(fw.begin(), fw.end(), f));
+                } else {
+                    sm.alive[fi] = 1;
+                    for (const int x : t)
+                        if (x != u) sm.vf[static_cast<std::size_t>(x)].push_back(f);
+                }
+                sm.tri[fi] = t;
+                sm.vf[static_cast<std::size_t>(u)].push_back(f);
+            }
+            vertex_alive[static_cast<std::size_t>(u)] = 1;
+            ++alive_vertices;
+            const Vector3 xw = row(sm.X, w);
+            sm.X.row(u) = xw.transpose();  // so that laplacian_target sees only the one-ring
+            const Vector3 mean = sm.laplacian_target_vec(u);
+            bool placed = false;
+            if (sm.bad_faces(u, mean) == 0) {
+                sm.X.row(u) = mean.transpose();
+                placed = true;
+            }
+            // wedge direction at w: inside both re-created faces (u, w, x) / (w, u, x)
+            Vector3 d = Vector3::Zero();
+            double reach = 0;
+            for (const auto& [f, t] : it->faces) {
+                for (const int x : t)
+                    if (x != u) reach = std::max(reach, (row(sm.X, x) - xw).norm());
+                const bool has_w = t[0] == w || t[1] == w || t[2] == w;
+                if (!has_w) continue;
+                int k = 0;
+                while (t[static_cast<std::size_t>(k)] != u) ++k;
+                const int next = t[static_cast<std::size_t>((k + 1) % 3)], prev = t[static_cast<std::size_t>((k + 2) % 3)];
+                // (u, w, x): d·(w×x) > 0; (u, x, w) = (w, u, x): d·(x×w) > 0
+                const Vector3 normal = next == w ? xw.cross(row(sm.X, prev)) : row(sm.X, next).cross(xw);
+                if (normal.norm() > 0) d += normal.normalized();
+            }
+            int best_bad = std::numeric_limits<int>::max();
+            Vector3 best = xw;
+            const auto try_at = [&](const Vector3& p) {
+                const int bad = sm.bad_faces(u, p);
+                if (bad < best_bad) best_bad = bad, best = p;
+                return bad == 0;
+            };
+            for (double t = 0.5; !placed && t * reach > 1e-15; t *= 0.5) {
+                if (const Vector3 pa = (xw + t * (mean - xw)).normalized(); try_at(pa)) {
+                    sm.X.row(u) = pa.transpose();
+                    placed = true;
+                } else if (d.norm() > 0) {
+                    if (const Vector3 pb = (xw + t * reach * d.normalized()).normalized(); try_at(pb)) {
+                        sm.X.row(u) = pb.transpose();
+                        placed = true;
+                        ++out.fallback_placements;
+                    }
+                }
+            }
+            if (!placed) {
+                // the kernel is numerically empty (a region compressed below double precision): take the
+                // best candidate and let safe moves of u and its one-ring remove the inversions; the final
+                // exact check reports any that remain
+                ++out.repaired_placements;
+                sm.X.row(u) = best.transpose();
+                std::vector<int> local{u};
+                for (const auto& [f, t] : it->faces)
+                    for (const int x : t)
+                        if (std::find(local.begin(), local.end(), x) == local.end()) local.push_back(x);
+                for (int s = 0; s < 100 && sm.bad_faces(u, row(sm.X, u)) > 0; ++s) sm.safe_sweep(local);
+            }
+            if (alive_vertices >= next_level || it + 1 == collapses.rend()) {
+                ++out.levels;
+                next_level = alive_vertices * options.level_growth;
+                alive_list.clear();
+                for (int v = 0; v < n; ++v)
+                    if (vertex_alive[static_cast<std::size_t>(v)]) alive_list.push_back(v);
+                if (it + 1 != collapses.rend()) level_smooth();
+            }
+        }
+        out.timings.refine_ms = ms_since(t0);
+    
+        // 4. the paper's relaxation (eq. 8–9) as a safe smoother on the full mesh
+        t0 = Clock::now();
+        alive_list.resize(static_cast<std::size_t>(n));
+        for (int v = 0; v < n; ++v) alive_list[static_cast<std::size_t>(v)] = v;
+        if (options.final_uniform_relaxation)
+            for (int s = 0; s < options.relaxation_sweeps; ++s) sm.safe_sweep(alive_list);
+        sm.set_weights(V, options.area_floor);
+        sm.area_sweeps(alive_list, options.final_area_sweeps);
+        out.timings.relax_ms = ms_since(t0);
+        return std::move(sm.X);
+    };
+    RowMatrixX3d X = coarse_to_fine(options);
+    SphericalOptions retry = options;
+    for (int attempt = 0; attempt < 2 && !valid(check(X, input, nullptr)); ++attempt) {
+        retry.level_sweeps = 2 * std::max(retry.level_sweeps, 1);
+        retry.final_area_sweeps = 2 * std::max(retry.final_area_sweeps, 1);
+        X = coarse_to_fine(retry);
     }
-    out.timings.refine_ms = ms_since(t0);
-
-    // 4. the paper's relaxation (eq. 8–9) as a safe smoother on the full mesh
-    t0 = Clock::now();
-    alive_list.resize(static_cast<std::size_t>(n));
-    for (int v = 0; v < n; ++v) alive_list[static_cast<std::size_t>(v)] = v;
-    for (int s = 0; s < options.relaxation_sweeps; ++s) sm.safe_sweep(alive_list);
-    out.timings.relax_ms = ms_since(t0);
-    return finish(std::move(sm.X));
+    return finish(std::move(X));
 }
 
 }  // namespace shapeblend

@@ -7,14 +7,20 @@
 namespace shapeblend {
 
 /// Options of spherical_parameterization. Defaults: the paper's 50 relaxation sweeps; the
-/// coarse-to-fine numbers are the ones NOTES.md recommends.
+/// coarse-to-fine numbers are the ones NOTES.md recommends; the smoothing ones were measured on
+/// ../shared/data/organic (area_floor 0: min det 4e-8 on man, 0.3: 1.5e-5, 1: 2e-5 with less area fidelity).
 struct SphericalOptions {
-    int relaxation_sweeps = 50;    ///< sweeps of eq. 8–9 (uniform weights 1/|i*|, re-normalized; paper: 50)
+    int relaxation_sweeps = 50;    ///< sweeps of eq. 8–9 (uniform weights 1/|i*|, re-normalized; paper: 50) of the
+                                   ///< paper path (and of coarse to fine with final_uniform_relaxation)
     bool try_paper_first = true;   ///< return the paper's own centre projection + relaxation when it is fold-free
     int coarse_vertices = 1500;    ///< simplification target of the coarse mesh (NOTES.md: 1–3 k)
     double level_growth = 1.5;     ///< vertex-count ratio between two refinement levels (NOTES.md: 1.25–2)
-    int level_sweeps = 4;          ///< safe relaxation sweeps after each refinement level
-    bool area_weighted_levels = true;  ///< level sweeps move toward the area-weighted centroid (spreads limbs)
+    int level_sweeps = 4;          ///< safe smoothing sweeps after each refinement level
+    bool area_weighted_levels = true;  ///< level sweeps are area-equalizing (else uniform eq. 8–9 moves)
+    int final_area_sweeps = 20;    ///< safe area-equalizing sweeps on the full mesh at the end
+    double area_floor = 0.3;       ///< target area of a face = its 3D area + area_floor × the mean face area
+    bool final_uniform_relaxation = false;  ///< coarse-to-fine: also run `relaxation_sweeps` safe uniform sweeps
+                                            ///< at the end, before the area sweeps (off: they shrink limbs)
     int centring_iterations = 100; ///< Möbius centring steps on the coarse embedding (each re-checked exactly)
     double min_coarse_orientation = 1e-9;  ///< thinnest det[a,b,c] accepted from the coarse Tutte embedding
 };
@@ -71,13 +77,21 @@ SphericalCheck check_spherical_embedding(const RowMatrixX3d& S, const RowMatrixX
 ///    regular tetrahedron. The collapses are undone one by one, each vertex placed inside the
 ///    spherical kernel of its one-ring (exact predicates), else just inside the wedge next to the
 ///    vertex it split from, else (kernel numerically empty) repaired by safe moves of its one-ring;
-///    `level_sweeps` safe sweeps after each level (×level_growth vertices) and `relaxation_sweeps`
-///    safe sweeps of eq. 8–9 at the end (a move that would invert a triangle is halved, then
-///    rejected).
+///    `level_sweeps` safe area-equalizing sweeps after each level (×level_growth vertices) and
+///    `final_area_sweeps` on the full mesh at the end. An area-equalizing move of v minimizes
+///    Σ_f c_f² / det_f(v) over its one-ring (det_f is linear in v: a damped Newton step in the tangent
+///    plane), whose minimum makes the ring's spherical areas proportional to the target areas c_f =
+///    3D area + area_floor × mean; every move is re-checked exactly (halved, then rejected), so a valid
+///    state stays valid. The paper's uniform eq. 8–9 sweeps (`relaxation_sweeps`) are what the paper
+///    path runs; after coarse to fine they run only with final_uniform_relaxation, because they shrink
+///    long limbs geometrically (measured on man: min det 1.5e-5 without them, 9e-8 with them; the
+///    former all-uniform pipeline, uniform level and final sweeps, ended at ~1e-17 on camel and man).
+///    Should the final check fail (a local repair around a numerically empty kernel can leave a
+///    double cover), coarse to fine runs again with twice the sweeps (at most twice).
 /// V: #V×3 float64; T: #T×3 int32 (a RowMatrixX3i, so numpy arrays map without copies),
 /// consistently oriented either way. Deterministic (no randomness, fixed orders).
-/// The result always passes the exact check or reports its inverted count; very long limbs
-/// (camel, man) end with triangles whose det is ~1e-17: positive exactly, not in double.
+/// The result always passes the exact check or reports its inverted count; on the organic models
+/// (up to man, 17 k vertices) the thinnest det[a,b,c] is >= 1e-5, safe for constructions in double.
 /// \throws Unsupported for open, non-manifold or non-genus-0 meshes (see check_closed_genus0).
 SphericalEmbedding spherical_parameterization(const RowMatrixX3d& V, const RowMatrixX3i& T,
                                               const SphericalOptions& options = {});

@@ -23,7 +23,8 @@ add_executable(shapeblend_tests
   test_shape_analysis.cpp
   test_recombine_morph.cpp
   test_recombine_schedule.cpp
-  test_spherical_parameterization.cpp)
+  test_spherical_parameterization.cpp
+  test_spherical_overlay.cpp)
 target_include_directories(shapeblend_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shapeblend_tests PRIVATE SHAPEBLEND_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shapeblend_tests PRIVATE shapeblend_engine shapeblend_warnings GTest::gtest_main)
@@ -33,3 +34,8 @@ gtest_discover_tests(shapeblend_tests
   DISCOVERY_MODE PRE_TEST
   DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 120 LABELS engine)
+# CGAL's Arrangement_on_surface_2 (the overlay's oracle) casts DCEL records to their derived types in
+# its headers, which UBSan's vptr check rejects; the rest of the sanitizers stay on for this file.
+if(SHAPEBLEND_SANITIZE)
+  set_source_files_properties(test_spherical_overlay.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=vptr")
+endif()

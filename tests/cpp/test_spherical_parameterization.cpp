@@ -143,17 +143,19 @@ TriMesh torus(int nu = 24, int nv = 12) {
     return from_lists(pts, tris);
 }
 
-/// Asserts what the issue asks of an embedding: unit vectors, every det[a,b,c] > 0 (exact), area 4π.
-/// `well_conditioned`: also positive when evaluated in double (not only by the exact predicate).
-void expect_valid(const TriMesh& m, const SphericalEmbedding& e, const std::string& name, bool well_conditioned = true) {
+/// The thinnest det[a,b,c] the overlay (intersection points constructed in double) can rely on.
+constexpr double kMinDet = 1e-12;
+
+/// Asserts what the issue asks of an embedding: unit vectors, every det[a,b,c] > 0 (exact), area 4π,
+/// and every det >= `min_det` in double (not only positive by the exact predicate).
+void expect_valid(const TriMesh& m, const SphericalEmbedding& e, const std::string& name, double min_det = kMinDet) {
     ASSERT_EQ(e.positions.rows(), m.V.rows()) << name;
     EXPECT_LT((e.positions.rowwise().norm().array() - 1.0).abs().maxCoeff(), 1e-12) << name;
     const SphericalCheck c = check_spherical_embedding(e.positions, m.T);
     EXPECT_EQ(c.inverted_triangles, 0) << name;
     EXPECT_EQ(e.inverted_triangles, c.inverted_triangles) << name;
-    if (well_conditioned) {
-        EXPECT_GT(c.min_orientation, 0.0) << name;
-    }
+    EXPECT_GE(c.min_orientation, min_det) << name;
+    EXPECT_EQ(e.min_orientation, c.min_orientation) << name;
     EXPECT_NEAR(c.total_area, 4 * kPi, 1e-8) << name;
 }
 
@@ -195,6 +197,27 @@ TEST(SphericalParameterization, GeneratedShapesWithDefaultsHaveNoInversion) {
              {"thin capsule", capsule(0.1, 12.0, 6, 80, 12)}, {"star blob", star_blob()},
              {"bent capsule", bent_capsule()}})
         expect_valid(m, spherical_parameterization(m.V, m.T), name);
+}
+
+TEST(SphericalParameterization, AreaEqualizingSmootherKeepsLimbsWellConditioned) {
+    // a long thin limb: uniform (eq. 8–9) smoothing shrinks its triangles geometrically, the default
+    // area-equalizing sweeps give them room; the old pipeline (uniform level and final sweeps) stays
+    // available and exact
+    const TriMesh m = capsule(0.05, 20.0, 6, 200, 10);
+    SphericalOptions uniform = coarse_to_fine();
+    uniform.area_weighted_levels = false;
+    uniform.final_area_sweeps = 0;
+    uniform.final_uniform_relaxation = true;
+    const SphericalEmbedding u = spherical_parameterization(m.V, m.T, uniform);
+    expect_valid(m, u, "thin limb, uniform sweeps", /*min_det=*/-1.0);  // exact positivity only
+    const SphericalEmbedding a = spherical_parameterization(m.V, m.T, coarse_to_fine());
+    expect_valid(m, a, "thin limb, area-equalizing sweeps");
+    std::printf("[spherical] thin limb min det: uniform %.3g, area-equalizing %.3g\n", u.min_orientation, a.min_orientation);
+    EXPECT_GT(a.min_orientation, 1e3 * std::max(u.min_orientation, 1e-300));
+    SphericalOptions no_sweeps = coarse_to_fine();
+    no_sweeps.level_sweeps = 0;
+    no_sweeps.final_area_sweeps = 0;
+    expect_valid(m, spherical_parameterization(m.V, m.T, no_sweeps), "thin limb, no sweeps", -1.0);
 }
 
 TEST(SphericalParameterization, PaperMethodIsUsedOnAConvexSphere) {
@@ -282,7 +305,7 @@ void expect_organic_valid(const std::string& name) {
         SphericalOptions o;
         o.try_paper_first = paper_first;
         const SphericalEmbedding e = spherical_parameterization(m.V, m.T, o);
-        expect_valid(m, e, name, /*well_conditioned=*/m.V.rows() < 5000);
+        expect_valid(m, e, name);  // min det >= 1e-12 on every model (camel and man were ~1e-17 before)
         paper_used = e.paper_method;
         std::printf("[spherical] %s V=%d paper_first=%d paper=%d inverted=%d min_det=%.3g area-4pi=%.2g coarse=%d "
                     "levels=%d fallback=%d | total %.1f ms (paper %.1f, simplify %.1f, embed %.1f, refine %.1f, "
