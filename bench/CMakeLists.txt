@@ -21,23 +21,11 @@ add_custom_command(
   VERBATIM)
 add_custom_target(shapeblend_bench_samples ALL DEPENDS ${_samples})
 
-add_executable(bench_vertex_blend bench_vertex_blend.cpp)
-target_link_libraries(bench_vertex_blend PRIVATE shapeblend_engine shapeblend_warnings benchmark::benchmark_main)
-target_compile_definitions(bench_vertex_blend PRIVATE
-  SHAPEBLEND_BENCH_SAMPLES_DIR="${_samples_dir}"
-  SHAPEBLEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(bench_vertex_blend shapeblend_bench_samples)
-
-add_executable(bench_analysis bench_analysis.cpp)
-target_link_libraries(bench_analysis PRIVATE shapeblend_engine shapeblend_warnings benchmark::benchmark_main)
-target_compile_definitions(bench_analysis PRIVATE
-  SHAPEBLEND_BENCH_SAMPLES_DIR="${_samples_dir}"
-  SHAPEBLEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(bench_analysis shapeblend_bench_samples)
-
-add_executable(bench_recombine bench_recombine.cpp)
-target_link_libraries(bench_recombine PRIVATE shapeblend_engine shapeblend_warnings benchmark::benchmark_main)
-target_compile_definitions(bench_recombine PRIVATE
-  SHAPEBLEND_BENCH_SAMPLES_DIR="${_samples_dir}"
-  SHAPEBLEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(bench_recombine shapeblend_bench_samples)
+foreach(bench bench_vertex_blend bench_analysis bench_recombine)
+  add_executable(${bench} ${bench}.cpp)
+  target_link_libraries(${bench} PRIVATE shapeblend_engine shapeblend_warnings benchmark::benchmark_main)
+  target_compile_definitions(${bench} PRIVATE
+    SHAPEBLEND_BENCH_SAMPLES_DIR="${_samples_dir}"
+    SHAPEBLEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${bench} shapeblend_bench_samples)
+endforeach()

@@ -74,17 +74,16 @@ def enable_addon():
 
 
 class Probe:
-    """Wraps mesh_io.read_model, shape_keys.write_morph_object and ops.morph (the names the operator
-    calls) with timers while active; `record` holds one run's figures in ms."""
+    """Wraps functions that the operator looks up by module attribute with timers while active:
+    `targets` are (module, name, stage); per run, `record` holds each stage's total ms and
+    `results` each stage's return values."""
 
-    def __init__(self):
-        from shapeblend import mesh_io, ops, shape_keys
-        self.targets = [(mesh_io, "read_model", "read"), (shape_keys, "write_morph_object", "write"),
-                        (ops, "morph", "morph")]
-        self.record, self.reads, self.sequence, self.saved = {}, [], None, []
+    def __init__(self, targets):
+        self.targets, self.saved, self.record, self.results = targets, [], {}, {}
 
     def __enter__(self):
-        self.record, self.reads, self.sequence = {"read": 0.0, "write": 0.0, "morph": 0.0}, [], None
+        self.record = {stage: 0.0 for _, _, stage in self.targets}
+        self.results = {stage: [] for _, _, stage in self.targets}
         for module, name, stage in self.targets:
             original = getattr(module, name)
             self.saved.append((module, name, original))
@@ -100,12 +99,11 @@ class Probe:
     def _timed(self, function, stage):
         def wrapper(*args, **kwargs):
             start = time.perf_counter()
-            result = function(*args, **kwargs)
-            self.record[stage] += 1000.0 * (time.perf_counter() - start)
-            if stage == "read":
-                self.reads.append(result)
-            elif stage == "morph":
-                self.sequence = result
+            try:
+                result = function(*args, **kwargs)
+            finally:
+                self.record[stage] += 1000.0 * (time.perf_counter() - start)
+            self.results[stage].append(result)
             return result
         return wrapper
 
@@ -118,7 +116,9 @@ def remove_object_and_data(ob):
 
 
 def run_case(label: str, source: str, target: str, runs: int) -> dict:
-    probe = Probe()
+    from shapeblend import mesh_io, ops, shape_keys
+    probe = Probe([(mesh_io, "read_model", "read"), (shape_keys, "write_morph_object", "write"),
+                   (ops, "morph", "morph")])
     records, info = [], {}
     for run in range(runs + 1):  # run 0 is the warm-up ("first")
         before = set(bpy.data.objects)
@@ -132,13 +132,13 @@ def run_case(label: str, source: str, target: str, runs: int) -> dict:
         if len(created) != 1:
             fail(f"{label}: expected one new object, found {[ob.name for ob in created]}")
         ob = created[0]
-        seq = probe.sequence
+        seq = probe.results["morph"][-1]
         record = dict(probe.record, operator=operator_ms, engine=float(seq.report["timings_ms"]["total"]),
                       stages={k: float(v) for k, v in seq.report["timings_ms"].items()})
         record["other"] = operator_ms - record["read"] - record["morph"] - record["write"]
         records.append(record)
         if run == 0:
-            src, tgt = probe.reads
+            src, tgt = probe.results["read"]
             info = {"source_vertices": src.shape.vertex_count, "target_vertices": tgt.shape.vertex_count,
                     "source_parts": src.shape.part_count, "target_parts": tgt.shape.part_count,
                     "pairs": len(seq.report["matching"]["pairs"]), "keys": len(ob.data.shape_keys.key_blocks),

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import statistics
 import sys
 import time
@@ -27,6 +28,9 @@ import time
 import addon_utils
 import bpy
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_blender import Probe  # noqa: E402  (bench/ is not a package)
 
 PAPER = {"match": 720.0, "frame": 200.0, "analysis": 10000.0}  # ms: §5, two ≈ 2.5 M-polygon robots
 
@@ -46,43 +50,12 @@ def fleet(sample, copies: int, name: str):
     return ob
 
 
-class Probe:
-    """Times the functions the operator calls, while active."""
-
-    def __init__(self):
-        from shapeblend import analysis_cache, recombine_ops, shape_keys
-        self.targets = [(analysis_cache, "get_or_analyze", "read"), (recombine_ops, "recombine_sequence", "engine"),
-                        (shape_keys, "write_recombined_object", "write")]
-        self.saved, self.record = [], {}
-
-    def __enter__(self):
-        self.record = {stage: 0.0 for _, _, stage in self.targets}
-        for module, name, stage in self.targets:
-            original = getattr(module, name)
-            self.saved.append((module, name, original))
-
-            def wrapper(*args, _original=original, _stage=stage, **kwargs):
-                start = time.perf_counter()
-                try:
-                    return _original(*args, **kwargs)
-                finally:
-                    self.record[_stage] += 1000.0 * (time.perf_counter() - start)
-            setattr(module, name, wrapper)
-        return self
-
-    def __exit__(self, *exc):
-        for module, name, original in reversed(self.saved):
-            setattr(module, name, original)
-        self.saved.clear()
-        return False
-
-
 def main():
     argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
     runs = int(argv[argv.index("--runs") + 1]) if "--runs" in argv else 3
     out = argv[argv.index("--json") + 1] if "--json" in argv else None
     addon_utils.enable("shapeblend", default_set=False)
-    from shapeblend import samples
+    from shapeblend import analysis_cache, recombine_ops, samples, shape_keys
     for ob in list(bpy.data.objects):
         bpy.data.objects.remove(ob)
     light_plane, airliner = samples.plane_pair()
@@ -100,7 +73,8 @@ def main():
     records = []
     for _run in range(runs):
         before = set(bpy.data.objects)
-        with Probe() as probe:
+        with Probe([(analysis_cache, "get_or_analyze", "read"), (recombine_ops, "recombine_sequence", "engine"),
+                    (shape_keys, "write_recombined_object", "write")]) as probe:
             start = time.perf_counter()
             result = bpy.ops.shapeblend.morph(method='RECOMBINE', source=source.name, target=target.name, key_count=6)
             operator = 1000.0 * (time.perf_counter() - start)

@@ -133,13 +133,18 @@ def polygon_arrays(mesh):
     """(V, 3) float64 positions, flat int64 polygon indices and (F+1,) offsets of `mesh`."""
     co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
     mesh.vertices.foreach_get("co", co)
+    return (co.reshape(-1, 3).astype(np.float64), *polygons_of(mesh))
+
+
+def polygons_of(mesh):
+    """Flat int64 polygon indices and (F+1,) offsets of `mesh` (no positions)."""
     sizes = np.empty(len(mesh.polygons), dtype=np.int32)
     mesh.polygons.foreach_get("loop_total", sizes)
     indices = np.empty(int(sizes.sum()), dtype=np.int32)
     mesh.polygons.foreach_get("vertices", indices)
     offsets = np.zeros(len(sizes) + 1, dtype=np.int64)
     np.cumsum(sizes, out=offsets[1:])
-    return co.reshape(-1, 3).astype(np.float64), indices.astype(np.int64), offsets
+    return indices.astype(np.int64), offsets
 
 
 def reversed_polygons(indices, offsets):

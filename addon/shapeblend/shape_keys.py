@@ -106,7 +106,7 @@ def _carry_attributes(mesh, sequence, reads, indices, offsets):
 def _source_loops(read, faces, offsets, wanted) -> np.ndarray:
     """For output polygons that are `faces` of read.mesh (their loops at `offsets`, relative), the
     read.mesh loop of each output loop: the one of its face holding the same vertex (`wanted`)."""
-    _co, in_indices, in_offsets = mesh_io.polygon_arrays(read.mesh)
+    in_indices, in_offsets = mesh_io.polygons_of(read.mesh)  # topology only: no 2.5 M-vertex position copy
     if (len(faces) == len(in_offsets) - 1 and np.array_equal(faces, np.arange(len(faces)))
             and np.array_equal(offsets, in_offsets) and np.array_equal(in_indices, wanted)):
         return np.arange(len(wanted))  # the usual case: the same polygons in the same order
