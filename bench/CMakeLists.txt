@@ -13,15 +13,18 @@ set(SHAPEBLEND_BENCH_PYTHON "${_bench_python}" CACHE FILEPATH "Python with numpy
 
 set(_samples_dir ${CMAKE_CURRENT_BINARY_DIR}/samples)
 set(_samples ${_samples_dir}/light_plane.obj ${_samples_dir}/airliner.obj)
+foreach(n 1000 4000 16000 64000 100000)  # write_samples.py SCALING_VERTICES
+  list(APPEND _samples ${_samples_dir}/blob_${n}.obj ${_samples_dir}/box_${n}.obj)
+endforeach()
 add_custom_command(
   OUTPUT ${_samples}
   COMMAND ${SHAPEBLEND_BENCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/write_samples.py ${_samples_dir}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/write_samples.py ${PROJECT_SOURCE_DIR}/addon/shapeblend/samples.py
-  COMMENT "Writing the sample plane pair (samples.plane_pair()) as OBJ files"
+  COMMENT "Writing the sample plane pair and the spherical scaling pairs as OBJ files"
   VERBATIM)
 add_custom_target(shapeblend_bench_samples ALL DEPENDS ${_samples})
 
-foreach(bench bench_vertex_blend bench_analysis bench_recombine)
+foreach(bench bench_vertex_blend bench_analysis bench_recombine bench_spherical)
   add_executable(${bench} ${bench}.cpp)
   target_link_libraries(${bench} PRIVATE shapeblend_engine shapeblend_warnings benchmark::benchmark_main)
   target_compile_definitions(${bench} PRIVATE

@@ -3,7 +3,9 @@
     python3 bench/write_samples.py OUT_FOLDER
 
 OUT_FOLDER/light_plane.obj (7 parts) and OUT_FOLDER/airliner.obj (11 parts), one `o` group
-per part, which the engine benchmark reads with read_mesh_file. samples.py needs only numpy,
+per part, which the engine benchmark reads with read_mesh_file; and the spherical blend's
+scaling pairs OUT_FOLDER/blob_N.obj and box_N.obj (samples.blob() and a subdivided box of
+about N vertices, N = 1k ... 100k). samples.py needs only numpy,
 so it is loaded by file path: the compiled engine (shapeblend._core) is not needed here.
 """
 import importlib.util
@@ -22,10 +24,20 @@ def load_samples():
     return module
 
 
+#: Vertex counts of the spherical blend's scaling pairs (bench_spherical's Scaling/ cases).
+SCALING_VERTICES = (1000, 4000, 16000, 64000, 100000)
+
+
 def main(out: str) -> None:
     os.makedirs(out, exist_ok=True)
-    source, target = load_samples().plane_pair()
-    for mesh, name in ((source, "light_plane"), (target, "airliner")):
+    samples = load_samples()
+    source, target = samples.plane_pair()
+    meshes = [(source, "light_plane"), (target, "airliner")]
+    for n in SCALING_VERTICES:
+        rings = max(4, round((n / 2) ** 0.5))                 # blob: 2 r (r - 1) + 2 vertices
+        cuts = max(1, round(((n - 2) / 6) ** 0.5))            # box: 6 c² + 2 vertices
+        meshes += [(samples.blob(2 * rings, rings), f"blob_{n}"), (samples.box(subdivisions=cuts), f"box_{n}")]
+    for mesh, name in meshes:
         path = os.path.join(out, name + ".obj")
         partial = path + ".part"
         mesh.to_obj(partial)

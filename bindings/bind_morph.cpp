@@ -13,46 +13,11 @@
 namespace shapeblend::python {
 namespace {
 
-BasicPart parse_basic_part(const std::string& name) {
-    if (name == "largest") return BasicPart::Largest;
-    if (name == "central") return BasicPart::Central;
-    throw InvalidInput("basic_part '" + name + "' is not known; use 'largest' or 'central'");
-}
-
-/// Part ids (0..P-1) of the caller's labels; \throws InvalidInput for a label the shape lacks.
-std::vector<int> ids_of_labels(const Shape& shape, const std::vector<std::int64_t>& labels) {
-    std::vector<int> ids;
-    for (const std::int64_t label : labels) {
-        const auto it = std::lower_bound(shape.part_labels.begin(), shape.part_labels.end(), label);
-        if (it == shape.part_labels.end() || *it != label)
-            throw InvalidInput("blend_parts names part " + std::to_string(label) + ", which the source does not have");
-        ids.push_back(static_cast<int>(it - shape.part_labels.begin()));
-    }
-    return ids;
-}
-
-py::list labels_of(const Shape& shape, const std::vector<int>& ids) {
-    py::list out;
-    for (const int id : ids) out.append(shape.part_labels[id]);
-    return out;
-}
-
 py::dict report_dict(const Shape& source, const Shape& target, const VertexBlendReport& r) {
     const auto label_s = [&](int id) { return source.part_labels[id]; };
     const auto label_t = [&](int id) { return target.part_labels[id]; };
 
-    py::list pairs, deviations, connections;
-    std::vector<int> unmatched_source, unmatched_target;
-    for (const auto& p : r.matching.pairs) pairs.append(py::make_tuple(label_s(p.source_part), label_t(p.target_part), p.distance));
-    for (std::size_t s = 0; s < r.matching.target_of_source.size(); ++s)
-        if (r.matching.target_of_source[s] < 0) unmatched_source.push_back(static_cast<int>(s));
-    for (std::size_t t = 0; t < r.matching.source_of_target.size(); ++t)
-        if (r.matching.source_of_target[t] < 0) unmatched_target.push_back(static_cast<int>(t));
-    py::dict matching;
-    matching["pairs"] = pairs;
-    matching["unmatched_source"] = labels_of(source, unmatched_source);
-    matching["unmatched_target"] = labels_of(target, unmatched_target);
-
+    py::list deviations;
     for (const auto& d : r.deviations) {
         py::dict item;
         item["source_part"] = label_s(d.source_part);
@@ -61,10 +26,6 @@ py::dict report_dict(const Shape& source, const Shape& target, const VertexBlend
         item["mean_distance"] = d.mean_distance;
         deviations.append(item);
     }
-    for (const auto& c : r.relinking.connections) connections.append(py::make_tuple(label_s(c.parent), label_s(c.child), c.gap));
-    py::dict relinking;
-    relinking["basic_part"] = r.relinking.connections.empty() ? py::object(py::none()) : py::int_(label_s(r.relinking.basic_part));
-    relinking["connections"] = connections;
 
     py::dict timings;
     timings["preprocess"] = r.ms_preprocess;
@@ -77,14 +38,13 @@ py::dict report_dict(const Shape& source, const Shape& target, const VertexBlend
     py::dict report;
     report["method"] = "vertex_blend";
     report["alignment"] = alignment_dict(r.alignment);
-    report["matching"] = matching;
+    report["matching"] = matching_dict(source, target, r.matching);
     report["blended_parts"] = labels_of(source, r.blended_parts);
     report["deviations"] = deviations;
-    report["relinking"] = relinking;
+    report["relinking"] = relinking_dict(source, r.relinking);
     report["timings_ms"] = timings;
     return report;
 }
-
 
 }  // namespace
 
@@ -97,14 +57,11 @@ void bind_morph(py::module_& m) {
            std::optional<py::function> progress) {
             VertexBlendOptions options;
             options.weights = std::move(weights);
-            options.alignment = alignment_options(alignment, max_rotation_degrees, seed);
-            options.matching.similarity_threshold = similarity_threshold;
-            options.samples_per_part = samples_per_part;
-            if (blend_parts) options.blend_parts = ids_of_labels(source, *blend_parts);
+            set_pair_options(options, source, alignment, max_rotation_degrees, similarity_threshold, samples_per_part,
+                             blend_parts, seed);
             options.relink = relink;
             options.relinking.basic_part = parse_basic_part(basic_part);
             options.relinking.set_tolerance = set_tolerance;
-            options.seed = seed;
             ProgressCallback callback = progress_callback(progress);
             VertexBlendResult result;
             {

@@ -1,11 +1,65 @@
 #include <pybind11/eigen.h>
+#include <pybind11/functional.h>
 #include <pybind11/stl.h>
+
+#include <numbers>
 
 #include "bindings.h"
 #include "shared.h"
+#include "spherical/spherical_blend.h"
 #include "spherical/spherical_parameterization.h"
 
 namespace shapeblend::python {
+namespace {
+
+py::dict report_dict(const Shape& source, const Shape& target, const SphericalBlendReport& r) {
+    py::list pairs;
+    for (const SphericalPairReport& p : r.pairs) {
+        py::dict d;
+        d["source_part"] = source.part_labels[p.source_part];
+        d["target_part"] = target.part_labels[p.target_part];
+        d["vertex_blend"] = p.vertex_blend;
+        d["reason"] = p.reason;
+        d["source_vertices"] = p.source_vertices;
+        d["target_vertices"] = p.target_vertices;
+        d["source_holes"] = p.source_holes;
+        d["target_holes"] = p.target_holes;
+        d["combined_vertices"] = p.combined_vertices;
+        d["combined_triangles"] = p.combined_triangles;
+        d["crossings"] = p.crossings;
+        d["source_inverted"] = p.source_inverted;
+        d["target_inverted"] = p.target_inverted;
+        d["combined_inverted"] = p.combined_inverted;
+        d["source_paper_method"] = p.source_paper_method;
+        d["target_paper_method"] = p.target_paper_method;
+        d["overlay_rotated"] = p.overlay_rotated;
+        d["normalization_degrees"] = p.normalization_degrees;
+        d["parameterize_ms"] = p.ms_parameterize;
+        d["overlay_ms"] = p.ms_overlay;
+        pairs.append(d);
+    }
+    py::dict timings;
+    timings["preprocess"] = r.ms_preprocess;
+    timings["match"] = r.ms_match;
+    timings["parameterize"] = r.ms_parameterize;
+    timings["overlay"] = r.ms_overlay;
+    timings["relink"] = r.ms_relink;
+    timings["keys"] = r.ms_keys;
+    timings["total"] = r.ms_total;
+    py::dict report;
+    report["method"] = "spherical";
+    report["alignment"] = alignment_dict(r.alignment);
+    report["matching"] = matching_dict(source, target, r.matching);
+    report["blended_parts"] = labels_of(source, r.blended_parts);
+    report["pairs"] = pairs;
+    report["source_only"] = labels_of(source, r.source_only);
+    report["target_only"] = labels_of(target, r.target_only);
+    report["relinking"] = relinking_dict(source, r.relinking);
+    report["timings_ms"] = timings;
+    return report;
+}
+
+}  // namespace
 
 void bind_spherical(py::module_& m) {
     m.def(
@@ -25,14 +79,59 @@ void bind_spherical(py::module_& m) {
             d["total_area"] = e.total_area;
             d["paper_method"] = e.paper_method;
             d["levels"] = e.levels;
-            d["total_ms"] = e.timings.total_ms;
+            py::dict ms;
+            ms["validate"] = e.timings.validate_ms, ms["paper"] = e.timings.paper_ms, ms["simplify"] = e.timings.simplify_ms;
+            ms["embed"] = e.timings.embed_ms, ms["refine"] = e.timings.refine_ms, ms["relax"] = e.timings.relax_ms;
+            ms["check"] = e.timings.check_ms, ms["total"] = e.timings.total_ms;
+            d["timings_ms"] = ms;
             return d;
         },
         py::arg("vertices"), py::arg("triangles"), py::arg("relaxation_sweeps") = SphericalOptions{}.relaxation_sweeps,
         "Foldover-free spherical parameterization (seed 000 §5.2.2) of a closed genus-0 triangle mesh:\n"
         "vertices (V, 3) float64, triangles (T, 3) int32 -> dict(positions (V, 3) unit vectors, inverted_triangles,\n"
-        "min_orientation, total_area (4π), paper_method, levels, total_ms). The building block of the spherical\n"
-        "blend (not yet a morph method); UnsupportedError for meshes that are not closed genus-0 manifolds.");
+        "min_orientation, total_area (4π), paper_method, levels, timings_ms per stage). The building block of the spherical\n"
+        "blend; UnsupportedError for meshes that are not closed genus-0 manifolds.");
+
+    m.def(
+        "morph_spherical",
+        [](const Shape& source, const Shape& target, std::vector<double> weights, const std::string& alignment,
+           double max_rotation_degrees, double similarity_threshold, int samples_per_part,
+           std::optional<std::vector<std::int64_t>> blend_parts, bool relink, const std::string& basic_part,
+           double set_tolerance, bool normalize_parts, bool fill_holes, bool vertex_blend_fallback, int relaxation_sweeps,
+           std::uint64_t seed, std::optional<py::function> progress) {
+            SphericalBlendOptions options;
+            options.weights = std::move(weights);
+            set_pair_options(options, source, alignment, max_rotation_degrees, similarity_threshold, samples_per_part,
+                             blend_parts, seed);
+            options.relink = relink;
+            options.relinking.basic_part = parse_basic_part(basic_part);
+            options.relinking.set_tolerance = set_tolerance;
+            options.normalize_parts = normalize_parts;
+            options.fill_holes = fill_holes;
+            options.vertex_blend_fallback = vertex_blend_fallback;
+            if (relaxation_sweeps < 0)
+                throw InvalidInput("relaxation_sweeps must be >= 0 (the paper: 50), got " + std::to_string(relaxation_sweeps));
+            options.parameterization.relaxation_sweeps = relaxation_sweeps;
+            ProgressCallback callback = progress_callback(progress);
+            SphericalBlendResult result;
+            {
+                py::gil_scoped_release release;
+                result = morph_spherical(source, target, options, Progress(std::move(callback)));
+            }
+            py::dict out = sequence_dict(std::move(result.sequence));
+            out["report"] = report_dict(source, target, result.report);
+            return out;
+        },
+        py::arg("source"), py::arg("target"), py::arg("weights"), py::kw_only(), py::arg("alignment") = "pca",
+        py::arg("max_rotation") = AlignmentOptions{}.max_rotation * 180.0 / std::numbers::pi,
+        py::arg("similarity_threshold") = MatchingOptions{}.similarity_threshold,
+        py::arg("samples_per_part") = PairOptions{}.samples_per_part, py::arg("blend_parts") = py::none(),
+        py::arg("relink") = true, py::arg("basic_part") = "largest", py::arg("set_tolerance") = RelinkOptions{}.set_tolerance,
+        py::arg("normalize_parts") = true, py::arg("fill_holes") = true, py::arg("vertex_blend_fallback") = false,
+        py::arg("relaxation_sweeps") = SphericalOptions{}.relaxation_sweeps, py::arg("seed") = 0,
+        py::arg("progress") = py::none(),
+        "Seed 000's spherical part blend (§5.2): per matched pair M_c and eq. 10, one-to-null parts as §7, re-linking\n"
+        "(§6). Returns the dict of morph_vertex_blend plus corner_maps (face, corners, weights per input shape).");
 }
 
 }  // namespace shapeblend::python

@@ -5,6 +5,7 @@
 #include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <numbers>
 #include <optional>
@@ -12,7 +13,10 @@
 
 #include "arrays.h"
 #include "core/progress.h"
+#include "layout/relink.h"
 #include "matching/alignment.h"
+#include "matching/part_matching.h"
+#include "morph/pair_preparation.h"
 #include "morph/morph_sequence.h"
 
 namespace shapeblend::python {
@@ -63,6 +67,69 @@ inline py::dict alignment_dict(const PairAlignment& a) {
     return d;
 }
 
+inline BasicPart parse_basic_part(const std::string& name) {
+    if (name == "largest") return BasicPart::Largest;
+    if (name == "central") return BasicPart::Central;
+    throw InvalidInput("basic_part '" + name + "' is not known; use 'largest' or 'central'");
+}
+
+/// Part ids (0..P-1) of the caller's labels; \throws InvalidInput for a label the shape lacks.
+inline std::vector<int> ids_of_labels(const Shape& shape, const std::vector<std::int64_t>& labels) {
+    std::vector<int> ids;
+    for (const std::int64_t label : labels) {
+        const auto it = std::lower_bound(shape.part_labels.begin(), shape.part_labels.end(), label);
+        if (it == shape.part_labels.end() || *it != label)
+            throw InvalidInput("blend_parts names part " + std::to_string(label) + ", which the source does not have");
+        ids.push_back(static_cast<int>(it - shape.part_labels.begin()));
+    }
+    return ids;
+}
+
+inline py::list labels_of(const Shape& shape, const std::vector<int>& ids) {
+    py::list out;
+    for (const int id : ids) out.append(shape.part_labels[id]);
+    return out;
+}
+
+/// The part-pair morphs' common options (PairOptions) from the binding's keyword arguments.
+inline void set_pair_options(PairOptions& options, const Shape& source, const std::string& alignment,
+                             double max_rotation_degrees, double similarity_threshold, int samples_per_part,
+                             const std::optional<std::vector<std::int64_t>>& blend_parts, std::uint64_t seed) {
+    options.alignment = alignment_options(alignment, max_rotation_degrees, seed);
+    options.matching.similarity_threshold = similarity_threshold;
+    options.samples_per_part = samples_per_part;
+    if (blend_parts) options.blend_parts = ids_of_labels(source, *blend_parts);
+    options.seed = seed;
+}
+
+/// The report's "matching": pairs (source label, target label, Hausdorff distance) and the unmatched labels.
+inline py::dict matching_dict(const Shape& source, const Shape& target, const PartMatching& m) {
+    py::list pairs;
+    std::vector<int> unmatched_source, unmatched_target;
+    for (const auto& p : m.pairs)
+        pairs.append(py::make_tuple(source.part_labels[p.source_part], target.part_labels[p.target_part], p.distance));
+    for (std::size_t s = 0; s < m.target_of_source.size(); ++s)
+        if (m.target_of_source[s] < 0) unmatched_source.push_back(static_cast<int>(s));
+    for (std::size_t t = 0; t < m.source_of_target.size(); ++t)
+        if (m.source_of_target[t] < 0) unmatched_target.push_back(static_cast<int>(t));
+    py::dict matching;
+    matching["pairs"] = pairs;
+    matching["unmatched_source"] = labels_of(source, unmatched_source);
+    matching["unmatched_target"] = labels_of(target, unmatched_target);
+    return matching;
+}
+
+/// The report's "relinking": the basic part's label (None without connections) and the (parent, child, gap) tree.
+inline py::dict relinking_dict(const Shape& source, const RelinkPlan& plan) {
+    py::list connections;
+    for (const auto& c : plan.connections)
+        connections.append(py::make_tuple(source.part_labels[c.parent], source.part_labels[c.child], c.gap));
+    py::dict relinking;
+    relinking["basic_part"] = plan.connections.empty() ? py::object(py::none()) : py::int_(source.part_labels[plan.basic_part]);
+    relinking["connections"] = connections;
+    return relinking;
+}
+
 /// weights (K,), keys (K, N, 3) float32, the polygons and the vertex/face origins (numpy, no copy).
 inline py::dict sequence_dict(MorphSequence&& s) {
     const auto K = static_cast<py::ssize_t>(s.weights.size()), N = static_cast<py::ssize_t>(s.vertex_count);
@@ -75,6 +142,13 @@ inline py::dict sequence_dict(MorphSequence&& s) {
     d["vertex_index"] = to_numpy(s.vertex_index);
     d["face_shape"] = to_numpy(s.face_shape);
     d["face_index"] = to_numpy(s.face_index);
+    py::list corner_maps;  // (face (C,), corners (C, 3), weights (C, 3)) per input shape, or none
+    for (CornerMap& map : s.corner_maps) {
+        const auto C = static_cast<py::ssize_t>(map.face.size());
+        corner_maps.append(py::make_tuple(to_numpy(map.face), to_numpy(std::move(map.corners), {C, 3}),
+                                          to_numpy(std::move(map.weights), {C, 3})));
+    }
+    d["corner_maps"] = py::tuple(corner_maps);
     return d;
 }
 

@@ -7,11 +7,12 @@ add_library(shapeblend_engine STATIC
   analysis/shape_analysis.cpp analysis/serialization.cpp
   matching/part_matching.cpp matching/alignment.cpp
   layout/relink.cpp
-  morph/vertex_correspondence.cpp morph/vertex_blend.cpp
+  morph/pair_preparation.cpp morph/vertex_correspondence.cpp morph/vertex_blend.cpp
   recombine/node_frames.cpp recombine/hierarchy_matching.cpp recombine/switch_order.cpp
   recombine/contact_enforcement.cpp recombine/recombine.cpp
   spherical/spherical_parameterization.cpp
-  spherical/spherical_overlay.cpp)
+  spherical/spherical_overlay.cpp
+  spherical/hole_filling.cpp spherical/part_normalization.cpp spherical/spherical_blend.cpp)
 target_include_directories(shapeblend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shapeblend_engine
   PUBLIC Eigen3::Eigen

@@ -149,11 +149,16 @@ def polygons_of(mesh):
 
 def reversed_polygons(indices, offsets):
     """Each polygon's indices in reverse order (the winding a mirroring transform needs)."""
+    return indices[reversed_corners(offsets)]
+
+
+def reversed_corners(offsets) -> np.ndarray:
+    """(sum of sizes,) the corner order that reverses every polygon: corner k of the reversed polygon
+    is corner reversed_corners(offsets)[k] of the original."""
     sizes = np.diff(offsets)
     starts = np.repeat(offsets[:-1], sizes)
     ends = np.repeat(offsets[1:], sizes)
-    position = np.arange(len(indices)) - starts
-    return indices[ends - 1 - position]
+    return ends - 1 - (np.arange(int(offsets[-1])) - starts)
 
 
 def _material_labels(mesh, ob):

@@ -12,9 +12,9 @@ from ._core import InvalidInputError, UnsupportedError
 from .analysis import ShapeAnalysis, _integer, _is_integer, analyze
 from .shape import Shape
 
-#: Methods this version implements (DESIGN.md lists the others: spherical, smooth).
-METHODS = ("vertex_blend", "recombine")
-_PLANNED = ("spherical", "smooth")
+#: Methods this version implements (DESIGN.md lists the other: smooth).
+METHODS = ("vertex_blend", "recombine", "spherical")
+_PLANNED = ("smooth",)
 #: The recombination's switching orders (§3.2.2); the first is the paper's.
 ORDERS = ("centred_by_size", "largest_first", "smallest_first", "matching", "bottom_up")
 
@@ -30,6 +30,11 @@ class MorphSequence:
     1 = target, 2… the further targets of a chain; index in that shape); face_shape, face_index
     likewise per face (F,).
     report: what the method did (matching, alignment, distances, timings); see README.
+    corner_maps: empty when every output face copies the input face face_shape/face_index name
+    (vertex_blend, recombine); for "spherical" one (face (C,), corners (C, 3), weights (C, 3)) per
+    input shape (source, target): for each output corner (face_indices order) the input polygon
+    it lies in (-1: none), three corners of it (positions within the polygon) and barycentric
+    weights, so that UVs or any corner attribute of either shape carry over.
     """
 
     keys: np.ndarray
@@ -41,6 +46,7 @@ class MorphSequence:
     face_shape: np.ndarray
     face_index: np.ndarray
     report: dict = field(default_factory=dict)
+    corner_maps: tuple = ()
 
     @property
     def vertex_count(self) -> int:
@@ -69,7 +75,8 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
           basic_part: str = "largest", set_tolerance: float = 0.01, seed: int = 0,
           analyses: Optional[Iterable[Optional[ShapeAnalysis]]] = None, order: str = "centred_by_size",
           symmetric_switch: bool = True, brush: Optional[Iterable[int]] = None, enforce_contacts: bool = True,
-          progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> MorphSequence:
+          normalize_parts: bool = True, fill_holes: bool = True, vertex_blend_fallback: bool = False,
+          relaxation_sweeps: int = 50, progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> MorphSequence:
     """Morphs `source` (w = 0) into `target` (w = 1); for "recombine", `target` may be a list of
     shapes, the chain source → target[0] → target[1] … with w spanning the whole chain.
 
@@ -80,6 +87,11 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
         matched nodes swapped one by one as w grows (§3.2.2), contacts enforced by a mass-spring
         system (§3.2.3). The output holds every part of every shape; a part that is absent at a
         weight is collapsed to its attachment point.
+        "spherical" — seed 000 §5.2: every matched pair of closed genus-0 parts normalized (§5.2.1),
+        mapped onto the sphere without foldovers and overlaid into the combined mesh M_c (§5.2.2),
+        blended by eq. 10 on M_c (§5.2.3), re-linked (§6); unmatched parts are kept as §7 shows
+        (the source's for w <= 0.5, the target's for w > 0.5, collapsed otherwise). Key 0 is the
+        source's surface, the last key the target's; corner_maps carry both shapes' UVs.
     weights: ascending values in [0, 1]; default `key_count` evenly spaced from 0 to 1.
     alignment: "pca" (centres, sizes and principal axes normalized, §3), "centres" (centres and
         sizes only) or "world" (the target stays where it stands).
@@ -101,6 +113,13 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
         come from the target at every weight.
     enforce_contacts (recombine): run the §3.2.3 contact enforcement (off: parts stay where they
         are in their own shape).
+    normalize_parts (spherical): the §5.2.1 PCA rotation and bounding-box scaling of each pair
+        before parameterizing (the keys use the parts' real geometry either way).
+    fill_holes (spherical): close open parts with CGAL hole filling before parameterizing.
+    vertex_blend_fallback (spherical): a pair whose parts are not closed genus 0 blends by the
+        vertex blend instead (report["pairs"][i]["reason"] says why); off: UnsupportedError
+        naming the part.
+    relaxation_sweeps (spherical): sweeps of the paper's Laplacian relaxation (eq. 8-9, 50).
     progress: called as progress(fraction, stage); returning False cancels (CancelledError).
     """
     if method in _PLANNED:
@@ -125,15 +144,20 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
         return _recombine(shapes, weights, analyses=analyses, alignment=alignment, max_rotation=max_rotation,
                           order=order, symmetric_switch=symmetric_switch, brush=brush,
                           enforce_contacts=enforce_contacts, seed=seed, progress=progress)
-    labels = None if blend_parts is None else _labels(blend_parts)
-    result = _core.morph_vertex_blend(
-        source._core, target._core, weights.tolist(), alignment=str(alignment),
-        max_rotation=_real(max_rotation, "max_rotation"),
+    pair_options = dict(
+        alignment=str(alignment), max_rotation=_real(max_rotation, "max_rotation"),
         similarity_threshold=_real(similarity_threshold, "similarity_threshold"),
         samples_per_part=_integer(samples_per_part, "samples_per_part", 1, 2**31 - 1),
-        blend_parts=labels, relink=bool(relink), basic_part=str(basic_part),
-        set_tolerance=_real(set_tolerance, "set_tolerance", finite_non_negative=True),
+        blend_parts=None if blend_parts is None else _labels(blend_parts), relink=bool(relink),
+        basic_part=str(basic_part), set_tolerance=_real(set_tolerance, "set_tolerance", finite_non_negative=True),
         seed=_integer(seed, "seed", 0, 2**64 - 1), progress=None if progress is None else _answer_as_bool(progress))
+    if method == "spherical":
+        result = _core.morph_spherical(
+            source._core, target._core, weights.tolist(), normalize_parts=bool(normalize_parts),
+            fill_holes=bool(fill_holes), vertex_blend_fallback=bool(vertex_blend_fallback),
+            relaxation_sweeps=_integer(relaxation_sweeps, "relaxation_sweeps", 0, 2**31 - 1), **pair_options)
+    else:
+        result = _core.morph_vertex_blend(source._core, target._core, weights.tolist(), **pair_options)
     report = result.pop("report")
     report["part_names"] = {"source": dict(source.part_names), "target": dict(target.part_names)}
     return MorphSequence(report=report, **result)

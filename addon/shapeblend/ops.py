@@ -33,34 +33,41 @@ class SHAPEBLEND_OT_morph(bpy.types.Operator):
                 self._finish(context, ob)
             return status
         start = time.perf_counter()
-        source = None
+        combined = self.method == 'SPHERICAL'  # a new mesh made of both models' faces (their UVs, materials)
+        reads = []
         wm = context.window_manager
         wm.progress_begin(0, 100)
         try:
             source_model, target_model = mesh_io.pick_models(context, self.source, self.target)
-            source = mesh_io.read_model(context, source_model, self.part_source, self.use_modifiers)
-            target = mesh_io.read_model(context, target_model, self.part_source, self.use_modifiers)
-            bpy.data.meshes.remove(target.mesh)
+            reads.append(mesh_io.read_model(context, source_model, self.part_source, self.use_modifiers))
+            reads.append(mesh_io.read_model(context, target_model, self.part_source, self.use_modifiers))
+            source, target = reads
+            if not combined:
+                bpy.data.meshes.remove(reads.pop().mesh)
             sequence = morph(
                 source.shape, target.shape, method=self.method.lower(), key_count=self.key_count,
                 alignment=self.alignment.lower(), similarity_threshold=self.similarity_threshold,
                 blend_parts=mesh_io.part_labels_named(source, self.blend_parts), relink=self.relink,
+                fill_holes=self.fill_holes, vertex_blend_fallback=self.vertex_blend_fallback,
                 progress=lambda fraction, _stage: wm.progress_update(int(100 * fraction)) or True)
+            name = f"{source_model.name}_to_{target_model.name}"
+            collection = _result_collection(context, source_model)
+            info = {"method": self.method, "source": source_model.name, "target": target_model.name,
+                    "weights": [float(w) for w in sequence.weights]}
+            if combined:
+                ob = shape_keys.write_recombined_object(context, sequence, reads, name, collection=collection, info=info)
+            else:
+                reads.clear()  # the source's mesh becomes the result's (the writer removes it if it fails)
+                ob = shape_keys.write_morph_object(context, sequence, source, name, collection=collection, info=info)
         except BaseException as error:  # whatever went wrong, leave no mesh behind
-            if source is not None:
-                bpy.data.meshes.remove(source.mesh)
             if not isinstance(error, Error):
                 raise
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
         finally:
+            for read in reads:
+                bpy.data.meshes.remove(read.mesh)
             wm.progress_end()
-        name = f"{source_model.name}_to_{target_model.name}"
-        collection = _result_collection(context, source_model)
-        ob = shape_keys.write_morph_object(
-            context, sequence, source, name, collection=collection,
-            info={"method": self.method, "source": source_model.name, "target": target_model.name,
-                  "weights": [float(w) for w in sequence.weights]})
         self._finish(context, ob)
         self.report({'INFO'}, summary(sequence, source, target, time.perf_counter() - start))
         return {'FINISHED'}
@@ -98,11 +105,16 @@ def summary(sequence, source, target, seconds: float) -> str:
     """One line for the status bar: what matched, how the target was placed, how close w = 1 got."""
     report = sequence.report
     pairs = report["matching"]["pairs"]
-    deviations = report["deviations"]
-    worst = max((d["max_distance"] for d in deviations), default=0.0)
+    if report["method"] == "spherical":
+        fallbacks = sum(pair["vertex_blend"] for pair in report["pairs"])
+        detail = (f"{sequence.vertex_count} vertices in the combined meshes"
+                  + (f", {fallbacks} pair(s) by the vertex blend" if fallbacks else ""))
+    else:
+        worst = max((d["max_distance"] for d in report["deviations"]), default=0.0)
+        detail = f"w=1 within {worst:.3g} of the target parts"
     return (f"Morph '{source.model.name}' → '{target.model.name}': {len(sequence.weights)} keys, "
             f"{len(pairs)} of {source.shape.part_count} parts matched ({len(report['blended_parts'])} blend), "
-            f"alignment {report['alignment']['candidate']}, w=1 within {worst:.3g} of the target parts, "
+            f"alignment {report['alignment']['candidate']}, {detail}, "
             f"engine {report['timings_ms']['total']:.0f} ms, total {1000 * seconds:.0f} ms")
 
 

@@ -12,6 +12,9 @@ METHOD_ITEMS = (
     ('RECOMBINE', "Recombine",
      "Part recombination (Jain et al. 2012): matched parts swap one by one, contacts are kept; the result "
      "holds the parts of all models. Parts and analysis come from the Analysis settings (and its cache)"),
+    ('SPHERICAL', "Spherical",
+     "Detail-preserving part blend (seed 000 §5.2): each matched pair of closed parts is mapped onto the sphere and "
+     "their meshes combined, so the result keeps both shapes' detail and both shapes' UVs"),
 )
 ORDER_ITEMS = (
     ('CENTRED_BY_SIZE', "Largest in the Middle",
@@ -65,6 +68,13 @@ def morph_options():
             name="Swapped Parts", default="",
             description="Recombine: source part labels (integers separated by spaces) that come from the target "
                         "at every weight (the object brush)"),
+        "fill_holes": bpy.props.BoolProperty(
+            name="Fill Holes", default=True,
+            description="Spherical: close open parts (CGAL hole filling) before mapping them onto the sphere"),
+        "vertex_blend_fallback": bpy.props.BoolProperty(
+            name="Vertex Blend Fallback", default=False,
+            description="Spherical: blend pairs whose parts are not closed and sphere-like (genus 0) with the vertex "
+                        "blend instead of stopping with an error"),
         "keyframe": bpy.props.BoolProperty(name="Animate", default=False,
                                            description="Keyframe the morph slider over a frame range"),
         "frame_start": bpy.props.IntProperty(name="Start", default=1),

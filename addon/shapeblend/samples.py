@@ -272,6 +272,18 @@ def uv_sphere(center=(0.0, 0.0, 0.0), radius: float = 1.0, segments: int = 16, r
     return ellipsoid(center, (radius,) * 3, segments, rings, name=name)
 
 
+def blob(segments: int = 32, rings: int = 16, bumps: float = 0.12, *, name: str = "blob") -> SampleMesh:
+    """A bumpy closed genus-0 ellipsoid (radii 1, 0.7, 0.8; Y up): the ellipsoid's vertices pushed
+    out along their direction by 1 + bumps * sin(5 latitude) cos(3 longitude). segments * (rings - 1) + 2
+    vertices, star-shaped about the origin (for bumps < 1)."""
+    mesh = ellipsoid((0.0, 0.0, 0.0), (1.0, 0.7, 0.8), segments, rings, name=name)
+    v = mesh.vertices
+    latitude = np.arcsin(np.clip(v[:, 1] / np.linalg.norm(v, axis=1), -1.0, 1.0))
+    longitude = np.arctan2(v[:, 2], v[:, 0])
+    factor = 1.0 + bumps * np.sin(5.0 * latitude) * np.cos(3.0 * longitude)
+    return SampleMesh(v * factor[:, None], mesh.face_indices, mesh.face_offsets, mesh.parts, mesh.part_names)
+
+
 def cylinder(center=(0.0, 0.0, 0.0), radius: float = 0.5, height: float = 1.0, segments: int = 16,
              rings: int = 1, axis: int = 1, *, name: str = "cylinder") -> SampleMesh:
     """Closed cylinder along coordinate `axis` (0 x, 1 y, 2 z): `rings` bands of quads, one n-gon per cap."""

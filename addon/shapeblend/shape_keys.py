@@ -38,19 +38,25 @@ def write_morph_object(context, sequence: MorphSequence, source: ReadModel, name
 def write_recombined_object(context, sequence: MorphSequence, reads: list, name: str, *,
                             collection=None, info: dict | None = None):
     """Creates object `name` for a sequence whose topology holds the polygons of several models
-    (`reads`, in the sequence's shape order: source first): a new mesh with their material slots,
+    (`reads`, in the sequence's shape order: source first), or faces built inside theirs
+    (sequence.corner_maps, the spherical blend): a new mesh with their material slots,
     UV maps (merged by name), smooth shading and the face attributes SHAPE_ATTRIBUTE and
     FACE_ATTRIBUTE, placed like the source, with the keys of write_morph_object. The reads' meshes
     stay the caller's. If writing fails, nothing is left behind."""
     matrix = np.asarray(reads[0].matrix_world, dtype=np.float64)
     indices, offsets = sequence.face_indices.astype(np.int64), sequence.face_offsets.astype(np.int64)
+    corners = np.arange(len(indices))  # output corner -> the sequence's corner
     if np.linalg.det(matrix[:3, :3]) < 0:  # the polygons face outwards in the world: so in a mirrored frame
-        indices = mesh_io.reversed_polygons(indices, offsets)
+        corners = mesh_io.reversed_corners(offsets)
+        indices = indices[corners]
     local = _to_local(sequence.keys[:1], matrix)[0]
     mesh = mesh_io.new_mesh(name, local, indices, offsets, validate=False)
     ob = None
     try:
-        _carry_attributes(mesh, sequence, reads, indices, offsets)
+        if sequence.corner_maps:
+            _interpolate_attributes(mesh, sequence, reads, corners)
+        else:
+            _carry_attributes(mesh, sequence, reads, indices, offsets)
         ob = bpy.data.objects.new(name, mesh)
         _write(context, ob, mesh, sequence, matrix, collection, info)
     except BaseException:
@@ -101,6 +107,57 @@ def _carry_attributes(mesh, sequence, reads, indices, offsets):
         mesh.uv_layers.new(name=name).data.foreach_set("uv", values.ravel())
     for attribute, values in ((SHAPE_ATTRIBUTE, face_shape), (FACE_ATTRIBUTE, face_index)):
         mesh.attributes.new(attribute, 'INT', 'FACE').data.foreach_set("value", values.astype(np.int32))
+
+
+#: Face attribute of a combined (spherical) object: the target face each face lies in (-1: none).
+TARGET_FACE_ATTRIBUTE = "shapeblend_target_face"
+#: Blender's limit of UV maps per mesh (the source's come first).
+MAX_UV_MAPS = 8
+
+
+def _interpolate_attributes(mesh, sequence, reads, corners):
+    """For faces that the engine built inside both models' faces (sequence.corner_maps): materials
+    (each face the source face's, else the target face's), smooth shading likewise, every UV map of
+    the source by name and every UV map of the target as "<name>.target" (issue 5: the target's UVs as a
+    second map), interpolated with the corners' barycentric weights; SHAPE/FACE_ATTRIBUTE and
+    TARGET_FACE_ATTRIBUTE."""
+    first_corner = np.asarray(sequence.face_offsets[:-1], dtype=np.int64)
+    material = np.zeros(len(first_corner), dtype=np.int32)
+    smooth = np.zeros(len(first_corner), dtype=bool)
+    decided = np.zeros(len(first_corner), dtype=bool)
+    uv_maps = {}
+    for s, (read, (face, corner, weight)) in enumerate(zip(reads, sequence.corner_maps)):
+        face, corner, weight = face[corners], corner[corners], weight[corners]
+        in_offsets = mesh_io.polygons_of(read.mesh)[1]
+        base = len(mesh.materials)
+        for slot in read.mesh.materials[:] or [None]:
+            mesh.materials.append(slot)
+        face_of_face = face[first_corner]  # a face's corners all lie in one input face
+        here = (face_of_face >= 0) & ~decided
+        values = np.empty(len(read.mesh.polygons), dtype=np.int32)
+        read.mesh.polygons.foreach_get("material_index", values)
+        material[here] = base + values[face_of_face[here]]
+        flags = np.empty(len(read.mesh.polygons), dtype=bool)
+        read.mesh.polygons.foreach_get("use_smooth", flags)
+        smooth[here] = flags[face_of_face[here]]
+        decided |= here
+        known = face >= 0
+        loops = np.where(known[:, None], in_offsets[np.maximum(face, 0)][:, None] + corner, 0)
+        for layer in read.mesh.uv_layers:
+            values = np.empty(2 * len(read.mesh.loops), dtype=np.float32)
+            layer.data.foreach_get("uv", values)
+            uv = np.einsum("ck,ckd->cd", weight, values.reshape(-1, 2)[loops])
+            uv[~known] = 0.0
+            uv_maps.setdefault(layer.name if s == 0 else f"{layer.name}.target", uv)
+        if s == 1:
+            mesh.attributes.new(TARGET_FACE_ATTRIBUTE, 'INT', 'FACE').data.foreach_set(
+                "value", face_of_face.astype(np.int32))
+    mesh.polygons.foreach_set("material_index", material)
+    mesh.polygons.foreach_set("use_smooth", smooth)
+    for name, values in list(uv_maps.items())[:MAX_UV_MAPS]:
+        mesh.uv_layers.new(name=name).data.foreach_set("uv", values.astype(np.float32).ravel())
+    for attribute, values in ((SHAPE_ATTRIBUTE, sequence.face_shape), (FACE_ATTRIBUTE, sequence.face_index)):
+        mesh.attributes.new(attribute, 'INT', 'FACE').data.foreach_set("value", np.asarray(values, dtype=np.int32))
 
 
 def _source_loops(read, faces, offsets, wanted) -> np.ndarray:

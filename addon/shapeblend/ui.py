@@ -32,10 +32,12 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             buttons = row.column(align=True)
             for action, icon in (('ADD', 'ADD'), ('REMOVE', 'REMOVE'), ('UP', 'TRIA_UP'), ('DOWN', 'TRIA_DOWN')):
                 buttons.operator(SHAPEBLEND_OT_chain_edit.bl_idname, text="", icon=icon).action = action
-        names = (("method", "key_count", "alignment", "order", "symmetric_switch", "enforce_contacts",
-                  "brush", "keyframe") if settings.method == 'RECOMBINE' else
-                 ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers", "relink",
-                  "blend_parts", "keyframe"))
+        part_pair = ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers",
+                     "relink", "blend_parts")
+        names = {'RECOMBINE': ("method", "key_count", "alignment", "order", "symmetric_switch", "enforce_contacts",
+                               "brush"),
+                 'SPHERICAL': part_pair + ("fill_holes", "vertex_blend_fallback")}.get(settings.method, part_pair)
+        names += ("keyframe",)
         for name in names:
             column.prop(settings, name)
         if settings.keyframe:

@@ -135,4 +135,17 @@ Vector3 SurfaceIndex::closest_point(const Vector3& query) const {
     return {p.x(), p.y(), p.z()};
 }
 
+double SurfaceIndex::ray_distance(const Vector3& origin, const Vector3& direction) const {
+    const double length = direction.norm();
+    if (impl_->triangles.empty() || !(length > 0.0)) return std::numeric_limits<double>::infinity();
+    const Kernel::Ray_3 ray(to_point(origin), Kernel::Vector_3(direction.x(), direction.y(), direction.z()));
+    const auto hit = impl_->tree->first_intersection(ray);
+    if (!hit) return std::numeric_limits<double>::infinity();
+    if (const Point* p = boost::get<Point>(&hit->first))
+        return (Vector3(p->x(), p->y(), p->z()) - origin).norm() / length;
+    const Kernel::Segment_3* s = boost::get<Kernel::Segment_3>(&hit->first);  // the ray runs in the triangle's plane
+    const auto along = [&](const Point& q) { return (Vector3(q.x(), q.y(), q.z()) - origin).norm() / length; };
+    return std::min(along(s->source()), along(s->target()));
+}
+
 }  // namespace shapeblend

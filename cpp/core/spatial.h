@@ -53,6 +53,9 @@ public:
     /// (much faster than an unaccelerated query, and than building the acceleration).
     double squared_distance(const Vector3& query, const Vector3& hint) const;
     Vector3 closest_point(const Vector3& query) const;
+    /// Distance along the ray origin + t·direction (direction need not be unit; t in its units) to
+    /// the first triangle it meets; +infinity when it meets none.
+    double ray_distance(const Vector3& origin, const Vector3& direction) const;
 
 private:
     struct Impl;

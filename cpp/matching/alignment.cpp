@@ -24,7 +24,8 @@ double mean_closest_distance(const RowMatrixX3d& points, const PointIndex& other
     return points.rows() ? sum / static_cast<double>(points.rows()) : 0.0;
 }
 
-/// The 24 rotations of the cube: signed permutation matrices with determinant +1.
+}  // namespace
+
 std::vector<Matrix3> cube_rotations() {
     std::vector<Matrix3> result;
     std::array<int, 3> order = {0, 1, 2};
@@ -38,7 +39,6 @@ std::vector<Matrix3> cube_rotations() {
     return result;
 }
 
-}  // namespace
 
 RowMatrixX3d Placement::apply(const RowMatrixX3d& world) const {
     return ((world.rowwise() - centre.transpose()) * rotation.transpose()) / scale;

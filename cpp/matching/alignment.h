@@ -2,6 +2,7 @@
 /// Placing the target against the source: orientation normalization of seed 000 §3 and
 /// DESIGN.md "Placement" (centres matched, each shape its own size).
 #include <string>
+#include <vector>
 
 #include "analysis/normalization.h"
 #include "core/types.h"
@@ -42,6 +43,9 @@ struct AlignmentOptions {
     double identity_preference = 0.05;  ///< keep the world orientation unless a PCA candidate fits this much better
     std::uint64_t seed = 0;
 };
+
+/// The 24 rotations of the cube: signed axis permutations of determinant +1.
+std::vector<Matrix3> cube_rotations();
 
 /// PCA fixes principal axes only up to sign and, for near-equal variances, order; the candidates
 /// are therefore R = A_s P A_tᵀ for the 24 rotations P of the cube (signed axis permutations of

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <numeric>
 
-#include "analysis/normalization.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "morph/vertex_correspondence.h"
@@ -16,30 +15,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-std::vector<SurfaceMoments> part_moments(const RowMatrixX3d& V, const Triangulation& triangulation,
-                                         const std::vector<Part>& parts) {
-    std::vector<SurfaceMoments> result(parts.size());
-    for (std::size_t p = 0; p < parts.size(); ++p)
-        result[p] = surface_moments(V, triangulation.triangles, parts[p].triangles);
-    return result;
-}
-
-std::vector<PartPoints> part_points(const RowMatrixX3d& V, const Triangulation& triangulation,
-                                    const std::vector<Part>& parts, const std::vector<SurfaceMoments>& moments,
-                                    const VertexBlendOptions& options, std::uint64_t seed) {
-    constexpr int kMinimumSamples = 16;
-    std::vector<PartPoints> result;
-    result.reserve(parts.size());
-    for (std::size_t p = 0; p < parts.size(); ++p) {
-        const double wanted = std::ceil(moments[p].area / (options.sample_spacing * options.sample_spacing));
-        const int count = static_cast<int>(
-            std::clamp(wanted, static_cast<double>(std::min(kMinimumSamples, options.samples_per_part)),
-                       static_cast<double>(options.samples_per_part)));
-        result.emplace_back(sample_surface(V, triangulation.triangles, parts[p].triangles, count, seed + p));
-    }
-    return result;
 }
 
 /// How close the w = 1 positions (v_ave) of a blended part come to its reference part, in world
@@ -74,53 +49,26 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
                                      const Progress& progress) {
     const auto start = Clock::now();
     check_weights(options.weights);
-    if (options.samples_per_part < 1)
-        throw InvalidInput("samples_per_part is " + std::to_string(options.samples_per_part) + "; it must be at least 1");
-    if (!(options.sample_spacing > 0.0) || !std::isfinite(options.sample_spacing))
-        throw InvalidInput("sample_spacing must be a positive number (a fraction of the shape size, e.g. 0.01)");
-    if (!(options.matching.similarity_threshold > 0.0))
-        throw InvalidInput("similarity_threshold must be positive (a fraction of the shape size, e.g. 0.25)");
-    for (const int p : options.blend_parts)
-        if (p < 0 || p >= source.part_count())
-            throw InvalidInput("blend_parts names part " + std::to_string(p) + " but the source has " +
-                               std::to_string(source.part_count()) + " parts");
     VertexBlendResult result;
     VertexBlendReport& report = result.report;
-
-    // §3 preprocessing: size unitization and orientation normalization.
-    progress.report(0.0, "preprocess");
-    auto t0 = Clock::now();
-    const Triangulation source_triangles = triangulate(source), target_triangles = triangulate(target);
-    const ShapeFrame source_frame = shape_frame(source, source_triangles);
-    const ShapeFrame target_frame = shape_frame(target, target_triangles);
-    report.alignment = align_pair(source, source_triangles, source_frame, target, target_triangles, target_frame,
-                                  options.alignment);
-    const RowMatrixX3d Vs = report.alignment.source.apply(source.vertices);
-    const RowMatrixX3d Vt = report.alignment.target.apply(target.vertices);
-    const std::vector<Part> source_parts = split_parts(source, source_triangles);
-    const std::vector<Part> target_parts = split_parts(target, target_triangles);
-    const std::vector<SurfaceMoments> source_moments = part_moments(Vs, source_triangles, source_parts);
-    const std::vector<SurfaceMoments> target_moments = part_moments(Vt, target_triangles, target_parts);
-    report.ms_preprocess = ms_since(t0);
-
-    // §4 part matching.
-    progress.report(0.1, "match parts");
-    t0 = Clock::now();
-    report.matching = match_parts(part_points(Vs, source_triangles, source_parts, source_moments, options, options.seed),
-                                  part_points(Vt, target_triangles, target_parts, target_moments, options,
-                                              options.seed + 0x9e3779b97f4a7c15ULL),
-                                  options.matching);
-    report.ms_match = ms_since(t0);
-
-    // §7: which matched pairs blend.
-    std::vector<char> selected(source_parts.size(), options.blend_parts.empty() ? 1 : 0);
-    for (const int p : options.blend_parts) selected[p] = 1;
-    for (std::size_t p = 0; p < source_parts.size(); ++p)
-        if (selected[p] && report.matching.target_of_source[p] >= 0) report.blended_parts.push_back(static_cast<int>(p));
+    PreparedPair pair = prepare_pair(source, target, options, progress, 0.0, 0.3);
+    report.alignment = pair.alignment;
+    report.matching = pair.matching;
+    report.blended_parts = pair.blended_parts;
+    report.ms_preprocess = pair.ms_preprocess;
+    report.ms_match = pair.ms_match;
+    const RowMatrixX3d& Vs = pair.source_vertices;
+    const RowMatrixX3d& Vt = pair.target_vertices;
+    const Triangulation& source_triangles = pair.source_triangles;
+    const Triangulation& target_triangles = pair.target_triangles;
+    const std::vector<Part>& source_parts = pair.source_parts;
+    const std::vector<Part>& target_parts = pair.target_parts;
+    const std::vector<SurfaceMoments>& source_moments = pair.source_moments;
+    const std::vector<SurfaceMoments>& target_moments = pair.target_moments;
 
     // §5.1 correspondences of the blending pairs.
     progress.report(0.3, "correspond vertices");
-    t0 = Clock::now();
+    auto t0 = Clock::now();
     std::vector<PartCorrespondence> correspondences(source_parts.size());
     std::vector<BlendedPart> blended(source_parts.size());
     for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {

@@ -8,27 +8,15 @@
 #include "core/progress.h"
 #include "core/shape.h"
 #include "layout/relink.h"
-#include "matching/alignment.h"
-#include "matching/part_matching.h"
+#include "morph/pair_preparation.h"
 #include "morph/morph_sequence.h"
 
 namespace shapeblend {
 
-struct VertexBlendOptions {
+struct VertexBlendOptions : PairOptions {
     std::vector<double> weights = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};  ///< the paper's k values (§7)
-    AlignmentOptions alignment;  ///< §3 preprocessing and DESIGN.md placement
-    MatchingOptions matching;    ///< θ of §4
-    /// Surface samples for the Hausdorff distances: one per sample_spacing² of a part's area
-    /// (normalized units), at least 16 and at most samples_per_part, so that every part is
-    /// resolved to about the same spacing and tiny parts cost little.
-    double sample_spacing = 0.01;
-    int samples_per_part = 400;
-    /// §7 partial blends: source part ids (0-based, as in Shape::part_labels order) that blend;
-    /// empty = every matched part. Other parts are kept as they are (and re-linked).
-    std::vector<int> blend_parts;
     bool relink = true;          ///< §6
     RelinkOptions relinking;
-    std::uint64_t seed = 0;      ///< for the surface samples
 };
 
 /// Per matched part: how close its w = 1 vertices come to the reference part.

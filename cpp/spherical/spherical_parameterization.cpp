@@ -1,5 +1,7 @@
 #include "spherical/spherical_parameterization.h"
 
+#include "spherical/part_normalization.h"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
@@ -291,22 +293,9 @@ void orient_positive(RowMatrixX3d& X, const std::vector<Tri>& tri, const std::ve
     if (neg > pos) X.col(0) = -X.col(0);
 }
 
-/// Winding number of point c with respect to the closed mesh (sum of solid angles / 4π).
-double winding_number(const RowMatrixX3d& V, const std::vector<Tri>& tri, const Vector3& c) {
-    double w = 0;
-    for (const Tri& t : tri) {
-        const Vector3 a = row(V, t[0]) - c, b = row(V, t[1]) - c, d = row(V, t[2]) - c;
-        const double la = a.norm(), lb = b.norm(), ld = d.norm();
-        w += 2.0 * std::atan2(a.dot(b.cross(d)), la * lb * ld + a.dot(b) * ld + b.dot(d) * la + d.dot(a) * lb);
-    }
-    return w / (4.0 * std::numbers::pi);
-}
-
 /// The paper's own method (§5.2.2): centre projection, then Jacobi sweeps of eq. 9 with
-/// re-normalization. Returns false when the centroid is not inside the mesh.
-bool paper_embedding(const RowMatrixX3d& V, const std::vector<Tri>& tri, int sweeps, RowMatrixX3d& X) {
-    const Vector3 c = V.colwise().mean().transpose();
-    if (std::abs(winding_number(V, tri, c)) < 0.5) return false;  // centroid outside: not this path
+/// re-normalization about the centre c (inside the mesh).
+bool paper_embedding(const RowMatrixX3d& V, const std::vector<Tri>& tri, const Vector3& c, int sweeps, RowMatrixX3d& X) {
     X.resize(V.rows(), 3);
     for (Eigen::Index i = 0; i < V.rows(); ++i) {
         const Vector3 d = row(V, static_cast<int>(i)) - c;
@@ -535,7 +524,10 @@ SphericalEmbedding spherical_parameterization(const RowMatrixX3d& V, const RowMa
     if (options.try_paper_first) {
         const auto t0 = Clock::now();
         RowMatrixX3d X;
-        if (paper_embedding(V, input, options.relaxation_sweeps, X)) {
+        const Vector3 centre = options.centre ? projection_centre(V, T, *options.centre)
+                                              : Vector3(V.colwise().mean().transpose());
+        if ((options.centre || std::abs(winding_number(V, T, centre)) >= 0.5) &&
+            paper_embedding(V, input, centre, options.relaxation_sweeps, X)) {
             orient_positive(X, input, nullptr);
             const bool ok = valid(check(X, input, nullptr));
             out.timings.paper_ms = ms_since(t0);

@@ -2,6 +2,8 @@
 /// Foldover-free spherical parameterization of a closed genus-0 triangle mesh (seed 000
 /// §5.2.2, eq. 8–9), made safe with a coarse-to-fine embedding (../shared/NOTES.md,
 /// "Spherical parameterization: what was measured"; Praun & Hoppe 2003 is the published form).
+#include <optional>
+
 #include "core/types.h"
 
 namespace shapeblend {
@@ -13,6 +15,10 @@ struct SphericalOptions {
     int relaxation_sweeps = 50;    ///< sweeps of eq. 8–9 (uniform weights 1/|i*|, re-normalized; paper: 50) of the
                                    ///< paper path (and of coarse to fine with final_uniform_relaxation)
     bool try_paper_first = true;   ///< return the paper's own centre projection + relaxation when it is fold-free
+    /// Centre of the paper's projection: this point when it is inside the mesh, else the interior
+    /// point closest to it (projection_centre). Unset: the vertex centroid, and the paper's path is
+    /// skipped when that lies outside.
+    std::optional<Vector3> centre;
     int coarse_vertices = 1500;    ///< simplification target of the coarse mesh (NOTES.md: 1–3 k)
     double level_growth = 1.5;     ///< vertex-count ratio between two refinement levels (NOTES.md: 1.25–2)
     int level_sweeps = 4;          ///< safe smoothing sweeps after each refinement level
@@ -64,11 +70,9 @@ void check_closed_genus0(const RowMatrixX3d& V, const RowMatrixX3i& T);
 SphericalCheck check_spherical_embedding(const RowMatrixX3d& S, const RowMatrixX3i& T);
 
 /// Spherical parameterization of a closed genus-0 triangle mesh (seed 000 §5.2.2).
-/// 1. (try_paper_first) the paper: centre projection around the vertex centroid (only when the
-///    centroid is inside the mesh: winding number), then `relaxation_sweeps` Jacobi sweeps of eq. 9,
-///    v_i ← normalize(v_i + Σ_j w_ij (v_j − v_i)), w_ij = 1/|i*| (eq. 8); returned only if no
-///    triangle is inverted and the area is 4π. (The "closest interior point" centre of the paper
-///    for a centroid outside is not implemented: such meshes go to step 2.)
+/// 1. (try_paper_first) the paper: centre projection around `centre` (see SphericalOptions), then
+///    `relaxation_sweeps` Jacobi sweeps of eq. 9, v_i ← normalize(v_i + Σ_j w_ij (v_j − v_i)), w_ij = 1/|i*| (eq. 8); returned only if no
+///    triangle is inverted and the area is 4π.
 /// 2. otherwise coarse-to-fine: half-edge collapses with the link condition (OpenMesh
 ///    is_collapse_ok, shortest edge first) down to a tetrahedron, remembering the state at
 ///    `coarse_vertices`. That coarse mesh is embedded by uniform Tutte with its highest-degree vertex

@@ -93,3 +93,42 @@ def loose_parts(vertex_count: int, polys: list) -> np.ndarray:
         root = find(int(poly[0]))
         labels.append(order.setdefault(root, len(order)))
     return np.array(labels, dtype=np.int64)
+
+
+def point_surface_distance(P: np.ndarray, V: np.ndarray, T: np.ndarray, chunk: int = 256) -> np.ndarray:
+    """(N,) distance of every point P (N, 3) to the triangle surface (V, T), brute force: per
+    triangle the distance to its plane where the projection falls inside (all barycentric
+    coordinates >= 0), else the distance to the nearest of its three edges."""
+    a, b, c = V[T[:, 0]], V[T[:, 1]], V[T[:, 2]]
+    n = np.cross(b - a, c - a)
+    n2 = np.einsum("ij,ij->i", n, n)
+    ok = n2 > 0
+
+    def segment(p, s0, s1):  # p (k, 1, 3), s0/s1 (1, t, 3) -> (k, t)
+        d = s1 - s0
+        t = np.clip(np.einsum("ktj,ktj->kt", p - s0, np.broadcast_to(d, (p.shape[0],) + d.shape[1:]))
+                    / np.maximum(np.einsum("ktj,ktj->kt", d, d), 1e-300), 0.0, 1.0)
+        return np.linalg.norm(p - (s0 + t[..., None] * d), axis=-1)
+
+    out = np.empty(len(P))
+    for start in range(0, len(P), chunk):
+        p = P[start:start + chunk, None, :]
+        w = p - a[None]
+        # barycentric signs: the point's projection is inside when it is left of all three edges
+        inside = ok[None] & (np.einsum("ktj,tj->kt", np.cross(b - a, w), n) >= 0) \
+            & (np.einsum("ktj,tj->kt", np.cross(c - b, p - b[None]), n) >= 0) \
+            & (np.einsum("ktj,tj->kt", np.cross(a - c, p - c[None]), n) >= 0)
+        plane = np.abs(np.einsum("ktj,tj->kt", w, n)) / np.sqrt(np.where(ok, n2, 1.0))[None]
+        edges = np.minimum(np.minimum(segment(p, a[None], b[None]), segment(p, b[None], c[None])),
+                           segment(p, c[None], a[None]))
+        out[start:start + chunk] = np.where(inside, plane, edges).min(axis=1)
+    return out
+
+
+def euler_characteristic(indices: np.ndarray, offsets: np.ndarray) -> int:
+    """V - E + F of a polygon mesh (V: the vertices its faces use; E: distinct undirected edges)."""
+    sizes = np.diff(offsets)
+    nxt = np.arange(len(indices)) + 1
+    nxt[offsets[1:] - 1] = offsets[:-1]
+    edges = np.sort(np.stack([indices, indices[nxt]], 1), axis=1)
+    return len(np.unique(indices)) - len(np.unique(edges, axis=0)) + len(sizes)

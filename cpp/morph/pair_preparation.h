@@ -1,0 +1,48 @@
+#pragma once
+/// What every part-pair morph of seed 000 does first: §3 preprocessing (size unitization,
+/// orientation normalization) and §4 Hausdorff part matching, with the §7 selection of the
+/// pairs that blend.
+#include <cstdint>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/progress.h"
+#include "core/shape.h"
+#include "matching/alignment.h"
+#include "matching/part_matching.h"
+
+namespace shapeblend {
+
+/// Options shared by the part-pair morphs (vertex blend, spherical blend).
+struct PairOptions {
+    AlignmentOptions alignment;  ///< §3 preprocessing and DESIGN.md placement
+    MatchingOptions matching;    ///< θ of §4
+    /// Surface samples for the Hausdorff distances: one per sample_spacing² of a part's area
+    /// (normalized units), at least 16 and at most samples_per_part, so that every part is
+    /// resolved to about the same spacing and tiny parts cost little.
+    double sample_spacing = 0.01;
+    int samples_per_part = 400;
+    /// §7 partial blends: source part ids (0-based, as in Shape::part_labels order) that blend;
+    /// empty = every matched part. Other parts are kept as they are (and re-linked).
+    std::vector<int> blend_parts;
+    std::uint64_t seed = 0;      ///< for the surface samples
+};
+
+/// A source/target pair in the common normalized space, split into parts and matched.
+struct PreparedPair {
+    Triangulation source_triangles, target_triangles;
+    PairAlignment alignment;
+    RowMatrixX3d source_vertices, target_vertices;  ///< #V×3 of each, normalized (alignment applied)
+    std::vector<Part> source_parts, target_parts;
+    std::vector<SurfaceMoments> source_moments, target_moments;  ///< per part, normalized coordinates
+    PartMatching matching;
+    std::vector<int> blended_parts;  ///< matched source part ids selected by blend_parts (ascending)
+    double ms_preprocess = 0, ms_match = 0;
+};
+
+/// Validates `options` (InvalidInput naming the bad value), then aligns, splits and matches.
+/// Reports progress from `from` to `to`.
+PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options,
+                          const Progress& progress, double from = 0.0, double to = 0.3);
+
+}  // namespace shapeblend

@@ -1,0 +1,478 @@
+#include "spherical/spherical_blend.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <future>
+#include <limits>
+#include <numeric>
+
+#include "core/errors.h"
+#include "core/spatial.h"
+#include "morph/vertex_blend.h"
+#include "morph/vertex_correspondence.h"
+#include "spherical/part_normalization.h"
+
+namespace shapeblend {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+/// One part as a mesh of its own: local vertices (Part::vertices order) and triangles.
+struct PartMesh {
+    RowMatrixX3d vertices;        ///< #v×3 (common normalized space)
+    RowMatrixX3i triangles;       ///< #t×3 local ids (Part::triangles order)
+};
+
+PartMesh part_mesh(const RowMatrixX3d& V, const Triangulation& triangulation, const Part& part) {
+    PartMesh m;
+    m.vertices.resize(static_cast<Eigen::Index>(part.vertices.size()), 3);
+    for (std::size_t i = 0; i < part.vertices.size(); ++i) m.vertices.row(static_cast<Eigen::Index>(i)) = V.row(part.vertices[i]);
+    m.triangles.resize(static_cast<Eigen::Index>(part.triangles.size()), 3);
+    for (std::size_t t = 0; t < part.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) {
+            const int v = triangulation.triangles(part.triangles[t], k);
+            m.triangles(static_cast<Eigen::Index>(t), k) =
+                static_cast<int>(std::lower_bound(part.vertices.begin(), part.vertices.end(), v) - part.vertices.begin());
+        }
+    return m;
+}
+
+/// A part closed and embedded on the sphere, in the frame where it corresponds to its partner.
+struct SphericalPart {
+    ClosedMesh mesh;              ///< the part (common space), holes closed
+    RowMatrixX3d sphere;          ///< #v'×3 unit vectors, rotated by sphere_rotation
+    SphericalEmbedding embedding;
+};
+
+/// Closes, checks, parameterizes (§5.2.2 about the projection centre of the normalized part) and
+/// turns the sphere onto the centre projection. \throws Unsupported prefixed with `who`.
+SphericalPart embed_part(const PartMesh& part, const PartFrame& frame, const Vector3& centroid,
+                         const SphericalBlendOptions& options, const std::string& who) {
+    SphericalPart s;
+    try {
+        if (options.fill_holes) {
+            s.mesh = close_holes(part.vertices, part.triangles, options.hole_filling);
+        } else {
+            s.mesh.vertices = part.vertices, s.mesh.triangles = part.triangles;
+            s.mesh.input_vertices = static_cast<int>(part.vertices.rows());
+            s.mesh.input_triangles = static_cast<int>(part.triangles.rows());
+        }
+        check_closed_genus0(s.mesh.vertices, s.mesh.triangles);
+    } catch (const Unsupported& e) {
+        throw Unsupported(who + ": " + e.what());
+    }
+    const RowMatrixX3d normalized = frame.apply(s.mesh.vertices);
+    const Vector3 c = frame.linear * (centroid - frame.origin);
+    SphericalOptions parameterization = options.parameterization;
+    parameterization.centre = c;
+    s.embedding = spherical_parameterization(normalized, s.mesh.triangles, parameterization);
+    const Vector3 centre = projection_centre(normalized, s.mesh.triangles, c);
+    s.sphere = s.embedding.positions * sphere_rotation(s.embedding.positions, normalized, s.mesh.triangles, centre).transpose();
+    return s;
+}
+
+/// normalize(Σ bary · X) without the normalization: the point of an overlay location on the mesh X.
+Vector3 point_of(const OverlayLocation& at, const RowMatrixX3i& T, const RowMatrixX3d& X) {
+    Vector3 p = Vector3::Zero();
+    for (int k = 0; k < 3; ++k)
+        if (at.bary[k] != 0.0) p += at.bary[k] * X.row(T(at.triangle, k)).transpose();
+    return p;
+}
+
+/// First triangle of every polygon of a fan triangulation (#F+1, the last = #T).
+std::vector<int> first_triangles(const Triangulation& triangulation, int face_count) {
+    std::vector<int> first(static_cast<std::size_t>(face_count) + 1, static_cast<int>(triangulation.face.size()));
+    for (int t = static_cast<int>(triangulation.face.size()) - 1; t >= 0; --t) first[triangulation.face[t]] = t;
+    for (int f = face_count - 1; f >= 0; --f) first[f] = std::min(first[f], first[f + 1]);
+    return first;
+}
+
+/// Appends, for M_c triangle corners, where they lie in one input shape: the polygon of the part's
+/// triangle containing the M_c triangle and that polygon's corners with the barycentric weights.
+void append_corners(CornerMap& map, const SphericalOverlay& overlay, const std::vector<OverlayLocation>& located,
+                    const std::vector<int>& containing, const RowMatrixX3i& T, int input_triangles,
+                    const Part& part, const Triangulation& triangulation, const std::vector<int>& first) {
+    for (Eigen::Index f = 0; f < overlay.triangles.rows(); ++f) {
+        const int t = containing[static_cast<std::size_t>(f)];
+        const bool real = t < input_triangles;  // else a hole's fill: no polygon, no UVs
+        const int global = real ? part.triangles[static_cast<std::size_t>(t)] : -1;
+        const int face = real ? triangulation.face[static_cast<std::size_t>(global)] : -1;
+        const int j = real ? global - first[static_cast<std::size_t>(face)] : 0;  // the fan (0, j+1, j+2)
+        for (int k = 0; k < 3; ++k) {
+            const OverlayLocation& at = located[static_cast<std::size_t>(overlay.triangles(f, k))];
+            std::array<float, 3> w{0, 0, 0};
+            for (int a = 0; a < 3; ++a)
+                if (at.bary[a] != 0.0)
+                    for (int b = 0; b < 3; ++b)
+                        if (T(at.triangle, a) == T(t, b)) w[b] += static_cast<float>(at.bary[a]);
+            map.face.push_back(face);
+            map.corners.insert(map.corners.end(), {0, j + 1, j + 2});
+            map.weights.insert(map.weights.end(), w.begin(), w.end());
+        }
+    }
+}
+
+/// Corners of polygons copied as they are (w = 1 on the corner itself).
+void append_copied_corners(CornerMap& map, const Shape& shape, const std::vector<int>& faces) {
+    for (const int f : faces)
+        for (int c = 0; c < shape.face_offsets[f + 1] - shape.face_offsets[f]; ++c) {
+            map.face.push_back(f);
+            map.corners.insert(map.corners.end(), {c, c, c});
+            map.weights.insert(map.weights.end(), {1.0f, 0.0f, 0.0f});
+        }
+}
+void append_no_corners(CornerMap& map, std::size_t count) {
+    map.face.insert(map.face.end(), count, -1);
+    map.corners.insert(map.corners.end(), 3 * count, 0);
+    map.weights.insert(map.weights.end(), 3 * count, 0.0f);
+}
+
+/// The polygons of a part (ascending), from its triangles.
+std::vector<int> faces_of(const Part& part, const Triangulation& triangulation) {
+    std::vector<int> faces;
+    for (const int t : part.triangles) faces.push_back(triangulation.face[static_cast<std::size_t>(t)]);
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    return faces;
+}
+
+/// The mean of the vertices of `ids` within (closest distance + tolerance) of the vertices
+/// `other`: where a one-to-null part attaches to its neighbour (the nearest vertex set of §6).
+Vector3 attachment_point(const RowMatrixX3d& V, const std::vector<int>& ids, const std::vector<int>& other,
+                         double tolerance, double* gap = nullptr) {
+    RowMatrixX3d points(static_cast<Eigen::Index>(other.size()), 3);
+    for (std::size_t i = 0; i < other.size(); ++i) points.row(static_cast<Eigen::Index>(i)) = V.row(other[i]);
+    const PointIndex index(points);
+    std::vector<double> d(ids.size());
+    for (std::size_t i = 0; i < ids.size(); ++i) d[i] = std::sqrt(index.nearest(V.row(ids[i])).squared_distance);
+    const double closest = *std::min_element(d.begin(), d.end());
+    if (gap) *gap = closest;
+    Vector3 sum = Vector3::Zero();
+    int n = 0;
+    for (std::size_t i = 0; i < ids.size(); ++i)
+        if (d[i] <= closest + tolerance) sum += V.row(ids[i]).transpose(), ++n;
+    return sum / n;
+}
+
+Vector3 centroid_of(const RowMatrixX3d& V, const std::vector<int>& ids) {
+    Vector3 sum = Vector3::Zero();
+    for (const int v : ids) sum += V.row(v).transpose();
+    return sum / static_cast<double>(std::max<std::size_t>(1, ids.size()));
+}
+
+/// What one block of output vertices is and how it moves.
+struct Block {
+    enum Kind { Combined, SourcePart, SourceOnly, TargetOnly } kind;
+    int part = -1;           ///< source part (target part for TargetOnly)
+    int pair = -1;           ///< index into the pairs (Combined, or SourcePart on the fallback)
+    int first = 0, count = 0;  ///< output vertices [first, first + count)
+    int mover = -1;          ///< source part whose re-linking translation moves the block (-1: none)
+    Vector3 attachment = Vector3::Zero();  ///< one-to-null parts collapse here (normalized space)
+};
+
+/// A pair's data for the keys.
+struct PairGeometry {
+    RowMatrixX3d source_world;      ///< #Vc×3 V_c-o in the source's world coordinates (key 0 exactly)
+    RowMatrixX3d source, target;    ///< #Vc×3 V_c-o and V_c-r, normalized space
+    PartCorrespondence fallback;    ///< the vertex blend's v_ave (fallback pairs)
+    RowMatrixX3d source_average;    ///< #(part vertices)×3 w = 1 positions of the source part's vertices (re-linking)
+};
+
+}  // namespace
+
+SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, const SphericalBlendOptions& options,
+                                     const Progress& progress) {
+    const auto start = Clock::now();
+    check_weights(options.weights);
+    SphericalBlendResult result;
+    SphericalBlendReport& report = result.report;
+    const PreparedPair pair = prepare_pair(source, target, options, progress, 0.0, 0.1);
+    report.alignment = pair.alignment;
+    report.matching = pair.matching;
+    report.blended_parts = pair.blended_parts;
+    report.ms_preprocess = pair.ms_preprocess;
+    report.ms_match = pair.ms_match;
+    const RowMatrixX3d& Vs = pair.source_vertices;
+    const RowMatrixX3d& Vt = pair.target_vertices;
+    const std::vector<Part>& source_parts = pair.source_parts;
+    const std::vector<Part>& target_parts = pair.target_parts;
+    const std::vector<int> source_first = first_triangles(pair.source_triangles, source.face_count());
+    const std::vector<int> target_first = first_triangles(pair.target_triangles, target.face_count());
+    const auto part_name = [](const Shape& shape, const char* role, int p) {
+        return std::string(role) + " part " + std::to_string(shape.part_labels[p]) + " of '" + shape.name + "'";
+    };
+
+    // §5.2.1–§5.2.2 per blending pair: normalize, close, parameterize, combine into M_c.
+    MorphSequence& sequence = result.sequence;
+    sequence.corner_maps.resize(2);
+    std::vector<PairGeometry> geometry(pair.blended_parts.size());
+    std::vector<int> pair_of(source_parts.size(), -1);
+    std::vector<SphericalOverlay> overlays(pair.blended_parts.size());
+    std::vector<std::array<SphericalPart, 2>> embedded(pair.blended_parts.size());
+    for (std::size_t i = 0; i < pair.blended_parts.size(); ++i) {
+        const int p = pair.blended_parts[i], t = pair.matching.target_of_source[p];
+        pair_of[p] = static_cast<int>(i);
+        SphericalPairReport r;
+        r.source_part = p, r.target_part = t;
+        r.source_vertices = static_cast<int>(source_parts[p].vertices.size());
+        r.target_vertices = static_cast<int>(target_parts[t].vertices.size());
+        const PartMesh a = part_mesh(Vs, pair.source_triangles, source_parts[p]);
+        const PartMesh b = part_mesh(Vt, pair.target_triangles, target_parts[t]);
+        PartPairNormalization n;
+        if (options.normalize_parts)
+            n = normalize_part_pair(a.vertices, pair.source_moments[p], b.vertices, pair.target_moments[t],
+                                    options.alignment.max_rotation);
+        r.normalization_degrees = n.rotation_degrees;
+        auto t0 = Clock::now();
+        try {
+            // the two parameterizations are independent: the target's on a second thread
+            auto other = std::async(std::launch::async, [&] {
+                return embed_part(b, n.reference, pair.target_moments[t].centroid, options, part_name(target, "target", t));
+            });
+            SphericalPart sa;
+            try {
+                sa = embed_part(a, n.original, pair.source_moments[p].centroid, options, part_name(source, "source", p));
+            } catch (...) {
+                other.wait();
+                throw;
+            }
+            embedded[i] = {std::move(sa), other.get()};
+        } catch (const Unsupported& e) {
+            if (!options.vertex_blend_fallback)
+                throw Unsupported(std::string("the spherical blend needs closed genus-0 parts, but ") + e.what() +
+                                  ". Allow the vertex-blend fallback for such pairs, or use the vertex blend");
+            r.vertex_blend = true;
+            r.reason = e.what();
+        }
+        r.ms_parameterize = ms_since(t0);
+        report.ms_parameterize += r.ms_parameterize;
+        PairGeometry& g = geometry[i];
+        if (r.vertex_blend) {
+            g.fallback = correspond_part(Vs, pair.source_triangles.triangles, source_parts[p], pair.source_moments[p], Vt,
+                                         pair.target_triangles.triangles, target_parts[t], pair.target_moments[t]);
+            g.source_average = g.fallback.average;
+        } else {
+            const SphericalPart& sa = embedded[i][0];
+            const SphericalPart& sb = embedded[i][1];
+            r.source_holes = sa.mesh.holes, r.target_holes = sb.mesh.holes;
+            r.source_inverted = sa.embedding.inverted_triangles, r.target_inverted = sb.embedding.inverted_triangles;
+            r.source_paper_method = sa.embedding.paper_method, r.target_paper_method = sb.embedding.paper_method;
+            t0 = Clock::now();
+            overlays[i] = spherical_overlay(sa.sphere, sa.mesh.triangles, sb.sphere, sb.mesh.triangles, options.overlay);
+            r.ms_overlay = ms_since(t0);
+            report.ms_overlay += r.ms_overlay;
+            const SphericalOverlay& o = overlays[i];
+            r.combined_vertices = static_cast<int>(o.positions.rows());
+            r.combined_triangles = static_cast<int>(o.triangles.rows());
+            r.crossings = o.crossings;
+            r.combined_inverted = o.inverted_triangles;
+            r.overlay_rotated = o.rotated;
+            // §5.2.3: V_c-o and V_c-r by barycentric coordinates in the containing triangles / edges
+            const int nc = r.combined_vertices;
+            RowMatrixX3d a_world(sa.mesh.vertices.rows(), 3);
+            for (int v = 0; v < sa.mesh.input_vertices; ++v) a_world.row(v) = source.vertices.row(source_parts[p].vertices[v]);
+            for (Eigen::Index v = sa.mesh.input_vertices; v < a_world.rows(); ++v)  // hole-filling vertices
+                a_world.row(v) = sa.mesh.vertices.row(v) * pair.alignment.source.scale + pair.alignment.source.centre.transpose();
+            g.source_world.resize(nc, 3), g.source.resize(nc, 3), g.target.resize(nc, 3);
+            for (int v = 0; v < nc; ++v) {
+                g.source_world.row(v) = point_of(o.in_a[v], sa.mesh.triangles, a_world).transpose();
+                g.source.row(v) = point_of(o.in_a[v], sa.mesh.triangles, sa.mesh.vertices).transpose();
+                g.target.row(v) = point_of(o.in_b[v], sb.mesh.triangles, sb.mesh.vertices).transpose();
+            }
+            for (int v = 0; v < sa.mesh.input_vertices; ++v) g.source_world.row(v) = source.vertices.row(source_parts[p].vertices[v]);
+            g.source_average = g.target.topRows(sa.mesh.input_vertices);
+        }
+        report.pairs.push_back(std::move(r));
+        progress.report(0.1 + 0.7 * static_cast<double>(i + 1) / static_cast<double>(pair.blended_parts.size()),
+                        "parameterize and combine parts");
+    }
+
+    // §6 re-linking plan, with each blending pair's w = 1 positions of its source vertices.
+    auto t0 = Clock::now();
+    std::vector<BlendedPart> blended(source_parts.size());
+    for (std::size_t i = 0; i < pair.blended_parts.size(); ++i) {
+        const int p = pair.blended_parts[i];
+        blended[p] = {pair.matching.target_of_source[p], &source_parts[p].vertices, &geometry[i].source_average};
+    }
+    if (options.relink && source_parts.size() > 1)
+        report.relinking = plan_relinking(Vs, source_parts, Vt, target_parts, blended, options.relinking);
+    report.ms_relink = ms_since(t0);
+
+    // The output topology: one block per source part, then the target-only parts.
+    std::vector<Block> blocks;
+    int vertex_count = 0;
+    const auto add_polygons = [&](const Shape& shape, int shape_id, const std::vector<int>& faces, const std::vector<int>& local_of,
+                                  int first) {
+        for (const int f : faces) {
+            for (int c = shape.face_offsets[f]; c < shape.face_offsets[f + 1]; ++c)
+                sequence.face_indices.push_back(first + local_of[static_cast<std::size_t>(shape.face_indices[c])]);
+            sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
+            sequence.face_shape.push_back(shape_id);
+            sequence.face_index.push_back(f);
+        }
+        append_copied_corners(sequence.corner_maps[shape_id], shape, faces);
+        const std::size_t corners = static_cast<std::size_t>(sequence.face_offsets.back()) -
+                                    sequence.corner_maps[1 - shape_id].face.size();
+        append_no_corners(sequence.corner_maps[1 - shape_id], corners);
+    };
+    const auto add_part_vertices = [&](int shape_id, const Part& part) {
+        for (const int v : part.vertices) sequence.vertex_shape.push_back(shape_id), sequence.vertex_index.push_back(v);
+    };
+    std::vector<int> local_of_source(static_cast<std::size_t>(source.vertex_count()), -1),
+        local_of_target(static_cast<std::size_t>(target.vertex_count()), -1);
+    sequence.face_offsets.push_back(0);
+    for (std::size_t p = 0; p < source_parts.size(); ++p) {
+        const int i = pair_of[p];
+        Block block;
+        block.part = static_cast<int>(p), block.pair = i, block.first = vertex_count, block.mover = static_cast<int>(p);
+        if (i >= 0 && !report.pairs[static_cast<std::size_t>(i)].vertex_blend) {
+            block.kind = Block::Combined;
+            const SphericalOverlay& o = overlays[static_cast<std::size_t>(i)];
+            const SphericalPart& sa = embedded[static_cast<std::size_t>(i)][0];
+            const SphericalPart& sb = embedded[static_cast<std::size_t>(i)][1];
+            const int t = pair.matching.target_of_source[p];
+            block.count = static_cast<int>(o.positions.rows());
+            for (int v = 0; v < block.count; ++v) {
+                const bool in_a = v < o.a_vertices, in_b = !in_a && v < o.a_vertices + o.b_vertices;
+                const int local = in_a ? v : v - o.a_vertices;
+                const bool real = in_a ? local < sa.mesh.input_vertices : in_b && local < sb.mesh.input_vertices;
+                sequence.vertex_shape.push_back(real ? (in_a ? 0 : 1) : -1);
+                sequence.vertex_index.push_back(!real ? -1 : in_a ? source_parts[p].vertices[local] : target_parts[t].vertices[local]);
+            }
+            for (Eigen::Index f = 0; f < o.triangles.rows(); ++f) {
+                for (int k = 0; k < 3; ++k) sequence.face_indices.push_back(vertex_count + o.triangles(f, k));
+                sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
+                const int ta = o.triangle_in_a[static_cast<std::size_t>(f)];
+                sequence.face_shape.push_back(0);
+                sequence.face_index.push_back(ta < sa.mesh.input_triangles
+                                                  ? pair.source_triangles.face[static_cast<std::size_t>(source_parts[p].triangles[ta])]
+                                                  : -1);
+            }
+            append_corners(sequence.corner_maps[0], o, o.in_a, o.triangle_in_a, sa.mesh.triangles, sa.mesh.input_triangles,
+                           source_parts[p], pair.source_triangles, source_first);
+            append_corners(sequence.corner_maps[1], o, o.in_b, o.triangle_in_b, sb.mesh.triangles, sb.mesh.input_triangles,
+                           target_parts[t], pair.target_triangles, target_first);
+        } else {
+            block.kind = i >= 0 ? Block::SourcePart : pair.matching.target_of_source[p] >= 0 ? Block::SourcePart : Block::SourceOnly;
+            const Part& part = source_parts[p];
+            block.count = static_cast<int>(part.vertices.size());
+            for (std::size_t v = 0; v < part.vertices.size(); ++v) local_of_source[part.vertices[v]] = static_cast<int>(v);
+            add_part_vertices(0, part);
+            add_polygons(source, 0, faces_of(part, pair.source_triangles), local_of_source, vertex_count);
+            if (block.kind == Block::SourceOnly) {
+                report.source_only.push_back(static_cast<int>(p));
+                block.attachment = centroid_of(Vs, part.vertices);  // where it touches its §6 neighbour, if any
+                for (const Connection& c : report.relinking.connections)
+                    if (c.child == static_cast<int>(p) || c.parent == static_cast<int>(p)) {
+                        const std::vector<int>& set = c.child == static_cast<int>(p) ? c.child_set : c.parent_set;
+                        if (!set.empty()) block.attachment = centroid_of(Vs, set);
+                        break;
+                    }
+            }
+        }
+        vertex_count += block.count;
+        blocks.push_back(block);
+    }
+    for (std::size_t q = 0; q < target_parts.size(); ++q) {
+        if (pair.matching.source_of_target[q] >= 0) continue;
+        report.target_only.push_back(static_cast<int>(q));
+        Block block;
+        block.kind = Block::TargetOnly, block.part = static_cast<int>(q), block.first = vertex_count;
+        const Part& part = target_parts[q];
+        block.count = static_cast<int>(part.vertices.size());
+        // it moves with the nearest matched target part's source counterpart, and attaches to it
+        double best = std::numeric_limits<double>::infinity();
+        block.attachment = centroid_of(Vt, part.vertices);
+        for (std::size_t m = 0; m < target_parts.size(); ++m) {
+            if (pair.matching.source_of_target[m] < 0 || target_parts[m].vertices.empty()) continue;
+            double gap = 0;
+            const Vector3 at = attachment_point(Vt, part.vertices, target_parts[m].vertices, options.relinking.set_tolerance, &gap);
+            if (gap < best) best = gap, block.attachment = at, block.mover = pair.matching.source_of_target[m];
+        }
+        for (std::size_t v = 0; v < part.vertices.size(); ++v) local_of_target[part.vertices[v]] = static_cast<int>(v);
+        add_part_vertices(1, part);
+        add_polygons(target, 1, faces_of(part, pair.target_triangles), local_of_target, vertex_count);
+        vertex_count += block.count;
+        blocks.push_back(block);
+    }
+
+    // Keys.
+    progress.report(0.8, "write keys");
+    t0 = Clock::now();
+    std::vector<int> part_uses(static_cast<std::size_t>(source.vertex_count()), 0);
+    for (const Part& part : source_parts)
+        for (const int v : part.vertices) ++part_uses[v];
+    sequence.weights = options.weights;
+    sequence.vertex_count = vertex_count;
+    sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(vertex_count));
+    const Placement& ps = report.alignment.source;
+    const Placement& pt = report.alignment.target;
+    RowMatrixX3d moved(Vs.rows(), 3), positions;
+    for (std::size_t k = 0; k < options.weights.size(); ++k) {
+        const double w = options.weights[k];
+        Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(vertex_count) * k, vertex_count, 3);
+        // the source vertices at w, for the re-linking (a vertex shared by parts: the mean)
+        moved = Vs;
+        for (std::size_t i = 0; i < pair.blended_parts.size(); ++i) {
+            const Part& part = source_parts[pair.blended_parts[i]];
+            for (std::size_t j = 0; j < part.vertices.size(); ++j) {
+                const int v = part.vertices[j];
+                moved.row(v) += w * (geometry[i].source_average.row(static_cast<Eigen::Index>(j)) - Vs.row(v)) / part_uses[v];
+            }
+        }
+        const std::vector<Vector3> translation = !report.relinking.connections.empty() && w > 0.0
+                                                     ? relink_translations(report.relinking, moved, w, source.part_count())
+                                                     : std::vector<Vector3>(source_parts.size(), Vector3::Zero());
+        const double scale = (1.0 - w) * ps.scale + w * pt.scale;
+        const Vector3 centre = report.alignment.mode == AlignmentMode::World ? Vector3((1.0 - w) * ps.centre + w * pt.centre)
+                                                                             : ps.centre;
+        for (const Block& block : blocks) {
+            auto out = key.middleRows(block.first, block.count);
+            const Part& part = block.kind == Block::TargetOnly ? target_parts[block.part] : source_parts[block.part];
+            if (w == 0.0 && block.kind == Block::Combined) {  // key 0: the source surface, in its own coordinates
+                out = geometry[block.pair].source_world.cast<float>();
+                continue;
+            }
+            positions.resize(block.count, 3);
+            switch (block.kind) {
+                case Block::Combined: {
+                    const PairGeometry& g = geometry[block.pair];
+                    positions = (1.0 - w) * g.source + w * g.target;  // eq. 10 (w = 0 the source)
+                    break;
+                }
+                case Block::SourcePart:
+                    for (int j = 0; j < block.count; ++j) {
+                        const int v = part.vertices[j];
+                        positions.row(j) = Vs.row(v);
+                        if (block.pair >= 0)  // the vertex blend's eq. 7 on the fallback
+                            positions.row(j) += w * (geometry[block.pair].source_average.row(j) - Vs.row(v));
+                    }
+                    break;
+                case Block::SourceOnly:
+                case Block::TargetOnly: {
+                    const bool shown = (block.kind == Block::SourceOnly) == (w <= 0.5);  // §7
+                    const RowMatrixX3d& V = block.kind == Block::SourceOnly ? Vs : Vt;
+                    for (int j = 0; j < block.count; ++j)
+                        positions.row(j) = shown ? Eigen::RowVector3d(V.row(part.vertices[j])) : block.attachment.transpose();
+                    break;
+                }
+            }
+            if (block.mover >= 0) positions.rowwise() += translation[block.mover].transpose();
+            if (w == 0.0 && block.kind == Block::SourcePart) {
+                for (int j = 0; j < block.count; ++j) out.row(j) = source.vertices.row(part.vertices[j]).cast<float>();
+                continue;
+            }
+            out = ((positions * scale).rowwise() + centre.transpose()).cast<float>();
+        }
+        progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / static_cast<double>(options.weights.size()), "write keys");
+    }
+    report.ms_keys = ms_since(t0);
+    report.ms_total = ms_since(start);
+    progress.report(1.0, "done");
+    return result;
+}
+
+}  // namespace shapeblend

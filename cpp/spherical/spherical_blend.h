@@ -1,0 +1,86 @@
+#pragma once
+/// The elaborate part blend of seed 000 §5.2: each matched part pair normalized (§5.2.1),
+/// parameterized on the sphere without foldovers and combined into M_c (§5.2.2), its in-betweens
+/// interpolated on M_c (§5.2.3, eq. 10), one-to-null parts kept as §7 shows, re-linked (§6).
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "core/shape.h"
+#include "layout/relink.h"
+#include "morph/morph_sequence.h"
+#include "morph/pair_preparation.h"
+#include "spherical/hole_filling.h"
+#include "spherical/spherical_overlay.h"
+#include "spherical/spherical_parameterization.h"
+
+namespace shapeblend {
+
+struct SphericalBlendOptions : PairOptions {
+    std::vector<double> weights = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};  ///< the paper's k values (Fig. 8)
+    bool normalize_parts = true;       ///< §5.2.1 (off: the pair is parameterized as it stands in the common space)
+    bool fill_holes = true;            ///< close open parts with CGAL hole filling before parameterizing
+    /// A pair whose parts are not closed genus-0 meshes (after hole filling) blends by the vertex
+    /// blend of §5.1 instead; off: such a pair is an Unsupported error naming the part.
+    bool vertex_blend_fallback = false;
+    bool relink = true;                ///< §6
+    RelinkOptions relinking;
+    SphericalOptions parameterization;
+    OverlayOptions overlay;
+    HoleFillingOptions hole_filling;
+};
+
+/// One matched pair of the spherical blend.
+struct SphericalPairReport {
+    int source_part = -1, target_part = -1;
+    bool vertex_blend = false;          ///< fell back to §5.1 (see `reason`)
+    std::string reason;                 ///< why it fell back
+    int source_vertices = 0, target_vertices = 0;
+    int source_holes = 0, target_holes = 0;                   ///< boundary loops closed before parameterizing
+    int combined_vertices = 0, combined_triangles = 0;        ///< M_c
+    int crossings = 0;                                        ///< M_c vertices where an edge of each part crosses
+    int source_inverted = 0, target_inverted = 0, combined_inverted = 0;  ///< 0 expected (exact checks)
+    bool source_paper_method = false, target_paper_method = false;  ///< the paper's relaxation alone was fold-free
+    bool overlay_rotated = false;       ///< a coincidence was escaped by a tiny rotation of the target's sphere
+    double normalization_degrees = 0.0; ///< the §5.2.1 PCA rotation M
+    double ms_parameterize = 0.0, ms_overlay = 0.0;
+};
+
+struct SphericalBlendReport {
+    PairAlignment alignment;
+    PartMatching matching;
+    std::vector<int> blended_parts;     ///< source part ids that blend (after §7 selection)
+    std::vector<SphericalPairReport> pairs;
+    std::vector<int> source_only, target_only;  ///< one-to-null parts (unmatched), shown for w ≤ 0.5 / w > 0.5
+    RelinkPlan relinking;
+    double ms_preprocess = 0, ms_match = 0, ms_parameterize = 0, ms_overlay = 0, ms_relink = 0, ms_keys = 0,
+           ms_total = 0;
+};
+
+struct SphericalBlendResult {
+    MorphSequence sequence;
+    SphericalBlendReport report;
+};
+
+/// Morphs `source` towards `target` over one fixed topology made of, per source part in order: M_c
+/// of a blending pair (its vertices: the source part's, the target part's, then the crossings), or
+/// the source part's own faces (a pair on the vertex-blend fallback, a part kept by §7, a
+/// source-only part); then the target-only parts' faces.
+/// Key k at w = w_k: M_c vertex positions (1 − w) V_c-o + w V_c-r (eq. 10 written with w = 0 the
+/// source, DESIGN.md), V_c-o / V_c-r the barycentric reconstruction of each M_c vertex on the
+/// source / target part; then re-linked (§6, with the pair's V_c-r of the source vertices as
+/// their w = 1 positions) and placed as the vertex blend places them. One-to-null parts: source-only
+/// parts as they are for w ≤ 0.5 and collapsed to the point where they attach for w > 0.5, target-only
+/// parts the other way round (§7), so they shrink and grow between the two keys around 0.5.
+/// Key 0 is the source's surface (every source vertex exactly), the last key at w = 1 the target's
+/// (in the placement of the alignment).
+/// sequence.vertex_shape/vertex_index: 0/1 and the input vertex for M_c vertices that are input
+/// vertices, -1/-1 for crossings and hole-filling vertices; face_shape/face_index: the source face
+/// containing each output face (the target face for target-only parts; -1 on a hole's fill);
+/// corner_maps: both shapes' faces and barycentric weights of every output corner (UVs of both).
+/// \throws InvalidInput for bad options, Unsupported naming the part for a pair that is not closed
+/// genus 0 (unless vertex_blend_fallback), Cancelled when `progress` says so.
+SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, const SphericalBlendOptions& options = {},
+                                     const Progress& progress = Progress());
+
+}  // namespace shapeblend
