@@ -128,7 +128,8 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
     uv_maps = {}
     for s, (read, (face, corner, weight)) in enumerate(zip(reads, sequence.corner_maps)):
         face, corner, weight = face[corners], corner[corners], weight[corners]
-        in_offsets = mesh_io.polygons_of(read.mesh)[1]
+        in_indices, in_offsets = mesh_io.polygons_of(read.mesh)
+        corner = _mesh_corners(read, in_indices, in_offsets, face, corner)
         base = len(mesh.materials)
         for slot in read.mesh.materials[:] or [None]:
             mesh.materials.append(slot)
@@ -158,6 +159,18 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
         mesh.uv_layers.new(name=name).data.foreach_set("uv", values.astype(np.float32).ravel())
     for attribute, values in ((SHAPE_ATTRIBUTE, sequence.face_shape), (FACE_ATTRIBUTE, sequence.face_index)):
         mesh.attributes.new(attribute, 'INT', 'FACE').data.foreach_set("value", np.asarray(values, dtype=np.int32))
+
+
+def _mesh_corners(read, in_indices, in_offsets, face, corner) -> np.ndarray:
+    """The corner maps' corners (positions in the engine's polygons, i.e. read.shape's) as positions in
+    read.mesh's polygons: the same, or reversed where the reader reversed the winding (a mirrored frame)."""
+    shape_indices = np.asarray(read.shape.face_indices)
+    if np.array_equal(shape_indices, in_indices):
+        return corner
+    if np.array_equal(shape_indices, mesh_io.reversed_polygons(in_indices, in_offsets)):
+        size = np.diff(in_offsets)[np.maximum(face, 0)][:, None]
+        return size - 1 - corner
+    raise RuntimeError(f"'{read.model.name}': the model's polygons differ from the ones the engine received")
 
 
 def _source_loops(read, faces, offsets, wanted) -> np.ndarray:

@@ -43,7 +43,7 @@ std::vector<PartPoints> part_points(const RowMatrixX3d& V, const Triangulation& 
 }  // namespace
 
 PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options,
-                          const Progress& progress, double from, double to) {
+                          const Progress& progress, double from, double to) {  // `to`: the caller's next report
     if (options.samples_per_part < 1)
         throw InvalidInput("samples_per_part is " + std::to_string(options.samples_per_part) + "; it must be at least 1");
     if (!(options.sample_spacing > 0.0) || !std::isfinite(options.sample_spacing))
@@ -89,7 +89,6 @@ PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOp
     for (const int p : options.blend_parts) selected[p] = 1;
     for (std::size_t p = 0; p < pair.source_parts.size(); ++p)
         if (selected[p] && pair.matching.target_of_source[p] >= 0) pair.blended_parts.push_back(static_cast<int>(p));
-    progress.report(to, "match parts");
     return pair;
 }
 

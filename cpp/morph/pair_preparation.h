@@ -41,7 +41,7 @@ struct PreparedPair {
 };
 
 /// Validates `options` (InvalidInput naming the bad value), then aligns, splits and matches.
-/// Reports progress from `from` to `to`.
+/// Reports progress from `from` on, short of `to` (the caller's next stage).
 PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options,
                           const Progress& progress, double from = 0.0, double to = 0.3);
 

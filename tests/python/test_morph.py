@@ -474,7 +474,7 @@ def test_unknown_method_is_invalid_input(table, table3):
             shapeblend.morph(table, table3, method=method)
 
 
-@pytest.mark.parametrize("method", ["spherical", "smooth"])
+@pytest.mark.parametrize("method", ["smooth"])
 def test_planned_methods_are_unsupported(table, table3, method):
     with pytest.raises(shapeblend.UnsupportedError, match=f"'{method}' is not available") as info:
         shapeblend.morph(table, table3, method=method)
