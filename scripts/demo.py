@@ -1,12 +1,12 @@
 """The main job on the built-in samples: morph a light plane (7 parts) into an airliner (11 parts)
-with the vertex blend, and a four-legged table into a taller six-legged one with the part
-recombination.
+with the vertex blend and with the spherical blend, and a four-legged table into a taller
+six-legged one with the part recombination.
 
 Run inside Blender (./dev.sh demo does it):
     blender -b --factory-startup --python-exit-code 1 --python scripts/demo.py -- OUT_FOLDER
-Writes OUT_FOLDER/demo.blend (the models and both morph objects with their `morph` sliders,
-animated over frames 1-96), OUT_FOLDER/contact_sheet.png and OUT_FOLDER/recombine_sheet.png (the
-six keys of each, rendered by Cycles).
+Writes OUT_FOLDER/demo.blend (the models and the three morph objects with their `morph` sliders,
+animated over frames 1-96), OUT_FOLDER/contact_sheet.png, spherical_sheet.png and
+recombine_sheet.png (the six keys of each, rendered by Cycles).
 """
 import math
 import os
@@ -38,6 +38,13 @@ def main(out: str):
         _fail(RuntimeError(f"the morph operator returned {result}"))
     morph = bpy.data.objects["LightPlane_to_Airliner"]
     morph.location.x = -45.0  # the morph, the source and the target side by side
+    result = bpy.ops.shapeblend.morph(method='SPHERICAL', source="LightPlane", target="Airliner", key_count=6,
+                                      keyframe=True, frame_start=1, frame_end=96)
+    if result != {'FINISHED'}:
+        _fail(RuntimeError(f"the spherical operator returned {result}"))
+    spherical = bpy.data.objects["LightPlane_to_Airliner.001"]
+    spherical.name = "LightPlane_to_Airliner_spherical"
+    spherical.location = (-45.0, -30.0, 0.0)
     bpy.context.scene.frame_start, bpy.context.scene.frame_end = 1, 96
 
     for mesh, name, colour, x in ((samples.table(legs=4), "Table4", (0.85, 0.55, 0.25, 1), 0.0),
@@ -54,8 +61,9 @@ def main(out: str):
     sheets = []
     for ob in objects.values():
         ob.hide_render = True
-    for result_ob, file in ((morph, "contact_sheet.png"), (tables, "recombine_sheet.png")):
-        others = [o for o in (morph, tables) if o is not result_ob]
+    results = ((morph, "contact_sheet.png"), (spherical, "spherical_sheet.png"), (tables, "recombine_sheet.png"))
+    for result_ob, file in results:
+        others = [o for o, _ in results if o is not result_ob]
         for other in others:
             other.hide_render = True
         sheets.append(contact_sheet.render_contact_sheet(bpy.context, result_ob, os.path.join(out, file),

@@ -53,15 +53,18 @@ struct SphericalPart {
 SphericalPart embed_part(const PartMesh& part, const PartFrame& frame, const Vector3& centroid,
                          const SphericalBlendOptions& options, const std::string& who) {
     SphericalPart s;
+    s.mesh.vertices = part.vertices, s.mesh.triangles = part.triangles;
+    s.mesh.input_vertices = static_cast<int>(part.vertices.rows());
+    s.mesh.input_triangles = static_cast<int>(part.triangles.rows());
     try {
-        if (options.fill_holes) {
-            s.mesh = close_holes(part.vertices, part.triangles, options.hole_filling);
-        } else {
-            s.mesh.vertices = part.vertices, s.mesh.triangles = part.triangles;
-            s.mesh.input_vertices = static_cast<int>(part.vertices.rows());
-            s.mesh.input_triangles = static_cast<int>(part.triangles.rows());
+        try {
+            check_closed_genus0(s.mesh.vertices, s.mesh.triangles);
+        } catch (const Unsupported&) {
+            if (!options.fill_holes) throw;
+            s.mesh = close_holes(part.vertices, part.triangles, options.hole_filling);  // open? then closed, and again
+            if (s.mesh.holes == 0) throw;
+            check_closed_genus0(s.mesh.vertices, s.mesh.triangles);
         }
-        check_closed_genus0(s.mesh.vertices, s.mesh.triangles);
     } catch (const Unsupported& e) {
         throw Unsupported(who + ": " + e.what());
     }
@@ -96,22 +99,28 @@ std::vector<int> first_triangles(const Triangulation& triangulation, int face_co
 void append_corners(CornerMap& map, const SphericalOverlay& overlay, const std::vector<OverlayLocation>& located,
                     const std::vector<int>& containing, const RowMatrixX3i& T, int input_triangles,
                     const Part& part, const Triangulation& triangulation, const std::vector<int>& first) {
+    const std::size_t base = map.face.size(), count = 3 * static_cast<std::size_t>(overlay.triangles.rows());
+    map.face.resize(base + count), map.corners.resize(3 * (base + count)), map.weights.resize(3 * (base + count));
+    int* face_out = map.face.data() + base;
+    int* corner_out = map.corners.data() + 3 * base;
+    float* weight_out = map.weights.data() + 3 * base;
     for (Eigen::Index f = 0; f < overlay.triangles.rows(); ++f) {
         const int t = containing[static_cast<std::size_t>(f)];
         const bool real = t < input_triangles;  // else a hole's fill: no polygon, no UVs
         const int global = real ? part.triangles[static_cast<std::size_t>(t)] : -1;
         const int face = real ? triangulation.face[static_cast<std::size_t>(global)] : -1;
         const int j = real ? global - first[static_cast<std::size_t>(face)] : 0;  // the fan (0, j+1, j+2)
-        for (int k = 0; k < 3; ++k) {
+        for (int k = 0; k < 3; ++k, ++face_out, corner_out += 3, weight_out += 3) {
             const OverlayLocation& at = located[static_cast<std::size_t>(overlay.triangles(f, k))];
-            std::array<float, 3> w{0, 0, 0};
-            for (int a = 0; a < 3; ++a)
-                if (at.bary[a] != 0.0)
-                    for (int b = 0; b < 3; ++b)
-                        if (T(at.triangle, a) == T(t, b)) w[b] += static_cast<float>(at.bary[a]);
-            map.face.push_back(face);
-            map.corners.insert(map.corners.end(), {0, j + 1, j + 2});
-            map.weights.insert(map.weights.end(), w.begin(), w.end());
+            *face_out = face;
+            corner_out[0] = 0, corner_out[1] = j + 1, corner_out[2] = j + 2;
+            weight_out[0] = weight_out[1] = weight_out[2] = 0.0f;
+            for (int a = 0; a < 3; ++a) {
+                if (at.bary[a] == 0.0) continue;
+                const int v = T(at.triangle, a);
+                const int b = T(t, 0) == v ? 0 : T(t, 1) == v ? 1 : 2;
+                weight_out[b] += static_cast<float>(at.bary[a]);
+            }
         }
     }
 }
@@ -228,18 +237,13 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
         r.normalization_degrees = n.rotation_degrees;
         auto t0 = Clock::now();
         try {
-            // the two parameterizations are independent: the target's on a second thread
-            auto other = std::async(std::launch::async, [&] {
-                return embed_part(b, n.reference, pair.target_moments[t].centroid, options, part_name(target, "target", t));
-            });
-            SphericalPart sa;
-            try {
-                sa = embed_part(a, n.original, pair.source_moments[p].centroid, options, part_name(source, "source", p));
-            } catch (...) {
-                other.wait();
-                throw;
-            }
-            embedded[i] = {std::move(sa), other.get()};
+            // (one after the other: on this project's 2-core machines a second thread made the
+            // parameterizations no faster and the overlay after them slower, measured)
+            SphericalPart sa = embed_part(a, n.original, pair.source_moments[p].centroid, options,
+                                          part_name(source, "source", p));
+            SphericalPart sb = embed_part(b, n.reference, pair.target_moments[t].centroid, options,
+                                          part_name(target, "target", t));
+            embedded[i] = {std::move(sa), std::move(sb)};
         } catch (const Unsupported& e) {
             if (!options.vertex_blend_fallback)
                 throw Unsupported(std::string("the spherical blend needs closed genus-0 parts, but ") + e.what() +
@@ -323,6 +327,30 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
     };
     std::vector<int> local_of_source(static_cast<std::size_t>(source.vertex_count()), -1),
         local_of_target(static_cast<std::size_t>(target.vertex_count()), -1);
+    {  // reserve the output: M_c of every blending pair, the polygons of every other part
+        std::size_t vertices = 0, faces = 0, corners = 0;
+        for (std::size_t p = 0; p < source_parts.size(); ++p) {
+            const int i = pair_of[p];
+            if (i >= 0 && !report.pairs[static_cast<std::size_t>(i)].vertex_blend) {
+                const SphericalOverlay& o = overlays[static_cast<std::size_t>(i)];
+                vertices += static_cast<std::size_t>(o.positions.rows());
+                faces += static_cast<std::size_t>(o.triangles.rows());
+                corners += 3 * static_cast<std::size_t>(o.triangles.rows());
+            } else {
+                vertices += source_parts[p].vertices.size();
+                faces += source_parts[p].triangles.size();  // at least the polygons
+                corners += 3 * source_parts[p].triangles.size();
+            }
+        }
+        for (const Part& part : target_parts)
+            vertices += part.vertices.size(), faces += part.triangles.size(), corners += 3 * part.triangles.size();
+        sequence.vertex_shape.reserve(vertices), sequence.vertex_index.reserve(vertices);
+        sequence.face_offsets.reserve(faces + 1), sequence.face_shape.reserve(faces), sequence.face_index.reserve(faces);
+        sequence.face_indices.reserve(corners);
+        for (CornerMap& map : sequence.corner_maps) {
+            map.face.reserve(corners), map.corners.reserve(3 * corners), map.weights.reserve(3 * corners);
+        }
+    }
     sequence.face_offsets.push_back(0);
     for (std::size_t p = 0; p < source_parts.size(); ++p) {
         const int i = pair_of[p];
@@ -351,10 +379,13 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
                                                   ? pair.source_triangles.face[static_cast<std::size_t>(source_parts[p].triangles[ta])]
                                                   : -1);
             }
+            auto in_target = std::async(std::launch::async, [&] {  // the two maps are independent
+                append_corners(sequence.corner_maps[1], o, o.in_b, o.triangle_in_b, sb.mesh.triangles,
+                               sb.mesh.input_triangles, target_parts[t], pair.target_triangles, target_first);
+            });
             append_corners(sequence.corner_maps[0], o, o.in_a, o.triangle_in_a, sa.mesh.triangles, sa.mesh.input_triangles,
                            source_parts[p], pair.source_triangles, source_first);
-            append_corners(sequence.corner_maps[1], o, o.in_b, o.triangle_in_b, sb.mesh.triangles, sb.mesh.input_triangles,
-                           target_parts[t], pair.target_triangles, target_first);
+            in_target.get();
         } else {
             block.kind = i >= 0 ? Block::SourcePart : pair.matching.target_of_source[p] >= 0 ? Block::SourcePart : Block::SourceOnly;
             const Part& part = source_parts[p];
