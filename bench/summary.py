@@ -1,13 +1,14 @@
 """Markdown summary of the benchmark results against the papers (run by bench/run.sh).
 
     python3 bench/summary.py ENGINE_JSON [BLENDER_JSON] [--analysis ANALYSIS_JSON] [--recombine RECOMBINE_JSON]
-                             [--blender-recombine BLENDER_RECOMBINE_JSON] [--source TEXT]
+                             [--blender-recombine BLENDER_RECOMBINE_JSON] [--spherical SPHERICAL_JSON] [--source TEXT]
 
 ENGINE_JSON: Google Benchmark's --benchmark_out (JSON) of bench_vertex_blend; medians of the
 repetitions are used when there are several. BLENDER_JSON: the --json output of bench_blender.py
 (optional: left out or missing, the Blender table says so). ANALYSIS_JSON: bench_analysis's
 --benchmark_out (against seed 001 §5); RECOMBINE_JSON: bench_recombine's, BLENDER_RECOMBINE_JSON:
-bench_blender_recombine.py's --json (against seed 001 §5's synthesis figures). Standard library only.
+bench_blender_recombine.py's --json (against seed 001 §5's synthesis figures); SPHERICAL_JSON:
+bench_spherical's (against seed 000 §7's second method). Standard library only.
 """
 from __future__ import annotations
 
@@ -176,9 +177,29 @@ def recombine_table(path: str | None, blender_path: str | None) -> list[str]:
     return out
 
 
+def spherical_table(path: str | None) -> list[str]:
+    """bench_spherical's cases: the paper's plane pair (170 s), organic pairs, the 1 k - 100 k growth."""
+    if not path or not os.path.isfile(path):
+        return ["(the spherical blend benchmark did not run or wrote no results)"]
+    out = ["| case | vertices (source + target) | M_c vertices (crossings) | parameterize | overlay | keys | "
+           "total | paper | inverted |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, r in engine_rows(path)[0]:
+        group, _, rest = name.partition("/")
+        title = rest.replace("/paper:170s", "").replace("_to_", " → ").replace("blob_to_box/V:", "blob → box, ~")
+        title = f"{'sample' if group == 'PaperPair' else group.lower()} {title}"
+        if "error" in r:
+            out.append(f"| {title} | skipped: {r['error']} | | | | | | | |")
+            continue
+        paper = (f"{fmt(r['paper_ms'] / 1000)} s (**{fmt(r['x_paper'])}×** faster here)" if "paper_ms" in r else "—")
+        out.append(f"| {title} | {int(r['V_src'])} + {int(r['V_tgt'])} | {int(r['V_c'])} ({int(r['crossings'])}) "
+                   f"| {fmt(r['param_ms'])} ms | {fmt(r['overlay_ms'])} ms | {fmt(r['keys_ms'])} ms "
+                   f"| **{fmt(r['total_ms'])} ms** | {paper} | {int(r['inverted'])} |")
+    return out
+
+
 def main(argv):
     named = {}
-    for flag in ("--source", "--analysis", "--recombine", "--blender-recombine"):
+    for flag in ("--source", "--analysis", "--recombine", "--blender-recombine", "--spherical"):
         if flag in argv:
             i = argv.index(flag)
             named[flag] = argv[i + 1]
@@ -217,6 +238,11 @@ def main(argv):
               "light planes (2.52 M triangles, 448 parts) in the engine; 204 airliners into 250 light planes "
               "(2.5 M triangles each, one object each) in Blender.", ""]
     lines += recombine_table(recombine, blender_recombine)
+    lines += ["", "### Spherical blend against seed 000 §7", "",
+              "**Engine** (`bench/bench_spherical`, C++ Release, one call = the whole sequence of K = 6 keys; median of "
+              "3 repetitions, ms; inverted = inverted triangles of every embedding and every M_c, exact predicates). "
+              "The paper: 170 s for its plane pair (7 and 11 parts, about 710 and 560 vertices per part).", ""]
+    lines += spherical_table(named.get("--spherical"))
     print("\n".join(lines))
 
 
