@@ -43,7 +43,7 @@ std::vector<PartPoints> part_points(const RowMatrixX3d& V, const Triangulation& 
 }  // namespace
 
 PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options,
-                          const Progress& progress, double from, double to) {  // `to`: the caller's next report
+                          const Progress& progress, double preprocess_at, double match_at) {
     if (options.samples_per_part < 1)
         throw InvalidInput("samples_per_part is " + std::to_string(options.samples_per_part) + "; it must be at least 1");
     if (!(options.sample_spacing > 0.0) || !std::isfinite(options.sample_spacing))
@@ -57,7 +57,7 @@ PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOp
     PreparedPair pair;
 
     // §3 preprocessing: size unitization and orientation normalization.
-    progress.report(from, "preprocess");
+    progress.report(preprocess_at, "preprocess");
     auto t0 = Clock::now();
     pair.source_triangles = triangulate(source);
     pair.target_triangles = triangulate(target);
@@ -74,7 +74,7 @@ PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOp
     pair.ms_preprocess = ms_since(t0);
 
     // §4 part matching.
-    progress.report(from + 0.3 * (to - from), "match parts");
+    progress.report(match_at, "match parts");
     t0 = Clock::now();
     pair.matching = match_parts(
         part_points(pair.source_vertices, pair.source_triangles, pair.source_parts, pair.source_moments, options,

@@ -40,9 +40,9 @@ struct PreparedPair {
     double ms_preprocess = 0, ms_match = 0;
 };
 
-/// Validates `options` (InvalidInput naming the bad value), then aligns, splits and matches.
-/// Reports progress from `from` on, short of `to` (the caller's next stage).
+/// Validates `options` (InvalidInput naming the bad value), then aligns, splits and matches,
+/// reporting the stages "preprocess" and "match parts" at the given fractions.
 PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options,
-                          const Progress& progress, double from = 0.0, double to = 0.3);
+                          const Progress& progress, double preprocess_at = 0.0, double match_at = 0.1);
 
 }  // namespace shapeblend

@@ -51,7 +51,7 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     check_weights(options.weights);
     VertexBlendResult result;
     VertexBlendReport& report = result.report;
-    PreparedPair pair = prepare_pair(source, target, options, progress, 0.0, 0.3);
+    PreparedPair pair = prepare_pair(source, target, options, progress, 0.0, 0.1);
     report.alignment = pair.alignment;
     report.matching = pair.matching;
     report.blended_parts = pair.blended_parts;

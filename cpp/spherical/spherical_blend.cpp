@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <future>
 #include <limits>
 #include <numeric>
@@ -59,10 +60,15 @@ SphericalPart embed_part(const PartMesh& part, const PartFrame& frame, const Vec
     try {
         try {
             check_closed_genus0(s.mesh.vertices, s.mesh.triangles);
-        } catch (const Unsupported&) {
-            if (!options.fill_holes) throw;
-            s.mesh = close_holes(part.vertices, part.triangles, options.hole_filling);  // open? then closed, and again
-            if (s.mesh.holes == 0) throw;
+        } catch (const Unsupported&) {  // open? then closed and checked again; else this reason stands
+            const std::exception_ptr reason = std::current_exception();
+            if (!options.fill_holes) std::rethrow_exception(reason);
+            try {
+                s.mesh = close_holes(part.vertices, part.triangles, options.hole_filling);
+            } catch (const InvalidInput&) {  // a degenerate triangle, say: the check said so first
+                std::rethrow_exception(reason);
+            }
+            if (s.mesh.holes == 0) std::rethrow_exception(reason);
             check_closed_genus0(s.mesh.vertices, s.mesh.triangles);
         }
     } catch (const Unsupported& e) {
@@ -198,7 +204,7 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
     check_weights(options.weights);
     SphericalBlendResult result;
     SphericalBlendReport& report = result.report;
-    const PreparedPair pair = prepare_pair(source, target, options, progress, 0.0, 0.1);
+    const PreparedPair pair = prepare_pair(source, target, options, progress, 0.0, 0.05);
     report.alignment = pair.alignment;
     report.matching = pair.matching;
     report.blended_parts = pair.blended_parts;

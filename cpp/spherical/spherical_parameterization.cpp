@@ -93,8 +93,6 @@ double spherical_area(const Vector3& a, const Vector3& b, const Vector3& c) {
 
 Vector3 row(const RowMatrixX3d& M, int i) { return M.row(i).transpose(); }
 
-std::uint64_t key(int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); }
-
 /// Working state: positions on the sphere and, per vertex, its alive incident faces.
 struct SphereMesh {
     RowMatrixX3d X;                      // #V×3 unit vectors (rows of removed vertices unused)
@@ -203,8 +201,7 @@ struct SphereMesh {
                 const P3 x = at(X, v);
                 const P3 target = area_step(v);
                 if (target.x == x.x && target.y == x.y && target.z == x.z) continue;
-                if (bad_faces(v, x) > 0) continue;
-                double t = 1.0;
+                double t = 1.0;  // (a ring that is not valid yet may only become valid: no check of x needed)
                 for (int attempt = 0; attempt < 5; ++attempt, t *= 0.5) {
                     const P3 p = attempt == 0 ? target : normalized(x + t * (target - x));
                     if (bad_faces(v, p, 0) == 0) {
@@ -432,18 +429,38 @@ void check_closed_genus0(const RowMatrixX3d& V, const RowMatrixX3i& T) {
         if (!used[static_cast<std::size_t>(i)])
             throw Unsupported("vertex " + std::to_string(i) +
                               " belongs to no triangle; remove unreferenced vertices before the spherical method");
-    // directed edges: each exactly once, each with its twin (closed, edge-manifold, oriented)
-    std::unordered_map<std::uint64_t, int> corner;  // directed edge a->b -> 3 f + (corner of a)
-    corner.reserve(static_cast<std::size_t>(3 * m));
+    // directed edges a->b grouped by a (counting sort): each exactly once, each with its twin
+    // (closed, edge-manifold, oriented)
+    std::vector<int> first(static_cast<std::size_t>(n) + 1, 0), to(static_cast<std::size_t>(3 * m)),
+        corner_of(static_cast<std::size_t>(3 * m));
     for (int f = 0; f < m; ++f)
-        for (int k = 0; k < 3; ++k)
-            if (!corner.emplace(key(T(f, k), T(f, (k + 1) % 3)), 3 * f + k).second)
-                throw Unsupported("edge (" + std::to_string(T(f, k)) + ", " + std::to_string(T(f, (k + 1) % 3)) +
-                                  ") is used twice in the same direction: the mesh is non-manifold or not "
-                                  "consistently oriented; the spherical method needs a closed manifold genus-0 mesh");
+        for (int k = 0; k < 3; ++k) ++first[static_cast<std::size_t>(T(f, k)) + 1];
+    for (int i = 0; i < n; ++i) first[static_cast<std::size_t>(i) + 1] += first[static_cast<std::size_t>(i)];
+    {
+        std::vector<int> cursor(first.begin(), first.end() - 1);
+        for (int f = 0; f < m; ++f)
+            for (int k = 0; k < 3; ++k) {
+                const int slot = cursor[static_cast<std::size_t>(T(f, k))]++;
+                to[static_cast<std::size_t>(slot)] = T(f, (k + 1) % 3);
+                corner_of[static_cast<std::size_t>(slot)] = 3 * f + k;  // directed edge a->b -> 3 f + (corner of a)
+            }
+    }
+    const auto corner = [&](int a, int b) {  // the corner of a whose edge runs a->b, or -1
+        for (int i = first[static_cast<std::size_t>(a)]; i < first[static_cast<std::size_t>(a) + 1]; ++i)
+            if (to[static_cast<std::size_t>(i)] == b) return corner_of[static_cast<std::size_t>(i)];
+        return -1;
+    };
+    for (int a = 0; a < n; ++a)
+        for (int i = first[static_cast<std::size_t>(a)]; i < first[static_cast<std::size_t>(a) + 1]; ++i)
+            for (int j = first[static_cast<std::size_t>(a)]; j < i; ++j)
+                if (to[static_cast<std::size_t>(i)] == to[static_cast<std::size_t>(j)])
+                    throw Unsupported("edge (" + std::to_string(a) + ", " + std::to_string(to[static_cast<std::size_t>(i)]) +
+                                      ") is used twice in the same direction: the mesh is non-manifold or not "
+                                      "consistently oriented; the spherical method needs a closed manifold genus-0 mesh");
     int boundary = 0;
-    for (const auto& [e, c] : corner)
-        if (!corner.contains(key(static_cast<int>(e & 0xffffffffu), static_cast<int>(e >> 32)))) ++boundary;
+    for (int a = 0; a < n; ++a)
+        for (int i = first[static_cast<std::size_t>(a)]; i < first[static_cast<std::size_t>(a) + 1]; ++i)
+            if (corner(to[static_cast<std::size_t>(i)], a) < 0) ++boundary;
     if (boundary > 0)
         throw Unsupported("the mesh is not closed: " + std::to_string(boundary) +
                           " boundary edges; fill its holes before the spherical method");
@@ -458,7 +475,7 @@ void check_closed_genus0(const RowMatrixX3d& V, const RowMatrixX3i& T) {
             seen[static_cast<std::size_t>(c)] = 1;
             const int f = c / 3, k = c % 3;
             const int b = T(f, (k + 1) % 3);
-            const int g = corner.at(key(b, v)) / 3;  // face across edge v-b holds b->v
+            const int g = corner(b, v) / 3;  // face across edge v-b holds b->v
             int kv = 0;
             while (T(g, kv) != v) ++kv;
             c = 3 * g + kv;
