@@ -451,18 +451,19 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
     for (std::size_t k = 0; k < options.weights.size(); ++k) {
         const double w = options.weights[k];
         Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(vertex_count) * k, vertex_count, 3);
-        // the source vertices at w, for the re-linking (a vertex shared by parts: the mean)
-        moved = Vs;
-        for (std::size_t i = 0; i < pair.blended_parts.size(); ++i) {
-            const Part& part = source_parts[pair.blended_parts[i]];
-            for (std::size_t j = 0; j < part.vertices.size(); ++j) {
-                const int v = part.vertices[j];
-                moved.row(v) += w * (geometry[i].source_average.row(static_cast<Eigen::Index>(j)) - Vs.row(v)) / part_uses[v];
+        std::vector<Vector3> translation(source_parts.size(), Vector3::Zero());
+        if (!report.relinking.connections.empty() && w > 0.0) {
+            // the source vertices at w, for the re-linking (a vertex shared by parts: the mean)
+            moved = Vs;
+            for (std::size_t i = 0; i < pair.blended_parts.size(); ++i) {
+                const Part& part = source_parts[pair.blended_parts[i]];
+                for (std::size_t j = 0; j < part.vertices.size(); ++j) {
+                    const int v = part.vertices[j];
+                    moved.row(v) += w * (geometry[i].source_average.row(static_cast<Eigen::Index>(j)) - Vs.row(v)) / part_uses[v];
+                }
             }
+            translation = relink_translations(report.relinking, moved, w, source.part_count());
         }
-        const std::vector<Vector3> translation = !report.relinking.connections.empty() && w > 0.0
-                                                     ? relink_translations(report.relinking, moved, w, source.part_count())
-                                                     : std::vector<Vector3>(source_parts.size(), Vector3::Zero());
         const double scale = (1.0 - w) * ps.scale + w * pt.scale;
         const Vector3 centre = report.alignment.mode == AlignmentMode::World ? Vector3((1.0 - w) * ps.centre + w * pt.centre)
                                                                              : ps.centre;
@@ -473,13 +474,17 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
                 out = geometry[block.pair].source_world.cast<float>();
                 continue;
             }
+            const Vector3 moved_by = block.mover >= 0 ? translation[block.mover] : Vector3::Zero();
+            if (block.kind == Block::Combined) {  // eq. 10 (w = 0 the source), moved and placed in one pass
+                const PairGeometry& g = geometry[block.pair];
+                out = ((g.source * ((1.0 - w) * scale) + g.target * (w * scale)).rowwise() +
+                       (centre + scale * moved_by).transpose()).cast<float>();
+                continue;
+            }
             positions.resize(block.count, 3);
             switch (block.kind) {
-                case Block::Combined: {
-                    const PairGeometry& g = geometry[block.pair];
-                    positions = (1.0 - w) * g.source + w * g.target;  // eq. 10 (w = 0 the source)
+                case Block::Combined:  // written above
                     break;
-                }
                 case Block::SourcePart:
                     for (int j = 0; j < block.count; ++j) {
                         const int v = part.vertices[j];
@@ -497,7 +502,7 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
                     break;
                 }
             }
-            if (block.mover >= 0) positions.rowwise() += translation[block.mover].transpose();
+            positions.rowwise() += moved_by.transpose();
             if (w == 0.0 && block.kind == Block::SourcePart) {
                 for (int j = 0; j < block.count; ++j) out.row(j) = source.vertices.row(part.vertices[j]).cast<float>();
                 continue;

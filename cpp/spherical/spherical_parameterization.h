@@ -10,7 +10,8 @@ namespace shapeblend {
 
 /// Options of spherical_parameterization. Defaults: the paper's 50 relaxation sweeps; the
 /// coarse-to-fine numbers are the ones NOTES.md recommends; the smoothing ones were measured on
-/// ../shared/data/organic (area_floor 0: min det 4e-8 on man, 0.3: 1.5e-5, 1: 2e-5 with less area fidelity).
+/// ../shared/data/organic (area_floor 0: min det 4e-8 on man, 0.3: 1.5e-5, 1: 2e-5 with less area fidelity,
+/// with 20 final sweeps).
 struct SphericalOptions {
     int relaxation_sweeps = 50;    ///< sweeps of eq. 8–9 (uniform weights 1/|i*|, re-normalized; paper: 50) of the
                                    ///< paper path (and of coarse to fine with final_uniform_relaxation)
@@ -23,7 +24,8 @@ struct SphericalOptions {
     double level_growth = 1.5;     ///< vertex-count ratio between two refinement levels (NOTES.md: 1.25–2)
     int level_sweeps = 4;          ///< safe smoothing sweeps after each refinement level
     bool area_weighted_levels = true;  ///< level sweeps are area-equalizing (else uniform eq. 8–9 moves)
-    int final_area_sweeps = 20;    ///< safe area-equalizing sweeps on the full mesh at the end
+    int final_area_sweeps = 10;    ///< safe area-equalizing sweeps on the full mesh at the end (measured on man:
+                                   ///< 20 sweeps min det 1.5e-5 in 0.44 s, 10: 1.2e-5 in 0.26 s, 5: 2.8e-7)
     double area_floor = 0.3;       ///< target area of a face = its 3D area + area_floor × the mean face area
     bool final_uniform_relaxation = false;  ///< coarse-to-fine: also run `relaxation_sweeps` safe uniform sweeps
                                             ///< at the end, before the area sweeps (off: they shrink limbs)
@@ -88,7 +90,7 @@ SphericalCheck check_spherical_embedding(const RowMatrixX3d& S, const RowMatrixX
 ///    3D area + area_floor × mean; every move is re-checked exactly (halved, then rejected), so a valid
 ///    state stays valid. The paper's uniform eq. 8–9 sweeps (`relaxation_sweeps`) are what the paper
 ///    path runs; after coarse to fine they run only with final_uniform_relaxation, because they shrink
-///    long limbs geometrically (measured on man: min det 1.5e-5 without them, 9e-8 with them; the
+///    long limbs geometrically (measured on man, 20 final sweeps: min det 1.5e-5 without them, 9e-8 with them; the
 ///    former all-uniform pipeline, uniform level and final sweeps, ended at ~1e-17 on camel and man).
 ///    Should the final check fail (a local repair around a numerically empty kernel can leave a
 ///    double cover), coarse to fine runs again with twice the sweeps (at most twice).
