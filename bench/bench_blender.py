@@ -12,11 +12,12 @@ airliner, the sizes of seed 000 §7), built as one mesh object each (parts = loo
 real pair from ../shared/data/planes (or $SHAPEBLEND_DATA/planes) imported with
 bpy.ops.wm.obj_import into one collection each (parts = objects), skipped with a note when the
 folder is absent. Every run calls the operator with key_count=6 (4 in-betweens) and removes the
-result afterwards. Per run it records:
+result afterwards; the sample pair also with method='SPHERICAL' (seed 000 §5.2). Per run it records:
     read     mesh_io.read_model for source + target (evaluated meshes -> Shape, joining objects)
     engine   sequence.report["timings_ms"]["total"] (the C++ engine's own clock)
     morph    the Python call shapeblend.morph(...) around the engine (adds binding and numpy copies)
-    write    shape_keys.write_morph_object (new object, shape keys, driver)
+    write    shape_keys.write_morph_object, or write_recombined_object for SPHERICAL (new object, shape
+             keys, driver; SPHERICAL: also the combined mesh, its materials and both models' UVs)
     other    operator - read - morph - write: the rest of execute() and bpy.ops' own overhead (it
              updates the view layer, i.e. evaluates the depsgraph, before and after every call)
     operator the whole bpy.ops.shapeblend.morph call
@@ -115,16 +116,16 @@ def remove_object_and_data(ob):
         bpy.data.meshes.remove(mesh)  # its shape keys go with it
 
 
-def run_case(label: str, source: str, target: str, runs: int) -> dict:
+def run_case(label: str, source: str, target: str, runs: int, method: str = 'VERTEX_BLEND') -> dict:
     from shapeblend import mesh_io, ops, shape_keys
     probe = Probe([(mesh_io, "read_model", "read"), (shape_keys, "write_morph_object", "write"),
-                   (ops, "morph", "morph")])
+                   (shape_keys, "write_recombined_object", "write"), (ops, "morph", "morph")])
     records, info = [], {}
     for run in range(runs + 1):  # run 0 is the warm-up ("first")
         before = set(bpy.data.objects)
         with probe:
             start = time.perf_counter()
-            result = bpy.ops.shapeblend.morph(source=source, target=target, key_count=6)
+            result = bpy.ops.shapeblend.morph(source=source, target=target, key_count=6, method=method)
             operator_ms = 1000.0 * (time.perf_counter() - start)
         if result != {'FINISHED'}:
             fail(f"{label}: the operator returned {result}")
@@ -212,6 +213,7 @@ def main():
     results = []
     source, target = build_sample_pair()
     results.append(run_case("sample light_plane→airliner", source, target, options["runs"]))
+    results.append(run_case("sample light_plane→airliner, SPHERICAL", source, target, options["runs"], 'SPHERICAL'))
 
     data = os.environ.get("SHAPEBLEND_DATA") or os.path.join(REPO, os.pardir, "shared", "data")
     planes = os.path.normpath(os.path.join(data, "planes"))

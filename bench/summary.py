@@ -91,7 +91,8 @@ def blender_table(path: str | None) -> list[str]:
         return ["(the Blender benchmark did not run or wrote no results)"]
     with open(path) as fh:
         data = json.load(fh)
-    out = [f"Blender {data.get('blender', '?')}, `bpy.ops.shapeblend.morph(key_count=6)`; median (min) of "
+    out = [f"Blender {data.get('blender', '?')}, `bpy.ops.shapeblend.morph(key_count=6)` (the vertex blend unless "
+           f"the case says SPHERICAL); median (min) of "
            f"{data['results'][0]['runs'] if data.get('results') else '?'} runs after one warm-up run, ms.", "",
            "| case | vertices src → tgt | parts src → tgt | read models | engine | `morph()` call "
            "| write keys | other | **whole operator** | first run |",
@@ -106,7 +107,8 @@ def blender_table(path: str | None) -> list[str]:
     out.append(f"| seed 000 §7 (engine only, no host application) | ≈{PAPER_VERTICES[0]} → ≈{PAPER_VERTICES[1]} "
                f"| 7 → 11 | — | {PAPER['total']:.0f} | — | — | — | — | — |")
     out += ["", "read = `mesh_io.read_model` of both models; engine = the engine's own total; `morph()` call = "
-            "the Python call around it (binding, numpy copies); write = `shape_keys.write_morph_object`; "
+            "the Python call around it (binding, numpy copies); write = `shape_keys.write_morph_object` "
+            "(SPHERICAL: `write_recombined_object`, the combined mesh with both models' UVs); "
             "other = the rest of the operator, mostly `bpy.ops`' view-layer (depsgraph) update before and "
             "after the call."]
     return out

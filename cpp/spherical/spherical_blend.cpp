@@ -31,7 +31,8 @@ struct PartMesh {
 PartMesh part_mesh(const RowMatrixX3d& V, const Triangulation& triangulation, const Part& part) {
     PartMesh m;
     m.vertices.resize(static_cast<Eigen::Index>(part.vertices.size()), 3);
-    for (std::size_t i = 0; i < part.vertices.size(); ++i) m.vertices.row(static_cast<Eigen::Index>(i)) = V.row(part.vertices[i]);
+    for (std::size_t i = 0; i < part.vertices.size(); ++i)
+        m.vertices.row(static_cast<Eigen::Index>(i)) = V.row(part.vertices[i]);
     m.triangles.resize(static_cast<Eigen::Index>(part.triangles.size()), 3);
     for (std::size_t t = 0; t < part.triangles.size(); ++t)
         for (int k = 0; k < 3; ++k) {
@@ -80,7 +81,8 @@ SphericalPart embed_part(const PartMesh& part, const PartFrame& frame, const Vec
     parameterization.centre = c;
     s.embedding = spherical_parameterization(normalized, s.mesh.triangles, parameterization);
     const Vector3 centre = projection_centre(normalized, s.mesh.triangles, c);
-    s.sphere = s.embedding.positions * sphere_rotation(s.embedding.positions, normalized, s.mesh.triangles, centre).transpose();
+    const Matrix3 Q = sphere_rotation(s.embedding.positions, normalized, s.mesh.triangles, centre);
+    s.sphere = s.embedding.positions * Q.transpose();
     return s;
 }
 

@@ -130,6 +130,16 @@ def test_one_to_null_parts_follow_section_7():
     for k, w in enumerate(seq.weights):
         extent = np.ptp(seq.keys[k][chimney_vertices], axis=0).max()
         assert (extent > 0.1) == (w <= 0.5), (w, extent)
+    # the other way round the block is target-only: collapsed for w <= 0.5, itself for w > 0.5
+    back = shapeblend.morph(_shape(target, "egg"), src, method="spherical", weights=[0, 0.5, 0.6, 1.0],
+                            alignment="world", similarity_threshold=0.2)
+    assert back.report["target_only"] == [1] and back.report["source_only"] == []
+    block = np.unique(back.face_indices[np.repeat(np.asarray(back.face_shape) == 1, np.diff(back.face_offsets))])
+    assert len(block) == 8
+    for k, w in enumerate(back.weights):
+        extent = np.ptp(back.keys[k][block], axis=0).max()
+        assert (extent > 0.1) == (w > 0.5), (w, extent)
+    np.testing.assert_allclose(back.keys[-1][block], np.asarray(source.vertices)[back.vertex_index[block]], atol=1e-5)
 
 
 def test_genus_one_part_gets_a_clear_error_or_the_fallback():
@@ -181,6 +191,7 @@ def test_cow_into_camel_and_the_elk_error():
     pair = seq.report["pairs"][0]
     assert pair["source_inverted"] == pair["target_inverted"] == pair["combined_inverted"] == 0
     assert euler_characteristic(seq.face_indices, seq.face_offsets) == 2
-    assert np.array_equal(seq.keys[0][seq.vertex_shape == 0], np.asarray(cow.vertices, np.float32)[seq.vertex_index[seq.vertex_shape == 0]])
+    own = seq.vertex_shape == 0
+    assert np.array_equal(seq.keys[0][own], np.asarray(cow.vertices, np.float32)[seq.vertex_index[own]])
     with pytest.raises(shapeblend.UnsupportedError, match="genus 1"):
         shapeblend.morph(_organic("elk"), cow, method="spherical")
