@@ -109,8 +109,10 @@ def _carry_attributes(mesh, sequence, reads, indices, offsets):
         mesh.attributes.new(attribute, 'INT', 'FACE').data.foreach_set("value", values.astype(np.int32))
 
 
-#: Face attribute of a combined (spherical) object: the target face each face lies in (-1: none).
+#: Face attributes of a combined (spherical) object: the target face each face lies in and its material
+#: slot in the result (-1: none); the material index itself is the source face's.
 TARGET_FACE_ATTRIBUTE = "shapeblend_target_face"
+TARGET_MATERIAL_ATTRIBUTE = "shapeblend_target_material"
 #: Blender's limit of UV maps per mesh (the source's come first).
 MAX_UV_MAPS = 8
 
@@ -120,7 +122,7 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
     (each face the source face's, else the target face's), smooth shading likewise, every UV map of
     the source by name and every UV map of the target as "<name>.target" (issue 5: the target's UVs as a
     second map), interpolated with the corners' barycentric weights; SHAPE/FACE_ATTRIBUTE and
-    TARGET_FACE_ATTRIBUTE."""
+    TARGET_FACE/MATERIAL_ATTRIBUTE."""
     first_corner = np.asarray(sequence.face_offsets[:-1], dtype=np.int64)
     material = np.zeros(len(first_corner), dtype=np.int32)
     smooth = np.zeros(len(first_corner), dtype=bool)
@@ -135,9 +137,9 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
             mesh.materials.append(slot)
         face_of_face = face[first_corner]  # a face's corners all lie in one input face
         here = (face_of_face >= 0) & ~decided
-        values = np.empty(len(read.mesh.polygons), dtype=np.int32)
-        read.mesh.polygons.foreach_get("material_index", values)
-        material[here] = base + values[face_of_face[here]]
+        slots = np.empty(len(read.mesh.polygons), dtype=np.int32)
+        read.mesh.polygons.foreach_get("material_index", slots)
+        material[here] = base + slots[face_of_face[here]]
         flags = np.empty(len(read.mesh.polygons), dtype=bool)
         read.mesh.polygons.foreach_get("use_smooth", flags)
         smooth[here] = flags[face_of_face[here]]
@@ -150,9 +152,12 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
             uv = np.einsum("ck,ckd->cd", weight, values.reshape(-1, 2)[loops])
             uv[~known] = 0.0
             uv_maps.setdefault(layer.name if s == 0 else f"{layer.name}.target", uv)
-        if s == 1:
+        if s == 1:  # where each face lies in the target, and that face's material (a slot of the result)
             mesh.attributes.new(TARGET_FACE_ATTRIBUTE, 'INT', 'FACE').data.foreach_set(
                 "value", face_of_face.astype(np.int32))
+            target_material = np.where(face_of_face >= 0, base + slots[np.maximum(face_of_face, 0)], -1)
+            mesh.attributes.new(TARGET_MATERIAL_ATTRIBUTE, 'INT', 'FACE').data.foreach_set(
+                "value", target_material.astype(np.int32))
     mesh.polygons.foreach_set("material_index", material)
     mesh.polygons.foreach_set("use_smooth", smooth)
     for name, values in list(uv_maps.items())[:MAX_UV_MAPS]:

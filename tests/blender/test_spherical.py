@@ -59,6 +59,9 @@ def test_combined_mesh_carries_both_models_materials_and_uvs(box_and_ball):
     material = np.empty(len(ob.data.polygons), dtype=np.int32)
     ob.data.polygons.foreach_get("material_index", material)
     assert (material == 0).all()  # every face lies in a source face
+    target_material = np.empty(len(ob.data.polygons), dtype=np.int32)
+    ob.data.attributes[shape_keys.TARGET_MATERIAL_ATTRIBUTE].data.foreach_get("value", target_material)
+    assert (target_material == 1).all()  # and in a target face, whose material is the result's slot 1
     keys = [helpers.key_vertices(block) for block in ob.data.shape_keys.key_blocks]
     assert len(keys) == 5
     loops = np.array([loop.vertex_index for loop in ob.data.loops])
