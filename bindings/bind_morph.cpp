@@ -27,22 +27,8 @@ py::dict report_dict(const Shape& source, const Shape& target, const VertexBlend
         deviations.append(item);
     }
 
-    py::dict timings;
-    timings["preprocess"] = r.ms_preprocess;
-    timings["match"] = r.ms_match;
-    timings["correspond"] = r.ms_correspond;
-    timings["relink"] = r.ms_relink;
-    timings["keys"] = r.ms_keys;
-    timings["total"] = r.ms_total;
-
-    py::dict report;
-    report["method"] = "vertex_blend";
-    report["alignment"] = alignment_dict(r.alignment);
-    report["matching"] = matching_dict(source, target, r.matching);
-    report["blended_parts"] = labels_of(source, r.blended_parts);
+    py::dict report = pair_report_dict(source, target, r, "vertex_blend", {{"correspond", r.ms_correspond}});
     report["deviations"] = deviations;
-    report["relinking"] = relinking_dict(source, r.relinking);
-    report["timings_ms"] = timings;
     return report;
 }
 
@@ -58,10 +44,7 @@ void bind_morph(py::module_& m) {
             VertexBlendOptions options;
             options.weights = std::move(weights);
             set_pair_options(options, source, alignment, max_rotation_degrees, similarity_threshold, samples_per_part,
-                             blend_parts, seed);
-            options.relink = relink;
-            options.relinking.basic_part = parse_basic_part(basic_part);
-            options.relinking.set_tolerance = set_tolerance;
+                             blend_parts, relink, basic_part, set_tolerance, seed);
             ProgressCallback callback = progress_callback(progress);
             VertexBlendResult result;
             {

@@ -38,24 +38,11 @@ py::dict report_dict(const Shape& source, const Shape& target, const SphericalBl
         d["overlay_ms"] = p.ms_overlay;
         pairs.append(d);
     }
-    py::dict timings;
-    timings["preprocess"] = r.ms_preprocess;
-    timings["match"] = r.ms_match;
-    timings["parameterize"] = r.ms_parameterize;
-    timings["overlay"] = r.ms_overlay;
-    timings["relink"] = r.ms_relink;
-    timings["keys"] = r.ms_keys;
-    timings["total"] = r.ms_total;
-    py::dict report;
-    report["method"] = "spherical";
-    report["alignment"] = alignment_dict(r.alignment);
-    report["matching"] = matching_dict(source, target, r.matching);
-    report["blended_parts"] = labels_of(source, r.blended_parts);
+    py::dict report = pair_report_dict(source, target, r, "spherical",
+                                       {{"parameterize", r.ms_parameterize}, {"overlay", r.ms_overlay}});
     report["pairs"] = pairs;
     report["source_only"] = labels_of(source, r.source_only);
     report["target_only"] = labels_of(target, r.target_only);
-    report["relinking"] = relinking_dict(source, r.relinking);
-    report["timings_ms"] = timings;
     return report;
 }
 
@@ -102,10 +89,7 @@ void bind_spherical(py::module_& m) {
             SphericalBlendOptions options;
             options.weights = std::move(weights);
             set_pair_options(options, source, alignment, max_rotation_degrees, similarity_threshold, samples_per_part,
-                             blend_parts, seed);
-            options.relink = relink;
-            options.relinking.basic_part = parse_basic_part(basic_part);
-            options.relinking.set_tolerance = set_tolerance;
+                             blend_parts, relink, basic_part, set_tolerance, seed);
             options.normalize_parts = normalize_parts;
             options.fill_holes = fill_holes;
             options.vertex_blend_fallback = vertex_blend_fallback;

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <initializer_list>
+#include <utility>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -94,11 +96,15 @@ inline py::list labels_of(const Shape& shape, const std::vector<int>& ids) {
 /// The part-pair morphs' common options (PairOptions) from the binding's keyword arguments.
 inline void set_pair_options(PairOptions& options, const Shape& source, const std::string& alignment,
                              double max_rotation_degrees, double similarity_threshold, int samples_per_part,
-                             const std::optional<std::vector<std::int64_t>>& blend_parts, std::uint64_t seed) {
+                             const std::optional<std::vector<std::int64_t>>& blend_parts, bool relink,
+                             const std::string& basic_part, double set_tolerance, std::uint64_t seed) {
     options.alignment = alignment_options(alignment, max_rotation_degrees, seed);
     options.matching.similarity_threshold = similarity_threshold;
     options.samples_per_part = samples_per_part;
     if (blend_parts) options.blend_parts = ids_of_labels(source, *blend_parts);
+    options.relink = relink;
+    options.relinking.basic_part = parse_basic_part(basic_part);
+    options.relinking.set_tolerance = set_tolerance;
     options.seed = seed;
 }
 
@@ -128,6 +134,28 @@ inline py::dict relinking_dict(const Shape& source, const RelinkPlan& plan) {
     relinking["basic_part"] = plan.connections.empty() ? py::object(py::none()) : py::int_(source.part_labels[plan.basic_part]);
     relinking["connections"] = connections;
     return relinking;
+}
+
+/// The report of a part-pair morph: method, alignment, matching, blended_parts, relinking and
+/// timings_ms (preprocess, match, then the method's own `stages`, relink, keys, total); the caller
+/// adds the method's own entries.
+inline py::dict pair_report_dict(const Shape& source, const Shape& target, const PairReport& r, const char* method,
+                                 std::initializer_list<std::pair<const char*, double>> stages) {
+    py::dict timings;
+    timings["preprocess"] = r.ms_preprocess;
+    timings["match"] = r.ms_match;
+    for (const auto& [name, ms] : stages) timings[name] = ms;
+    timings["relink"] = r.ms_relink;
+    timings["keys"] = r.ms_keys;
+    timings["total"] = r.ms_total;
+    py::dict report;
+    report["method"] = method;
+    report["alignment"] = alignment_dict(r.alignment);
+    report["matching"] = matching_dict(source, target, r.matching);
+    report["blended_parts"] = labels_of(source, r.blended_parts);
+    report["relinking"] = relinking_dict(source, r.relinking);
+    report["timings_ms"] = timings;
+    return report;
 }
 
 /// weights (K,), keys (K, N, 3) float32, the polygons and the vertex/face origins (numpy, no copy).

@@ -42,7 +42,7 @@ std::vector<PartPoints> part_points(const RowMatrixX3d& V, const Triangulation& 
 
 }  // namespace
 
-PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options,
+PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options, PairReport& report,
                           const Progress& progress, double preprocess_at, double match_at) {
     if (options.samples_per_part < 1)
         throw InvalidInput("samples_per_part is " + std::to_string(options.samples_per_part) + "; it must be at least 1");
@@ -63,32 +63,32 @@ PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOp
     pair.target_triangles = triangulate(target);
     const ShapeFrame source_frame = shape_frame(source, pair.source_triangles);
     const ShapeFrame target_frame = shape_frame(target, pair.target_triangles);
-    pair.alignment = align_pair(source, pair.source_triangles, source_frame, target, pair.target_triangles,
+    report.alignment = align_pair(source, pair.source_triangles, source_frame, target, pair.target_triangles,
                                 target_frame, options.alignment);
-    pair.source_vertices = pair.alignment.source.apply(source.vertices);
-    pair.target_vertices = pair.alignment.target.apply(target.vertices);
+    pair.source_vertices = report.alignment.source.apply(source.vertices);
+    pair.target_vertices = report.alignment.target.apply(target.vertices);
     pair.source_parts = split_parts(source, pair.source_triangles);
     pair.target_parts = split_parts(target, pair.target_triangles);
     pair.source_moments = part_moments(pair.source_vertices, pair.source_triangles, pair.source_parts);
     pair.target_moments = part_moments(pair.target_vertices, pair.target_triangles, pair.target_parts);
-    pair.ms_preprocess = ms_since(t0);
+    report.ms_preprocess = ms_since(t0);
 
     // §4 part matching.
     progress.report(match_at, "match parts");
     t0 = Clock::now();
-    pair.matching = match_parts(
+    report.matching = match_parts(
         part_points(pair.source_vertices, pair.source_triangles, pair.source_parts, pair.source_moments, options,
                     options.seed),
         part_points(pair.target_vertices, pair.target_triangles, pair.target_parts, pair.target_moments, options,
                     options.seed + 0x9e3779b97f4a7c15ULL),
         options.matching);
-    pair.ms_match = ms_since(t0);
+    report.ms_match = ms_since(t0);
 
     // §7: which matched pairs blend.
     std::vector<char> selected(pair.source_parts.size(), options.blend_parts.empty() ? 1 : 0);
     for (const int p : options.blend_parts) selected[p] = 1;
     for (std::size_t p = 0; p < pair.source_parts.size(); ++p)
-        if (selected[p] && pair.matching.target_of_source[p] >= 0) pair.blended_parts.push_back(static_cast<int>(p));
+        if (selected[p] && report.matching.target_of_source[p] >= 0) report.blended_parts.push_back(static_cast<int>(p));
     return pair;
 }
 

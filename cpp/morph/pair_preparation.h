@@ -8,12 +8,13 @@
 #include "core/geometry.h"
 #include "core/progress.h"
 #include "core/shape.h"
+#include "layout/relink.h"
 #include "matching/alignment.h"
 #include "matching/part_matching.h"
 
 namespace shapeblend {
 
-/// Options shared by the part-pair morphs (vertex blend, spherical blend).
+/// Options shared by the part-pair morphs (vertex blend, spherical blend): §3, §4, §6, §7.
 struct PairOptions {
     AlignmentOptions alignment;  ///< §3 preprocessing and DESIGN.md placement
     MatchingOptions matching;    ///< θ of §4
@@ -25,24 +26,33 @@ struct PairOptions {
     /// §7 partial blends: source part ids (0-based, as in Shape::part_labels order) that blend;
     /// empty = every matched part. Other parts are kept as they are (and re-linked).
     std::vector<int> blend_parts;
+    bool relink = true;          ///< §6
+    RelinkOptions relinking;
     std::uint64_t seed = 0;      ///< for the surface samples
 };
 
-/// A source/target pair in the common normalized space, split into parts and matched.
+/// What every part-pair morph reports of the stages they share (each method's report extends it).
+struct PairReport {
+    PairAlignment alignment;
+    PartMatching matching;
+    std::vector<int> blended_parts;  ///< matched source part ids selected by blend_parts (ascending)
+    RelinkPlan relinking;            ///< §6, planned by the morph
+    double ms_preprocess = 0, ms_match = 0, ms_relink = 0, ms_keys = 0, ms_total = 0;
+};
+
+/// A source/target pair in the common normalized space, split into parts (the alignment and the
+/// matching are in the PairReport).
 struct PreparedPair {
     Triangulation source_triangles, target_triangles;
-    PairAlignment alignment;
     RowMatrixX3d source_vertices, target_vertices;  ///< #V×3 of each, normalized (alignment applied)
     std::vector<Part> source_parts, target_parts;
     std::vector<SurfaceMoments> source_moments, target_moments;  ///< per part, normalized coordinates
-    PartMatching matching;
-    std::vector<int> blended_parts;  ///< matched source part ids selected by blend_parts (ascending)
-    double ms_preprocess = 0, ms_match = 0;
 };
 
 /// Validates `options` (InvalidInput naming the bad value), then aligns, splits and matches,
+/// writing alignment, matching, blended_parts, ms_preprocess and ms_match of `report` and
 /// reporting the stages "preprocess" and "match parts" at the given fractions.
-PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options,
+PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options, PairReport& report,
                           const Progress& progress, double preprocess_at = 0.0, double match_at = 0.1);
 
 }  // namespace shapeblend

@@ -51,12 +51,7 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     check_weights(options.weights);
     VertexBlendResult result;
     VertexBlendReport& report = result.report;
-    PreparedPair pair = prepare_pair(source, target, options, progress, 0.0, 0.1);
-    report.alignment = pair.alignment;
-    report.matching = pair.matching;
-    report.blended_parts = pair.blended_parts;
-    report.ms_preprocess = pair.ms_preprocess;
-    report.ms_match = pair.ms_match;
+    const PreparedPair pair = prepare_pair(source, target, options, report, progress, 0.0, 0.1);
     const RowMatrixX3d& Vs = pair.source_vertices;
     const RowMatrixX3d& Vt = pair.target_vertices;
     const Triangulation& source_triangles = pair.source_triangles;

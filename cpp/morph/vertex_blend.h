@@ -15,8 +15,6 @@ namespace shapeblend {
 
 struct VertexBlendOptions : PairOptions {
     std::vector<double> weights = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};  ///< the paper's k values (§7)
-    bool relink = true;          ///< §6
-    RelinkOptions relinking;
 };
 
 /// Per matched part: how close its w = 1 vertices come to the reference part.
@@ -25,13 +23,9 @@ struct PartDeviation {
     double max_distance = 0.0, mean_distance = 0.0;  ///< world units (target scale)
 };
 
-struct VertexBlendReport {
-    PairAlignment alignment;
-    PartMatching matching;
-    std::vector<int> blended_parts;  ///< source part ids that blend (after §7 selection)
+struct VertexBlendReport : PairReport {
     std::vector<PartDeviation> deviations;
-    RelinkPlan relinking;
-    double ms_preprocess = 0, ms_match = 0, ms_correspond = 0, ms_relink = 0, ms_keys = 0, ms_total = 0;
+    double ms_correspond = 0;
 };
 
 struct VertexBlendResult {

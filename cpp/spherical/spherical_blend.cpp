@@ -206,12 +206,7 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
     check_weights(options.weights);
     SphericalBlendResult result;
     SphericalBlendReport& report = result.report;
-    const PreparedPair pair = prepare_pair(source, target, options, progress, 0.0, 0.05);
-    report.alignment = pair.alignment;
-    report.matching = pair.matching;
-    report.blended_parts = pair.blended_parts;
-    report.ms_preprocess = pair.ms_preprocess;
-    report.ms_match = pair.ms_match;
+    const PreparedPair pair = prepare_pair(source, target, options, report, progress, 0.0, 0.05);
     const RowMatrixX3d& Vs = pair.source_vertices;
     const RowMatrixX3d& Vt = pair.target_vertices;
     const std::vector<Part>& source_parts = pair.source_parts;
@@ -225,12 +220,12 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
     // §5.2.1–§5.2.2 per blending pair: normalize, close, parameterize, combine into M_c.
     MorphSequence& sequence = result.sequence;
     sequence.corner_maps.resize(2);
-    std::vector<PairGeometry> geometry(pair.blended_parts.size());
+    std::vector<PairGeometry> geometry(report.blended_parts.size());
     std::vector<int> pair_of(source_parts.size(), -1);
-    std::vector<SphericalOverlay> overlays(pair.blended_parts.size());
-    std::vector<std::array<SphericalPart, 2>> embedded(pair.blended_parts.size());
-    for (std::size_t i = 0; i < pair.blended_parts.size(); ++i) {
-        const int p = pair.blended_parts[i], t = pair.matching.target_of_source[p];
+    std::vector<SphericalOverlay> overlays(report.blended_parts.size());
+    std::vector<std::array<SphericalPart, 2>> embedded(report.blended_parts.size());
+    for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {
+        const int p = report.blended_parts[i], t = report.matching.target_of_source[p];
         pair_of[p] = static_cast<int>(i);
         SphericalPairReport r;
         r.source_part = p, r.target_part = t;
@@ -287,7 +282,7 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
             RowMatrixX3d a_world(sa.mesh.vertices.rows(), 3);
             for (int v = 0; v < sa.mesh.input_vertices; ++v) a_world.row(v) = source.vertices.row(source_parts[p].vertices[v]);
             for (Eigen::Index v = sa.mesh.input_vertices; v < a_world.rows(); ++v)  // hole-filling vertices
-                a_world.row(v) = sa.mesh.vertices.row(v) * pair.alignment.source.scale + pair.alignment.source.centre.transpose();
+                a_world.row(v) = sa.mesh.vertices.row(v) * report.alignment.source.scale + report.alignment.source.centre.transpose();
             g.source_world.resize(nc, 3), g.source.resize(nc, 3), g.target.resize(nc, 3);
             for (int v = 0; v < nc; ++v) {
                 g.source_world.row(v) = point_of(o.in_a[v], sa.mesh.triangles, a_world).transpose();
@@ -298,16 +293,16 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
             g.source_average = g.target.topRows(sa.mesh.input_vertices);
         }
         report.pairs.push_back(std::move(r));
-        progress.report(0.1 + 0.7 * static_cast<double>(i + 1) / static_cast<double>(pair.blended_parts.size()),
+        progress.report(0.1 + 0.7 * static_cast<double>(i + 1) / static_cast<double>(report.blended_parts.size()),
                         "parameterize and combine parts");
     }
 
     // §6 re-linking plan, with each blending pair's w = 1 positions of its source vertices.
     auto t0 = Clock::now();
     std::vector<BlendedPart> blended(source_parts.size());
-    for (std::size_t i = 0; i < pair.blended_parts.size(); ++i) {
-        const int p = pair.blended_parts[i];
-        blended[p] = {pair.matching.target_of_source[p], &source_parts[p].vertices, &geometry[i].source_average};
+    for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {
+        const int p = report.blended_parts[i];
+        blended[p] = {report.matching.target_of_source[p], &source_parts[p].vertices, &geometry[i].source_average};
     }
     if (options.relink && source_parts.size() > 1)
         report.relinking = plan_relinking(Vs, source_parts, Vt, target_parts, blended, options.relinking);
@@ -369,7 +364,7 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
             const SphericalOverlay& o = overlays[static_cast<std::size_t>(i)];
             const SphericalPart& sa = embedded[static_cast<std::size_t>(i)][0];
             const SphericalPart& sb = embedded[static_cast<std::size_t>(i)][1];
-            const int t = pair.matching.target_of_source[p];
+            const int t = report.matching.target_of_source[p];
             block.count = static_cast<int>(o.positions.rows());
             for (int v = 0; v < block.count; ++v) {
                 const bool in_a = v < o.a_vertices, in_b = !in_a && v < o.a_vertices + o.b_vertices;
@@ -395,7 +390,7 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
                            source_parts[p], pair.source_triangles, source_first);
             in_target.get();
         } else {
-            block.kind = i >= 0 ? Block::SourcePart : pair.matching.target_of_source[p] >= 0 ? Block::SourcePart : Block::SourceOnly;
+            block.kind = i >= 0 ? Block::SourcePart : report.matching.target_of_source[p] >= 0 ? Block::SourcePart : Block::SourceOnly;
             const Part& part = source_parts[p];
             block.count = static_cast<int>(part.vertices.size());
             for (std::size_t v = 0; v < part.vertices.size(); ++v) local_of_source[part.vertices[v]] = static_cast<int>(v);
@@ -416,7 +411,7 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
         blocks.push_back(block);
     }
     for (std::size_t q = 0; q < target_parts.size(); ++q) {
-        if (pair.matching.source_of_target[q] >= 0) continue;
+        if (report.matching.source_of_target[q] >= 0) continue;
         report.target_only.push_back(static_cast<int>(q));
         Block block;
         block.kind = Block::TargetOnly, block.part = static_cast<int>(q), block.first = vertex_count;
@@ -426,10 +421,10 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
         double best = std::numeric_limits<double>::infinity();
         block.attachment = centroid_of(Vt, part.vertices);
         for (std::size_t m = 0; m < target_parts.size(); ++m) {
-            if (pair.matching.source_of_target[m] < 0 || target_parts[m].vertices.empty()) continue;
+            if (report.matching.source_of_target[m] < 0 || target_parts[m].vertices.empty()) continue;
             double gap = 0;
             const Vector3 at = attachment_point(Vt, part.vertices, target_parts[m].vertices, options.relinking.set_tolerance, &gap);
-            if (gap < best) best = gap, block.attachment = at, block.mover = pair.matching.source_of_target[m];
+            if (gap < best) best = gap, block.attachment = at, block.mover = report.matching.source_of_target[m];
         }
         for (std::size_t v = 0; v < part.vertices.size(); ++v) local_of_target[part.vertices[v]] = static_cast<int>(v);
         add_part_vertices(1, part);
@@ -457,8 +452,8 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
         if (!report.relinking.connections.empty() && w > 0.0) {
             // the source vertices at w, for the re-linking (a vertex shared by parts: the mean)
             moved = Vs;
-            for (std::size_t i = 0; i < pair.blended_parts.size(); ++i) {
-                const Part& part = source_parts[pair.blended_parts[i]];
+            for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {
+                const Part& part = source_parts[report.blended_parts[i]];
                 for (std::size_t j = 0; j < part.vertices.size(); ++j) {
                     const int v = part.vertices[j];
                     moved.row(v) += w * (geometry[i].source_average.row(static_cast<Eigen::Index>(j)) - Vs.row(v)) / part_uses[v];

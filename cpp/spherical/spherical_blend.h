@@ -23,8 +23,6 @@ struct SphericalBlendOptions : PairOptions {
     /// A pair whose parts are not closed genus-0 meshes (after hole filling) blends by the vertex
     /// blend of §5.1 instead; off: such a pair is an Unsupported error naming the part.
     bool vertex_blend_fallback = false;
-    bool relink = true;                ///< §6
-    RelinkOptions relinking;
     SphericalOptions parameterization;
     OverlayOptions overlay;
     HoleFillingOptions hole_filling;
@@ -46,15 +44,10 @@ struct SphericalPairReport {
     double ms_parameterize = 0.0, ms_overlay = 0.0;
 };
 
-struct SphericalBlendReport {
-    PairAlignment alignment;
-    PartMatching matching;
-    std::vector<int> blended_parts;     ///< source part ids that blend (after §7 selection)
+struct SphericalBlendReport : PairReport {
     std::vector<SphericalPairReport> pairs;
     std::vector<int> source_only, target_only;  ///< one-to-null parts (unmatched), shown for w ≤ 0.5 / w > 0.5
-    RelinkPlan relinking;
-    double ms_preprocess = 0, ms_match = 0, ms_parameterize = 0, ms_overlay = 0, ms_relink = 0, ms_keys = 0,
-           ms_total = 0;
+    double ms_parameterize = 0, ms_overlay = 0;
 };
 
 struct SphericalBlendResult {

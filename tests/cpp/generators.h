@@ -1,7 +1,7 @@
 #pragma once
-/// Tiny analytic meshes for the engine tests: boxes (quads, outward), a table of five boxes,
-/// tetrahedra, subdivided boxes, and helpers to move them. Every generator returns a
-/// shapeblend::Shape built through make_shape, so the tests also exercise the validation.
+/// Tiny analytic meshes for the engine tests: bare triangle meshes (TriMesh), boxes (quads, outward),
+/// a table of five boxes, tetrahedra, subdivided boxes, and helpers to move them. Every Shape
+/// generator builds through make_shape, so the tests also exercise the validation.
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -16,6 +16,23 @@
 #include "core/types.h"
 
 namespace shapeblend::test {
+
+/// A bare triangle mesh (V #V×3, T #T×3), the input of the spherical and hole-filling stages.
+struct TriMesh {
+    RowMatrixX3d V;
+    RowMatrixX3i T;
+};
+
+/// A TriMesh from point and triangle lists.
+inline TriMesh from_lists(const std::vector<Vector3>& pts, const std::vector<std::array<int, 3>>& tris) {
+    TriMesh m;
+    m.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
+    for (std::size_t i = 0; i < pts.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+    m.T.resize(static_cast<Eigen::Index>(tris.size()), 3);
+    for (std::size_t f = 0; f < tris.size(); ++f)
+        m.T.row(static_cast<Eigen::Index>(f)) << tris[f][0], tris[f][1], tris[f][2];
+    return m;
+}
 
 /// Accumulates vertices, polygons and per-face part labels, then calls make_shape.
 struct MeshBuilder {

@@ -20,20 +20,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-struct TriMesh {
-    RowMatrixX3d V;
-    RowMatrixX3i T;
-};
-
-TriMesh from_lists(const std::vector<Vector3>& pts, const std::vector<std::array<int, 3>>& tris) {
-    TriMesh m;
-    m.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
-    for (std::size_t i = 0; i < pts.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
-    m.T.resize(static_cast<Eigen::Index>(tris.size()), 3);
-    for (std::size_t f = 0; f < tris.size(); ++f)
-        m.T.row(static_cast<Eigen::Index>(f)) << tris[f][0], tris[f][1], tris[f][2];
-    return m;
-}
+using test::from_lists;
+using test::TriMesh;
 
 /// Surface of revolution about z of the profile (r_i, z_i), poles first and last (r = 0),
 /// `segments` around; outward triangles.
