@@ -471,6 +471,10 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
                 out = geometry[block.pair].source_world.cast<float>();
                 continue;
             }
+            if (w == 0.0 && (block.kind == Block::SourcePart || block.kind == Block::SourceOnly)) {  // likewise
+                for (int j = 0; j < block.count; ++j) out.row(j) = source.vertices.row(part.vertices[j]).cast<float>();
+                continue;
+            }
             const Vector3 moved_by = block.mover >= 0 ? translation[block.mover] : Vector3::Zero();
             if (block.kind == Block::Combined) {  // eq. 10 (w = 0 the source), moved and placed in one pass
                 const PairGeometry& g = geometry[block.pair];
@@ -500,10 +504,6 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
                 }
             }
             positions.rowwise() += moved_by.transpose();
-            if (w == 0.0 && block.kind == Block::SourcePart) {
-                for (int j = 0; j < block.count; ++j) out.row(j) = source.vertices.row(part.vertices[j]).cast<float>();
-                continue;
-            }
             out = ((positions * scale).rowwise() + centre.transpose()).cast<float>();
         }
         progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / static_cast<double>(options.weights.size()), "write keys");

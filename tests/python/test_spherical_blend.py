@@ -127,6 +127,8 @@ def test_one_to_null_parts_follow_section_7():
         np.isin(seq.face_index, np.flatnonzero(np.asarray(source.parts) == 1)) & faces,
         np.diff(seq.face_offsets))])
     assert len(chimney_vertices) == 8  # the block's own vertices, once
+    np.testing.assert_array_equal(seq.keys[0][chimney_vertices],
+                                  np.asarray(source.vertices, np.float32)[seq.vertex_index[chimney_vertices]])
     for k, w in enumerate(seq.weights):
         extent = np.ptp(seq.keys[k][chimney_vertices], axis=0).max()
         assert (extent > 0.1) == (w <= 0.5), (w, extent)
