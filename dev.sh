@@ -3,7 +3,7 @@
 # needs: Debian packages (apt-get, with sudo when not root), a venv in .venv, the wheel built by
 # scikit-build-core and the add-on installed and enabled in Blender 3.4's user add-on folder.
 #
-#   ./dev.sh demo [OUT]   morph the built-in samples in Blender: OUT/demo.blend, OUT/{contact,spherical,recombine}_sheet.png
+#   ./dev.sh demo [OUT]   morph the built-in samples in Blender: OUT/demo.blend, OUT/{contact,spherical,recombine,smooth}_sheet.png
 #   ./dev.sh test         every test: C++ (ASan+UBSan), binding (pytest + hypothesis), add-on in
 #                         Blender 3.4 and in the bpy 4.5 module
 #   ./dev.sh bench        the benchmarks (engine and Blender end to end), figures printed

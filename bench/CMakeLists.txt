@@ -24,7 +24,7 @@ add_custom_command(
   VERBATIM)
 add_custom_target(shapeblend_bench_samples ALL DEPENDS ${_samples})
 
-foreach(bench bench_vertex_blend bench_analysis bench_recombine bench_spherical)
+foreach(bench bench_vertex_blend bench_analysis bench_recombine bench_spherical bench_smooth)
   add_executable(${bench} ${bench}.cpp)
   target_link_libraries(${bench} PRIVATE shapeblend_engine shapeblend_warnings benchmark::benchmark_main)
   target_compile_definitions(${bench} PRIVATE

@@ -12,12 +12,14 @@ airliner, the sizes of seed 000 §7), built as one mesh object each (parts = loo
 real pair from ../shared/data/planes (or $SHAPEBLEND_DATA/planes) imported with
 bpy.ops.wm.obj_import into one collection each (parts = objects), skipped with a note when the
 folder is absent. Every run calls the operator with key_count=6 (4 in-betweens) and removes the
-result afterwards; the sample pair also with method='SPHERICAL' (seed 000 §5.2). Per run it records:
+result afterwards; the sample pair also with method='SPHERICAL' (seed 000 §5.2), and a bumpy blob into a
+box (samples.blob, samples.box: closed genus-0 shapes of about 1 500 vertices each, a shared surface of
+about 25 k triangles, the size of seed 002 §3's blend) with method='SMOOTH'. Per run it records:
     read     mesh_io.read_model for source + target (evaluated meshes -> Shape, joining objects)
     engine   sequence.report["timings_ms"]["total"] (the C++ engine's own clock)
     morph    the Python call shapeblend.morph(...) around the engine (adds binding and numpy copies)
-    write    shape_keys.write_morph_object, or write_recombined_object for SPHERICAL (new object, shape
-             keys, driver; SPHERICAL: also the combined mesh, its materials and both models' UVs)
+    write    shape_keys.write_morph_object, or write_recombined_object for SPHERICAL and SMOOTH (new object,
+             shape keys, driver; SPHERICAL, SMOOTH: also the combined mesh, its materials and the models' UVs)
     other    operator - read - morph - write: the rest of execute() and bpy.ops' own overhead (it
              updates the view layer, i.e. evaluates the depsgraph, before and after every call)
     operator the whole bpy.ops.shapeblend.morph call
@@ -117,9 +119,10 @@ def remove_object_and_data(ob):
 
 
 def run_case(label: str, source: str, target: str, runs: int, method: str = 'VERTEX_BLEND') -> dict:
-    from shapeblend import mesh_io, ops, shape_keys
+    from shapeblend import mesh_io, ops, shape_keys, smooth_ops
     probe = Probe([(mesh_io, "read_model", "read"), (shape_keys, "write_morph_object", "write"),
-                   (shape_keys, "write_recombined_object", "write"), (ops, "morph", "morph")])
+                   (shape_keys, "write_recombined_object", "write"), (ops, "morph", "morph"),
+                   (smooth_ops, "morph", "morph")])
     records, info = [], {}
     for run in range(runs + 1):  # run 0 is the warm-up ("first")
         before = set(bpy.data.objects)
@@ -142,7 +145,8 @@ def run_case(label: str, source: str, target: str, runs: int, method: str = 'VER
             src, tgt = probe.results["read"]
             info = {"source_vertices": src.shape.vertex_count, "target_vertices": tgt.shape.vertex_count,
                     "source_parts": src.shape.part_count, "target_parts": tgt.shape.part_count,
-                    "pairs": len(seq.report["matching"]["pairs"]), "keys": len(ob.data.shape_keys.key_blocks),
+                    "pairs": len(seq.report["matching"]["pairs"]) if "matching" in seq.report else 1,
+                    "keys": len(ob.data.shape_keys.key_blocks),
                     "result_vertices": len(ob.data.vertices)}
             if info["keys"] != 6:
                 fail(f"{label}: the result has {info['keys']} shape keys, expected 6")
@@ -163,6 +167,17 @@ def build_sample_pair():
         ob = bpy.data.objects.new(name, data)
         ob.location.x = x
         ob.rotation_euler.x = math.pi / 2  # the samples are modelled Y-up, Blender is Z-up
+        bpy.context.scene.collection.objects.link(ob)
+    return names
+
+
+def build_smooth_pair():
+    from shapeblend import mesh_io, samples
+    names = ("Blob", "Box")
+    meshes = (samples.blob(segments=48, rings=32), samples.box(size=(1.6, 1.2, 1.4), subdivisions=16))
+    for mesh, name, x in zip(meshes, names, (0.0, 4.0)):
+        ob = bpy.data.objects.new(name, mesh_io.new_mesh(name, mesh.vertices, mesh.face_indices, mesh.face_offsets))
+        ob.location.x = x
         bpy.context.scene.collection.objects.link(ob)
     return names
 
@@ -214,6 +229,8 @@ def main():
     source, target = build_sample_pair()
     results.append(run_case("sample light_plane→airliner", source, target, options["runs"]))
     results.append(run_case("sample light_plane→airliner, SPHERICAL", source, target, options["runs"], 'SPHERICAL'))
+    blob, box = build_smooth_pair()
+    results.append(run_case("sample blob→box, SMOOTH", blob, box, options["runs"], 'SMOOTH'))
 
     data = os.environ.get("SHAPEBLEND_DATA") or os.path.join(REPO, os.pardir, "shared", "data")
     planes = os.path.normpath(os.path.join(data, "planes"))

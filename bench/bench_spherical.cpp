@@ -22,15 +22,12 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <exception>
 #include <filesystem>
-#include <set>
 #include <string>
-#include <tuple>
 #include <utility>
 #include <vector>
 
-#include "inputs.h"
+#include "harness.h"
 #include "spherical/spherical_blend.h"
 
 namespace {
@@ -48,21 +45,14 @@ shapeblend::SphericalBlendOptions options_of() {
 
 void run_morph(benchmark::State& state, const Shape& source, const Shape& target, bool paper) {
     const shapeblend::SphericalBlendOptions options = options_of();
-    double prep = 0, match = 0, param = 0, overlay = 0, relink = 0, keys = 0, total = 0;
-    shapeblend::SphericalBlendResult last;
-    for (auto _ : state) {
-        shapeblend::SphericalBlendResult result = shapeblend::morph_spherical(source, target, options);
-        benchmark::DoNotOptimize(result.sequence.keys.data());
-        const shapeblend::SphericalBlendReport& r = result.report;
-        prep += r.ms_preprocess, match += r.ms_match, param += r.ms_parameterize, overlay += r.ms_overlay;
-        relink += r.ms_relink, keys += r.ms_keys, total += r.ms_total;
-        last = std::move(result);
-        benchmark::ClobberMemory();
-    }
-    const double n = static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations()));
+    const shapeblend::SphericalBlendResult last = measure(
+        state, [&] { return shapeblend::morph_spherical(source, target, options); },
+        [](const shapeblend::SphericalBlendReport& r) {
+            return std::vector<std::pair<const char*, double>>{
+                {"prep_ms", r.ms_preprocess}, {"match_ms", r.ms_match}, {"param_ms", r.ms_parameterize},
+                {"overlay_ms", r.ms_overlay}, {"relink_ms", r.ms_relink}, {"keys_ms", r.ms_keys}, {"total_ms", r.ms_total}};
+        });
     auto& c = state.counters;
-    c["prep_ms"] = prep / n, c["match_ms"] = match / n, c["param_ms"] = param / n, c["overlay_ms"] = overlay / n;
-    c["relink_ms"] = relink / n, c["keys_ms"] = keys / n, c["total_ms"] = total / n;
     c["V_src"] = source.vertex_count(), c["V_tgt"] = target.vertex_count();
     c["V_c"] = last.sequence.vertex_count;
     double crossings = 0, inverted = 0, fallbacks = 0;
@@ -72,38 +62,19 @@ void run_morph(benchmark::State& state, const Shape& source, const Shape& target
     }
     c["crossings"] = crossings, c["inverted"] = inverted, c["fallbacks"] = fallbacks;
     c["pairs"] = static_cast<double>(last.report.pairs.size());
-    if (paper) {
-        c["paper_ms"] = kPaperTotalMs;
-        c["x_paper"] = total > 0 ? kPaperTotalMs / (total / n) : 0.0;
-    }
+    if (paper) paper_counters(state, kPaperTotalMs);
 }
 
 template <class Inputs>
 void guarded(benchmark::State& state, Inputs inputs, bool paper) {
-    const Shape *source = nullptr, *target = nullptr;
-    try {
-        std::tie(source, target) = inputs();
-    } catch (const std::exception& error) {
-        state.SkipWithError(error.what());
-        return;
-    }
-    try {
-        static std::set<std::pair<const Shape*, const Shape*>> warmed;
-        if (warmed.emplace(source, target).second)
-            benchmark::DoNotOptimize(shapeblend::morph_spherical(*source, *target, options_of()).sequence.keys.data());
-        run_morph(state, *source, *target, paper);
-    } catch (const std::exception& error) {
-        state.SkipWithError((std::string("the engine threw: ") + error.what()).c_str());
-    }
-}
-
-void configure(benchmark::internal::Benchmark* b) {
-    b->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
-}
-
-const Shape& organic(const std::string& name) {
-    const fs::path path = data_dir() / "organic" / (name + ".off");
-    return cached(path.string(), [&] { return read_shape_file(path); });
+    shapeblend::bench::guarded(
+        state, inputs,
+        [](const std::pair<const Shape*, const Shape*>& pair) {
+            benchmark::DoNotOptimize(shapeblend::morph_spherical(*pair.first, *pair.second, options_of()).sequence.keys.data());
+        },
+        [paper](benchmark::State& s, const std::pair<const Shape*, const Shape*>& pair) {
+            run_morph(s, *pair.first, *pair.second, paper);
+        });
 }
 
 bool register_all() {

@@ -28,19 +28,16 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
-#include <set>
 #include <string>
-#include <tuple>
 #include <unordered_map>
 #include <utility>
 #include <vector>
 
-#include "inputs.h"
+#include "harness.h"
 #include "morph/vertex_blend.h"
 
 namespace {
@@ -56,59 +53,33 @@ const std::vector<double> kWeights = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};  // K = 6: 
 void run_morph(benchmark::State& state, const Shape& source, const Shape& target, bool paper) {
     shapeblend::VertexBlendOptions options;
     options.weights = kWeights;
-    double prep = 0, match = 0, corr = 0, relink = 0, keys = 0, total = 0;
-    std::size_t pairs = 0;
-    for (auto _ : state) {
-        shapeblend::VertexBlendResult result = shapeblend::morph_vertex_blend(source, target, options);
-        benchmark::DoNotOptimize(result.sequence.keys.data());
-        const shapeblend::VertexBlendReport& r = result.report;
-        prep += r.ms_preprocess, match += r.ms_match, corr += r.ms_correspond, relink += r.ms_relink;
-        keys += r.ms_keys, total += r.ms_total;
-        pairs = r.matching.pairs.size();
-        benchmark::ClobberMemory();
-    }
-    const double n = static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations()));
+    const shapeblend::VertexBlendResult last = measure(
+        state, [&] { return shapeblend::morph_vertex_blend(source, target, options); },
+        [](const shapeblend::VertexBlendReport& r) {
+            return std::vector<std::pair<const char*, double>>{
+                {"prep_ms", r.ms_preprocess}, {"match_ms", r.ms_match}, {"corr_ms", r.ms_correspond},
+                {"relink_ms", r.ms_relink}, {"keys_ms", r.ms_keys}, {"total_ms", r.ms_total}};
+        });
+    const std::size_t pairs = last.report.matching.pairs.size();
     auto& c = state.counters;
-    c["prep_ms"] = prep / n, c["match_ms"] = match / n, c["corr_ms"] = corr / n, c["relink_ms"] = relink / n;
-    c["keys_ms"] = keys / n, c["total_ms"] = total / n;
     c["V_src"] = source.vertex_count(), c["V_tgt"] = target.vertex_count();
     c["P_src"] = source.part_count(), c["P_tgt"] = target.part_count();
     c["pairs"] = static_cast<double>(pairs);
-    if (paper) {
-        c["paper_ms"] = kPaperTotalMs;
-        c["x_paper"] = total > 0 ? kPaperTotalMs / (total / n) : 0.0;
-    }
+    if (paper) paper_counters(state, kPaperTotalMs);
 }
 
-/// Builds the inputs (outside the timing), then measures; a missing or unreadable input skips the
-/// case with the reason instead of failing the whole run.
 template <class Inputs>
 void guarded(benchmark::State& state, Inputs inputs, bool paper) {
-    const Shape *source = nullptr, *target = nullptr;
-    try {
-        std::tie(source, target) = inputs();
-    } catch (const std::exception& error) {
-        state.SkipWithError(error.what());
-        return;
-    }
-    try {
-        // One untimed call per case and process first: page faults of the first allocations and cold
-        // caches would otherwise land in the first repetition (Google Benchmark 1.7 has no warm-up).
-        static std::set<std::pair<const Shape*, const Shape*>> warmed;
-        if (warmed.emplace(source, target).second) {
+    shapeblend::bench::guarded(
+        state, inputs,
+        [](const std::pair<const Shape*, const Shape*>& pair) {
             shapeblend::VertexBlendOptions options;
             options.weights = kWeights;
-            benchmark::DoNotOptimize(shapeblend::morph_vertex_blend(*source, *target, options).sequence.keys.data());
-        }
-        run_morph(state, *source, *target, paper);
-    } catch (const std::exception& error) {
-        state.SkipWithError((std::string("the engine threw: ") + error.what()).c_str());
-    }
-}
-
-/// Wall-clock time is what a user waits for; CPU time is the whole process's (the engine may use threads).
-void configure(benchmark::internal::Benchmark* b) {
-    b->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+            benchmark::DoNotOptimize(shapeblend::morph_vertex_blend(*pair.first, *pair.second, options).sequence.keys.data());
+        },
+        [paper](benchmark::State& s, const std::pair<const Shape*, const Shape*>& pair) {
+            run_morph(s, *pair.first, *pair.second, paper);
+        });
 }
 
 bool register_all() {

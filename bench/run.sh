@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # The benchmarks in one command (./dev.sh bench calls it; run it from anywhere):
-#   1. builds bench/bench_vertex_blend, bench_analysis, bench_recombine and bench_spherical in Release (build/bench;
+#   1. builds bench/bench_vertex_blend, bench_analysis, bench_recombine, bench_spherical and bench_smooth in Release (build/bench;
 #      Ninja when available),
 #   2. runs the engine benchmarks (Google Benchmark; JSON in build/bench/results/engine.json,
-#      analysis.json, recombine.json and spherical.json: the vertex blend, the shape analysis, the
-#      recombination, the spherical blend),
+#      analysis.json, recombine.json, spherical.json and smooth.json: the vertex blend, the shape analysis,
+#      the recombination, the spherical blend, the smooth interpolator),
 #   3. runs the Blender end-to-end benchmarks (needs `blender` and the add-on installed in
 #      Blender's user add-on folder; JSON in build/bench/results/blender.json and
 #      blender_recombine.json: the vertex-blend operator, the recombination at 2.5 M triangles),
 #   4. prints a Markdown summary against the papers (seed 000 §7: 970 = 90 + 630 + 70 ms; seed 001
-#      §5: a 2.5 M-polygon robot analysed in about 10 s), also written to build/bench/results/summary.md.
+#      §5: a 2.5 M-polygon robot analysed in about 10 s; seed 002 §3: 5 min for a 25 k-triangle blend),
+#      also written to build/bench/results/summary.md.
 # Knobs (environment): SHAPEBLEND_BENCH_MIN_TIME (seconds per case and repetition, default 0.2),
 # SHAPEBLEND_BENCH_REPETITIONS (default 5; the summary shows medians), SHAPEBLEND_BENCH_FILTER
 # (a --benchmark_filter regex, default all), SHAPEBLEND_BENCH_RUNS (Blender runs per case, default 10),
@@ -53,7 +54,7 @@ GENERATOR=()
 if [ ! -f "$BUILD/CMakeCache.txt" ] && command -v ninja >/dev/null; then GENERATOR=(-G Ninja); fi
 cmake -S . -B "$BUILD" "${GENERATOR[@]}" -DCMAKE_BUILD_TYPE=Release -DSHAPEBLEND_BUILD_BENCHMARKS=ON \
       -DSHAPEBLEND_BUILD_PYTHON=OFF >"$BUILD/configure.log" 2>&1 || { cat "$BUILD/configure.log"; exit 1; }
-cmake --build "$BUILD" --target bench_vertex_blend bench_analysis bench_recombine bench_spherical >"$BUILD/build.log" 2>&1 ||
+cmake --build "$BUILD" --target bench_vertex_blend bench_analysis bench_recombine bench_spherical bench_smooth >"$BUILD/build.log" 2>&1 ||
   { cat "$BUILD/build.log"; exit 1; }
 
 step "engine benchmark: vertex blend (min time ${MIN_TIME}s, $REPETITIONS repetitions; medians in the summary)"
@@ -75,6 +76,11 @@ step "engine benchmark: spherical blend (3 repetitions)"
 "$BUILD/bench/bench_spherical" --benchmark_filter="$FILTER" --benchmark_min_time="$MIN_TIME" \
   --benchmark_repetitions=3 --benchmark_display_aggregates_only=true \
   --benchmark_counters_tabular=true --benchmark_out="$RESULTS/spherical.json" --benchmark_out_format=json
+
+step "engine benchmark: smooth interpolator (3 repetitions)"
+"$BUILD/bench/bench_smooth" --benchmark_filter="$FILTER" --benchmark_min_time="$MIN_TIME" \
+  --benchmark_repetitions=3 --benchmark_display_aggregates_only=true \
+  --benchmark_counters_tabular=true --benchmark_out="$RESULTS/smooth.json" --benchmark_out_format=json
 
 step "Blender end-to-end benchmark ($RUNS runs per case)"
 status=0
@@ -104,5 +110,5 @@ fi
 step "summary (Markdown, also in $RESULTS/summary.md)"
 "$PYTHON" bench/summary.py "$RESULTS/engine.json" "$RESULTS/blender.json" --analysis "$RESULTS/analysis.json" \
   --recombine "$RESULTS/recombine.json" --blender-recombine "$RESULTS/blender_recombine.json" \
-  --spherical "$RESULTS/spherical.json" --source "$SOURCE" | tee "$RESULTS/summary.md"
+  --spherical "$RESULTS/spherical.json" --smooth "$RESULTS/smooth.json" --source "$SOURCE" | tee "$RESULTS/summary.md"
 exit "$status"

@@ -1,14 +1,16 @@
 """Markdown summary of the benchmark results against the papers (run by bench/run.sh).
 
     python3 bench/summary.py ENGINE_JSON [BLENDER_JSON] [--analysis ANALYSIS_JSON] [--recombine RECOMBINE_JSON]
-                             [--blender-recombine BLENDER_RECOMBINE_JSON] [--spherical SPHERICAL_JSON] [--source TEXT]
+                             [--blender-recombine BLENDER_RECOMBINE_JSON] [--spherical SPHERICAL_JSON]
+                             [--smooth SMOOTH_JSON] [--source TEXT]
 
 ENGINE_JSON: Google Benchmark's --benchmark_out (JSON) of bench_vertex_blend; medians of the
 repetitions are used when there are several. BLENDER_JSON: the --json output of bench_blender.py
 (optional: left out or missing, the Blender table says so). ANALYSIS_JSON: bench_analysis's
 --benchmark_out (against seed 001 §5); RECOMBINE_JSON: bench_recombine's, BLENDER_RECOMBINE_JSON:
 bench_blender_recombine.py's --json (against seed 001 §5's synthesis figures); SPHERICAL_JSON:
-bench_spherical's (against seed 000 §7's second method). Standard library only.
+bench_spherical's (against seed 000 §7's second method); SMOOTH_JSON: bench_smooth's (against seed 002 §3's
+5 minutes for a 25 k-triangle blend). Standard library only.
 """
 from __future__ import annotations
 
@@ -92,7 +94,7 @@ def blender_table(path: str | None) -> list[str]:
     with open(path) as fh:
         data = json.load(fh)
     out = [f"Blender {data.get('blender', '?')}, `bpy.ops.shapeblend.morph(key_count=6)` (the vertex blend unless "
-           f"the case says SPHERICAL); median (min) of "
+           f"the case says SPHERICAL or SMOOTH); median (min) of "
            f"{data['results'][0]['runs'] if data.get('results') else '?'} runs after one warm-up run, ms.", "",
            "| case | vertices src → tgt | parts src → tgt | read models | engine | `morph()` call "
            "| write keys | other | **whole operator** | first run |",
@@ -108,7 +110,7 @@ def blender_table(path: str | None) -> list[str]:
                f"| 7 → 11 | — | {PAPER['total']:.0f} | — | — | — | — | — |")
     out += ["", "read = `mesh_io.read_model` of both models; engine = the engine's own total; `morph()` call = "
             "the Python call around it (binding, numpy copies); write = `shape_keys.write_morph_object` "
-            "(SPHERICAL: `write_recombined_object`, the combined mesh with both models' UVs); "
+            "(SPHERICAL, SMOOTH: `write_recombined_object`, the combined or shared mesh with the models' UVs); "
             "other = the rest of the operator, mostly `bpy.ops`' view-layer (depsgraph) update before and "
             "after the call."]
     return out
@@ -199,9 +201,28 @@ def spherical_table(path: str | None) -> list[str]:
     return out
 
 
+def smooth_table(path: str | None) -> list[str]:
+    """bench_smooth's cases: organic pairs and a chain of three, the blob → box growth (against 5 min)."""
+    if not path or not os.path.isfile(path):
+        return ["(the smooth interpolator benchmark did not run or wrote no results)"]
+    out = ["| case | key vertices | shared vertices / triangles | parameterize | overlay | detail | I-mesh | keys | "
+           "total | paper (25 k triangles: 5 min) | inverted |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, r in engine_rows(path)[0]:
+        group, _, rest = name.partition("/")
+        title = f"{group.lower()} {rest.replace('_to_', ' → ').replace('blob_to_box/V:', 'blob → box, ~')}"
+        if "error" in r:
+            out.append(f"| {title} | skipped: {r['error']} | | | | | | | | | |")
+            continue
+        out.append(f"| {title} | {int(r['V_keys'])} | {int(r['V_out'])} / {int(r['T_out'])} | {fmt(r['param_ms'])} ms "
+                   f"| {fmt(r['overlay_ms'])} ms | {fmt(r['detail_ms'])} ms | {fmt(r['solve_ms'])} ms "
+                   f"| {fmt(r['keys_ms'])} ms | **{fmt(r['total_ms'])} ms** | {fmt(r['x_paper'])}× faster "
+                   f"| {int(r['inverted'])} |")
+    return out
+
+
 def main(argv):
     named = {}
-    for flag in ("--source", "--analysis", "--recombine", "--blender-recombine", "--spherical"):
+    for flag in ("--source", "--analysis", "--recombine", "--blender-recombine", "--spherical", "--smooth"):
         if flag in argv:
             i = argv.index(flag)
             named[flag] = argv[i + 1]
@@ -245,6 +266,11 @@ def main(argv):
               "3 repetitions, ms; inverted = inverted triangles of every embedding and every M_c, exact predicates). "
               "The paper: 170 s for its plane pair (7 and 11 parts, about 710 and 560 vertices per part).", ""]
     lines += spherical_table(named.get("--spherical"))
+    lines += ["", "### Smooth interpolator against seed 002 §3", "",
+              "**Engine** (`bench/bench_smooth`, C++ Release, one call = 6 slices t = 0, 0.2, … 1 with 41 layers and "
+              "detail transfer; median of 3 repetitions, ms; inverted = inverted triangles of the shared surface). "
+              "The paper: about 5 minutes for a 25 k-triangle blend (Pentium III, 700 MHz).", ""]
+    lines += smooth_table(named.get("--smooth"))
     print("\n".join(lines))
 
 

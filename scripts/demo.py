@@ -1,12 +1,13 @@
 """The main job on the built-in samples: morph a light plane (7 parts) into an airliner (11 parts)
-with the vertex blend and with the spherical blend, and a four-legged table into a taller
-six-legged one with the part recombination.
+with the vertex blend and with the spherical blend, a four-legged table into a taller six-legged
+one with the part recombination, and a box through a bumpy blob into a cylinder with the smooth
+interpolator (the box's and the cylinder's edges marked sharp).
 
 Run inside Blender (./dev.sh demo does it):
     blender -b --factory-startup --python-exit-code 1 --python scripts/demo.py -- OUT_FOLDER
-Writes OUT_FOLDER/demo.blend (the models and the three morph objects with their `morph` sliders,
-animated over frames 1-96), OUT_FOLDER/contact_sheet.png, spherical_sheet.png and
-recombine_sheet.png (the six keys of each, rendered by Cycles).
+Writes OUT_FOLDER/demo.blend (the models and the four morph objects with their `morph` sliders,
+animated over frames 1-96), OUT_FOLDER/contact_sheet.png, spherical_sheet.png, recombine_sheet.png
+and smooth_sheet.png (the keys of each, rendered by Cycles).
 """
 import math
 import os
@@ -58,10 +59,24 @@ def main(out: str):
     tables = bpy.data.objects["Table4_to_Table6"]
     tables.location.x = -3.0
 
+    keys = ((samples.box(size=(1.4, 1.4, 1.4), subdivisions=6), "Box", (0.85, 0.55, 0.25, 1), 0.0),
+            (samples.blob(segments=48, rings=24), "Blob", (0.45, 0.7, 0.35, 1), 3.0),
+            (samples.cylinder(radius=0.6, height=1.8, segments=32, rings=8), "Cylinder", (0.3, 0.55, 0.85, 1), 6.0))
+    for mesh, name, colour, x in keys:
+        objects[name] = _painted(mesh_io, mesh, name, colour, (x, 60.0, 0.0))
+        _mark_sharp(objects[name])
+    result = bpy.ops.shapeblend.morph(method='SMOOTH', source="Box", targets="Blob;Cylinder", key_count=9,
+                                      keyframe=True, frame_start=1, frame_end=96)
+    if result != {'FINISHED'}:
+        _fail(RuntimeError(f"the smooth operator returned {result}"))
+    smooth = bpy.data.objects["Box_to_Blob_to_Cylinder"]
+    smooth.location.x = -3.0
+
     sheets = []
     for ob in objects.values():
         ob.hide_render = True
-    results = ((morph, "contact_sheet.png"), (spherical, "spherical_sheet.png"), (tables, "recombine_sheet.png"))
+    results = ((morph, "contact_sheet.png"), (spherical, "spherical_sheet.png"), (tables, "recombine_sheet.png"),
+               (smooth, "smooth_sheet.png"))
     for result_ob, file in results:
         others = [o for o, _ in results if o is not result_ob]
         for other in others:
@@ -90,6 +105,21 @@ def _painted(mesh_io, mesh, name, colour, location, rotation_x=math.pi / 2):
     ob.rotation_euler.x = rotation_x
     bpy.context.collection.objects.link(ob)
     return ob
+
+
+def _mark_sharp(ob, angle=math.radians(60)):
+    """Marks the edges whose faces meet at more than `angle` sharp (Edge > Mark Sharp)."""
+    import numpy as np
+    mesh = ob.data
+    normals = np.array([p.normal[:] for p in mesh.polygons])
+    faces_of = {}
+    for p in mesh.polygons:
+        for key in p.edge_keys:
+            faces_of.setdefault(key, []).append(p.index)
+    for edge in mesh.edges:
+        faces = faces_of.get(edge.key, [])
+        if len(faces) == 2 and normals[faces[0]] @ normals[faces[1]] < math.cos(angle):
+            edge.use_edge_sharp = True
 
 
 def _fail(error):

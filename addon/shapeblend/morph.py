@@ -12,9 +12,10 @@ from ._core import InvalidInputError, UnsupportedError
 from .analysis import ShapeAnalysis, _integer, _is_integer, analyze
 from .shape import Shape
 
-#: Methods this version implements (DESIGN.md lists the other: smooth).
-METHODS = ("vertex_blend", "recombine", "spherical")
-_PLANNED = ("smooth",)
+#: Methods this version implements (DESIGN.md "Methods").
+METHODS = ("vertex_blend", "recombine", "spherical", "smooth")
+#: The axes a sweep transition (smooth, seed 002 §2.4.4) can run along.
+SWEEP_AXES = ("x", "y", "z")
 #: The recombination's switching orders (§3.2.2); the first is the paper's.
 ORDERS = ("centred_by_size", "largest_first", "smallest_first", "matching", "bottom_up")
 
@@ -27,12 +28,13 @@ class MorphSequence:
     weights: (K,) float64, ascending; 0 is the source, 1 the target.
     face_indices / face_offsets: the output polygons (flat int32 indices, (F+1,) offsets).
     vertex_shape, vertex_index: (N,) where each output vertex comes from (shape 0 = source,
-    1 = target, 2… the further targets of a chain; index in that shape); face_shape, face_index
+    1 = target, 2… the further targets of a chain or key shapes; index in that shape; -1 for new
+    vertices); face_shape, face_index
     likewise per face (F,).
     report: what the method did (matching, alignment, distances, timings); see README.
     corner_maps: empty when every output face copies the input face face_shape/face_index name
-    (vertex_blend, recombine); for "spherical" one (face (C,), corners (C, 3), weights (C, 3)) per
-    input shape (source, target): for each output corner (face_indices order) the input polygon
+    (vertex_blend, recombine); for "spherical" and "smooth" one (face (C,), corners (C, 3), weights
+    (C, 3)) per input shape (source, target, further keys): for each output corner (face_indices order) the input polygon
     it lies in (-1: none), three corners of it (positions within the polygon) and barycentric
     weights, so that UVs or any corner attribute of either shape carry over.
     """
@@ -47,6 +49,10 @@ class MorphSequence:
     face_index: np.ndarray
     report: dict = field(default_factory=dict)
     corner_maps: tuple = ()
+    #: "smooth": (K, N) float32, the blend value t each vertex's slice took (seed 002 §2.4.4; the
+    #: weight itself without a warp), and (N, 3) the warp's argument of every vertex.
+    progress: Optional[np.ndarray] = None
+    warp_coordinates: Optional[np.ndarray] = None
 
     @property
     def vertex_count(self) -> int:
@@ -76,9 +82,13 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
           analyses: Optional[Iterable[Optional[ShapeAnalysis]]] = None, order: str = "centred_by_size",
           symmetric_switch: bool = True, brush: Optional[Iterable[int]] = None, enforce_contacts: bool = True,
           normalize_parts: bool = True, fill_holes: bool = True, vertex_blend_fallback: bool = False,
-          relaxation_sweeps: int = 50, progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> MorphSequence:
-    """Morphs `source` (w = 0) into `target` (w = 1); for "recombine", `target` may be a list of
-    shapes, the chain source → target[0] → target[1] … with w spanning the whole chain.
+          relaxation_sweeps: int = 50, key_times: Optional[Iterable[float]] = None, layers: int = 41,
+          surface_smoothness: float = 200.0, detail_transfer: bool = True, detail_smoothing: Optional[float] = None,
+          landmarks: Optional[Iterable[Iterable[int]]] = None, landmark_bulges=None, landmark_level: Optional[int] = None,
+          pulls: Optional[Iterable[dict]] = None, sharp_edges: Optional[Iterable] = None, warp=None,
+          progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> MorphSequence:
+    """Morphs `source` (w = 0) into `target` (w = 1); for "recombine" and "smooth", `target` may be a
+    list of shapes, the chain source → target[0] → target[1] … with w spanning the whole chain.
 
     method: "vertex_blend" — seed 000's vertex-correspondence blend (§5.1) with Hausdorff part
         matching (§4), re-linking (§6) and partial blends (§7). The output keeps the source's
@@ -92,6 +102,11 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
         blended by eq. 10 on M_c (§5.2.3), re-linked (§6); unmatched parts are kept as §7 shows
         (the source's for w <= 0.5, the target's for w > 0.5, collapsed otherwise). Key 0 is the
         source's surface, the last key the target's; corner_maps carry both shapes' UVs.
+        "smooth" — Ohbuchi et al. 2001 (seed 002): two or more closed genus-0 key shapes (the
+        source, then the targets) on one shared surface (the overlay of all their spherical
+        parameterizations), interpolated by the I-mesh, the surface × `layers` along the blend,
+        solved for smoothness with the keys as hard constraints (eq. 5); the keys' details added
+        back (detail_transfer, beyond the paper). Every key is reproduced exactly at its time.
     weights: ascending values in [0, 1]; default `key_count` evenly spaced from 0 to 1.
     alignment: "pca" (centres, sizes and principal axes normalized, §3), "centres" (centres and
         sizes only) or "world" (the target stays where it stands).
@@ -119,22 +134,40 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
     vertex_blend_fallback (spherical): a pair whose parts are not closed genus 0 blends by the
         vertex blend instead (report["pairs"][i]["reason"] says why); off: UnsupportedError
         naming the part.
-    relaxation_sweeps (spherical): sweeps of the paper's Laplacian relaxation (eq. 8-9, 50).
+    relaxation_sweeps (spherical, smooth): sweeps of the paper's Laplacian relaxation (eq. 8-9, 50).
+    key_times (smooth): the blend value of each key shape, ascending from 0 to 1 (default evenly spaced).
+    layers (smooth): t-layers of the I-mesh (at least 3 and the number of keys; 41).
+    surface_smoothness (smooth): λ, how much the in-betweens are smoothed over the surface against
+        how straight the vertex paths stay (0: per-vertex C2 splines through the keys).
+    detail_transfer, detail_smoothing (smooth): add each key's detail, its offset from a smoothed
+        version (I + μ UᵀU) in local frames, back on the smooth blend; μ None = 2λ/π⁴.
+    landmarks (smooth): features to correspond, each one vertex index per key shape (-1 where a key
+        lacks it): between consecutive keys the feature follows the straight line (eq. 6-7), bent by
+        landmark_bulges ((L, n-1, 3) offsets of each segment's middle, world units) into a curve;
+        landmark_level: the §2.3.2 level of their constraints (None: the finest, local; 0: global).
+    pulls (smooth): exaggerations (§2.4.3), dicts with key (index), vertex, t, offset (3 numbers)
+        and level (0 global … 6 local, default 2): the surface around that vertex is pulled by
+        offset at blend value t.
+    sharp_edges (smooth): per key shape an (E, 2) array of vertex index pairs, or None: edges that
+        stay sharp through the blend (§2.4.2).
+    warp (smooth): spatially non-uniform transitions (eq. 9): None or "uniform"; ("sweep", axis,
+        strength) with axis one of SWEEP_AXES and strength in (-1, 1) (the low end of the axis leads
+        by up to strength/3 of the blend; negative: the high end leads); or the (4, 4, 4, 4) control values P[a, b, c, m] of the Bernstein indices a, b, c
+        at t = 0, 1/3, 2/3, 1 (m = 0 must be 0 and m = 3 must be 1).
     progress: called as progress(fraction, stage); returning False cancels (CancelledError).
     """
-    if method in _PLANNED:
-        raise UnsupportedError(f"method {method!r} is not available in this version; available: {', '.join(METHODS)}")
     if method not in METHODS:
         raise InvalidInputError(f"unknown method {method!r}; available: {', '.join(METHODS)}")
-    targets = list(target) if method == "recombine" and isinstance(target, (list, tuple)) else [target]
+    chains = method in ("recombine", "smooth")
+    targets = list(target) if chains and isinstance(target, (list, tuple)) else [target]
     shapes = [source, *targets]
     if not all(isinstance(shape, Shape) for shape in shapes):
-        raise InvalidInputError(f"source and target must be shapeblend.Shape (for recombine, target may be a list of "
-                                f"them), got {type(source).__name__} and "
+        raise InvalidInputError(f"source and target must be shapeblend.Shape (for recombine and smooth, target may be "
+                                f"a list of them), got {type(source).__name__} and "
                                 f"{', '.join(type(t).__name__ for t in targets) or 'an empty list'}")
     if not targets:
         raise InvalidInputError("target is an empty list; give at least one target shape")
-    if len({id(shape) for shape in shapes}) < len(shapes):
+    if len({id(shape) for shape in shapes}) < len(shapes) and (method != "smooth" or len(shapes) == 2):
         raise InvalidInputError("source and target are the same shape; pick two different models")
     weights = _weights(weights, key_count)
     if progress is not None and not callable(progress):
@@ -144,6 +177,12 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
         return _recombine(shapes, weights, analyses=analyses, alignment=alignment, max_rotation=max_rotation,
                           order=order, symmetric_switch=symmetric_switch, brush=brush,
                           enforce_contacts=enforce_contacts, seed=seed, progress=progress)
+    if method == "smooth":
+        return _smooth(shapes, weights, alignment=alignment, max_rotation=max_rotation, key_times=key_times,
+                       layers=layers, surface_smoothness=surface_smoothness, detail_transfer=detail_transfer,
+                       detail_smoothing=detail_smoothing, landmarks=landmarks, landmark_bulges=landmark_bulges,
+                       landmark_level=landmark_level, pulls=pulls, sharp_edges=sharp_edges, warp=warp,
+                       fill_holes=fill_holes, relaxation_sweeps=relaxation_sweeps, seed=seed, progress=progress)
     pair_options = dict(
         alignment=str(alignment), max_rotation=_real(max_rotation, "max_rotation"),
         similarity_threshold=_real(similarity_threshold, "similarity_threshold"),
@@ -204,6 +243,82 @@ def _recombine(shapes: list, weights: np.ndarray, *, analyses, alignment, max_ro
     report["analysed_here"] = computed
     report["part_names"] = [analysis.part_names for analysis in analyses]
     return MorphSequence(report=report, **result)
+
+
+def _smooth(shapes: list, weights: np.ndarray, *, alignment, max_rotation, key_times, layers, surface_smoothness,
+            detail_transfer, detail_smoothing, landmarks, landmark_bulges, landmark_level, pulls, sharp_edges, warp,
+            fill_holes, relaxation_sweeps, seed, progress) -> MorphSequence:
+    """morph(method="smooth"): the controls checked and converted, then the engine."""
+    n = len(shapes)
+    times = [] if key_times is None else [_real(t, "key_times") for t in _sequence(key_times, "key_times")]
+    landmark_rows = []
+    for i, row in enumerate(_sequence(landmarks or [], "landmarks")):
+        row = _sequence(row, f"landmarks[{i}]")
+        landmark_rows.append([_integer(v, f"landmarks[{i}]", -1, 2**31 - 1) for v in row])
+    bulges = []
+    if landmark_bulges is not None:
+        bulges = np.asarray(landmark_bulges, dtype=np.float64)
+        if bulges.shape != (len(landmark_rows), n - 1, 3):
+            raise InvalidInputError(f"landmark_bulges must have shape ({len(landmark_rows)}, {n - 1}, 3) (per landmark, "
+                                    f"per pair of consecutive keys, an offset), got {bulges.shape}")
+        bulges = bulges.tolist()
+    pull_rows = []
+    for i, pull in enumerate(_sequence(pulls or [], "pulls")):
+        if not isinstance(pull, dict) or not {"vertex", "t", "offset"} <= set(pull) or \
+                set(pull) - {"key", "vertex", "t", "offset", "level"}:
+            raise InvalidInputError(f"pulls[{i}] must be a dict with vertex, t, offset and optionally key (0) and "
+                                    f"level (2), got {pull!r}")
+        offset = np.asarray(pull["offset"], dtype=np.float64)
+        if offset.shape != (3,):
+            raise InvalidInputError(f"pulls[{i}]['offset'] must be 3 numbers, got {pull['offset']!r}")
+        pull_rows.append((_integer(pull.get("key", 0), f"pulls[{i}]['key']", 0, n - 1),
+                          _integer(pull["vertex"], f"pulls[{i}]['vertex']", 0, 2**31 - 1),
+                          _real(pull["t"], f"pulls[{i}]['t']"), offset, _integer(pull.get("level", 2), f"pulls[{i}]['level']", -1, 16)))
+    edges = None
+    if sharp_edges is not None:
+        edges = list(_sequence(sharp_edges, "sharp_edges"))
+        if len(edges) != n:
+            raise InvalidInputError(f"sharp_edges has {len(edges)} entries for {n} key shapes; give one (E, 2) array per "
+                                    f"key (None or [] for none) or leave it None")
+        edges = [np.zeros((0, 2), np.int64) if e is None or len(e) == 0 else np.asarray(e) for e in edges]
+        for k, e in enumerate(edges):
+            if not np.issubdtype(e.dtype, np.integer) or e.ndim != 2 or e.shape[1] != 2:
+                raise InvalidInputError(f"sharp_edges[{k}] must be an (E, 2) integer array of vertex pairs, got "
+                                        f"{e.dtype} {e.shape}")
+    control, sweep_axis, sweep_strength = [], -1, 0.5
+    if isinstance(warp, str) and warp == "uniform" or warp is None:
+        pass
+    elif isinstance(warp, (tuple, list)) and len(warp) == 3 and warp[0] == "sweep":
+        if warp[1] not in SWEEP_AXES:
+            raise InvalidInputError(f"the sweep axis must be one of {', '.join(SWEEP_AXES)}, got {warp[1]!r}")
+        sweep_axis, sweep_strength = SWEEP_AXES.index(warp[1]), _real(warp[2], "the sweep strength")
+    else:
+        try:
+            array = np.asarray(warp, dtype=np.float64)
+        except (TypeError, ValueError):
+            array = None
+        if array is None or array.shape != (4, 4, 4, 4):
+            raise InvalidInputError(f"warp must be None, 'uniform', ('sweep', axis, strength) or a (4, 4, 4, 4) array of "
+                                    f"control values, got {warp!r}")
+        control = array.ravel().tolist()
+    result = _core.morph_smooth(
+        [shape._core for shape in shapes], weights.tolist(), key_times=times, alignment=str(alignment),
+        max_rotation=_real(max_rotation, "max_rotation"), layers=_integer(layers, "layers", 3, 100000),
+        surface_smoothness=_real(surface_smoothness, "surface_smoothness"), detail_transfer=bool(detail_transfer),
+        detail_smoothing=-1.0 if detail_smoothing is None else _real(detail_smoothing, "detail_smoothing"),
+        landmarks=landmark_rows, landmark_bulges=bulges,
+        landmark_level=-1 if landmark_level is None else _integer(landmark_level, "landmark_level", 0, 16),
+        pulls=pull_rows, sharp_edges=edges, warp=control, sweep_axis=sweep_axis, sweep_strength=sweep_strength,
+        fill_holes=bool(fill_holes), relaxation_sweeps=_integer(relaxation_sweeps, "relaxation_sweeps", 0, 2**31 - 1),
+        seed=_integer(seed, "seed", 0, 2**64 - 1), progress=None if progress is None else _answer_as_bool(progress))
+    report = result.pop("report")
+    return MorphSequence(report=report, **result)
+
+
+def _sequence(value, what: str) -> list:
+    if isinstance(value, (str, bytes, dict)) or not isinstance(value, Iterable):
+        raise InvalidInputError(f"{what} must be a list, got {value!r}")
+    return list(value)
 
 
 def _real(value, what: str, finite_non_negative: bool = False) -> float:

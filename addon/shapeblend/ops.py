@@ -10,6 +10,7 @@ from ._core import Error, InvalidInputError
 from .morph import morph
 from .props import analysis_options, morph_options
 from .recombine_ops import execute_recombine
+from .smooth_ops import execute_smooth
 
 
 class SHAPEBLEND_OT_morph(bpy.types.Operator):
@@ -27,8 +28,9 @@ class SHAPEBLEND_OT_morph(bpy.types.Operator):
     }
 
     def execute(self, context):
-        if self.method == 'RECOMBINE':
-            status, ob = execute_recombine(self, context, _result_collection)
+        if self.method in {'RECOMBINE', 'SMOOTH'}:
+            run = execute_recombine if self.method == 'RECOMBINE' else execute_smooth
+            status, ob = run(self, context, _result_collection)
             if ob is not None:
                 self._finish(context, ob)
             return status

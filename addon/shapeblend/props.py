@@ -15,7 +15,19 @@ METHOD_ITEMS = (
     ('SPHERICAL', "Spherical",
      "Detail-preserving part blend (seed 000 §5.2): each matched pair of closed parts is mapped onto the sphere and "
      "their meshes combined, so the result keeps both shapes' detail and both shapes' UVs"),
+    ('SMOOTH', "Smooth",
+     "Smooth interpolator (Ohbuchi et al. 2001) through two or more closed, sphere-like key shapes (the source, the "
+     "target, further targets): one mesh carrying all of them, smooth transitions, landmarks from 'landmark.<name>' "
+     "vertex groups, sharp edges kept, sweeps"),
 )
+TRANSITION_ITEMS = (
+    ('UNIFORM', "Uniform", "Every part of the model changes at the same pace"),
+    ('SWEEP', "Sweep", "The change sweeps along an axis: one end of the model runs ahead, the other behind "
+                       "(seed 002 §2.4.4)"),
+)
+SWEEP_AXIS_ITEMS = tuple((axis, axis, f"The change starts at the {'low' if axis[0] == '+' else 'high'} "
+                                      f"{axis[1]} end (world) and sweeps towards the other")
+                         for axis in ("+X", "-X", "+Y", "-Y", "+Z", "-Z"))
 ORDER_ITEMS = (
     ('CENTRED_BY_SIZE', "Largest in the Middle",
      "The paper's order: the largest matched parts swap at the middle of the morph, smaller ones towards both ends"),
@@ -54,7 +66,7 @@ def morph_options():
             description="Names of the source parts that blend, separated by ';' (empty: all matched parts)"),
         "targets": bpy.props.StringProperty(
             name="Targets", default="",
-            description="Recombine: the chain of targets, object or collection names separated by ';' "
+            description="Recombine, Smooth: the chain of targets, object or collection names separated by ';' "
                         "(source → first → second …; empty: the single target)"),
         "order": bpy.props.EnumProperty(name="Swap Order", items=ORDER_ITEMS, default='CENTRED_BY_SIZE',
                                         description="Recombine: when each matched part swaps"),
@@ -75,6 +87,27 @@ def morph_options():
             name="Vertex Blend Fallback", default=False,
             description="Spherical: blend pairs whose parts are not closed and sphere-like (genus 0) with the vertex "
                         "blend instead of stopping with an error"),
+        "layers": bpy.props.IntProperty(
+            name="Layers", default=41, min=3, max=1000,
+            description="Smooth: layers of the interpolator along the morph (more: smoother paths through middle keys, "
+                        "slower)"),
+        "surface_smoothness": bpy.props.FloatProperty(
+            name="Smoothing", default=200.0, min=0.0, max=1e6, soft_max=1e4,
+            description="Smooth: how much the in-betweens are smoothed over the surface against how straight every "
+                        "vertex travels (λ; 0: straight-ish smooth paths through the keys)"),
+        "detail_transfer": bpy.props.BoolProperty(
+            name="Keep Detail", default=True,
+            description="Smooth: add each key's fine detail back on the smooth in-betweens"),
+        "use_sharp_edges": bpy.props.BoolProperty(
+            name="Keep Sharp Edges", default=True,
+            description="Smooth: edges marked sharp in the key shapes stay sharp through the morph"),
+        "transition": bpy.props.EnumProperty(name="Transition", items=TRANSITION_ITEMS, default='UNIFORM',
+                                             description="Smooth: how the change spreads over the model"),
+        "sweep_axis": bpy.props.EnumProperty(name="Sweep Axis", items=SWEEP_AXIS_ITEMS, default='+Z',
+                                             description="Smooth: the axis and direction of a sweep"),
+        "sweep_strength": bpy.props.FloatProperty(
+            name="Sweep Strength", default=0.5, min=0.0, max=0.95,
+            description="Smooth: how far the leading end runs ahead (at most a third of the morph at 1)"),
         "keyframe": bpy.props.BoolProperty(name="Animate", default=False,
                                            description="Keyframe the morph slider over a frame range"),
         "frame_start": bpy.props.IntProperty(name="Start", default=1),
@@ -247,7 +280,7 @@ class ShapeblendSettings(bpy.types.PropertyGroup):
         **morph_options(),
         "chain": bpy.props.CollectionProperty(
             type=ShapeblendChainTarget, name="Targets",
-            description="Recombine: the targets in order (source → first → second …); empty: the Target above"),
+            description="Recombine, Smooth: the targets in order (source → first → second …); empty: the Target above"),
         "active_chain_target": bpy.props.IntProperty(name="Active Target", default=0),
         "analysis": bpy.props.PointerProperty(type=ShapeblendAnalysisSettings),
     }

@@ -121,7 +121,7 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
     """For faces that the engine built inside both models' faces (sequence.corner_maps): materials
     (each face the source face's, else the target face's), smooth shading likewise, every UV map of
     the source by name and every UV map of the target as "<name>.target" (issue 5: the target's UVs as a
-    second map), interpolated with the corners' barycentric weights; SHAPE/FACE_ATTRIBUTE and
+    second map; further key shapes' as "<name>.key2" …, up to Blender's 8 maps), interpolated with the corners' barycentric weights; SHAPE/FACE_ATTRIBUTE and
     TARGET_FACE/MATERIAL_ATTRIBUTE."""
     first_corner = np.asarray(sequence.face_offsets[:-1], dtype=np.int64)
     material = np.zeros(len(first_corner), dtype=np.int32)
@@ -151,7 +151,7 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
             layer.data.foreach_get("uv", values)
             uv = np.einsum("ck,ckd->cd", weight, values.reshape(-1, 2)[loops])
             uv[~known] = 0.0
-            uv_maps.setdefault(layer.name if s == 0 else f"{layer.name}.target", uv)
+            uv_maps.setdefault(layer.name if s == 0 else f"{layer.name}.target" if s == 1 else f"{layer.name}.key{s}", uv)
         if s == 1:  # where each face lies in the target, and that face's material (a slot of the result)
             mesh.attributes.new(TARGET_FACE_ATTRIBUTE, 'INT', 'FACE').data.foreach_set(
                 "value", face_of_face.astype(np.int32))

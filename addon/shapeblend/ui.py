@@ -24,7 +24,7 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             column.prop(settings, f"{role}_object")
             column.prop(settings, f"{role}_collection", text="or Collection")
         column = layout.column()
-        if settings.method == 'RECOMBINE':
+        if settings.method in {'RECOMBINE', 'SMOOTH'}:
             column.label(text="Further Targets (source → target → these, in order):")
             row = column.row()
             row.template_list(SHAPEBLEND_UL_chain.bl_idname, "", settings, "chain", settings, "active_chain_target",
@@ -36,7 +36,11 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
                      "relink", "blend_parts")
         names = {'RECOMBINE': ("method", "key_count", "alignment", "order", "symmetric_switch", "enforce_contacts",
                                "brush"),
-                 'SPHERICAL': part_pair + ("fill_holes", "vertex_blend_fallback")}.get(settings.method, part_pair)
+                 'SPHERICAL': part_pair + ("fill_holes", "vertex_blend_fallback"),
+                 'SMOOTH': ("method", "key_count", "alignment", "use_modifiers", "layers", "surface_smoothness",
+                            "detail_transfer", "use_sharp_edges", "fill_holes", "transition")}.get(settings.method, part_pair)
+        if settings.method == 'SMOOTH' and settings.transition == 'SWEEP':
+            names += ("sweep_axis", "sweep_strength")
         names += ("keyframe",)
         for name in names:
             column.prop(settings, name)
@@ -49,7 +53,7 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
         for name in morph_options():
             setattr(op, name, getattr(settings, name))
         target, chain = settings.model_name("target"), settings.chain_names()
-        if settings.method == 'RECOMBINE' and chain:  # the chain: the Target, then the list
+        if settings.method in {'RECOMBINE', 'SMOOTH'} and chain:  # the chain: the Target, then the list
             op.target, op.targets = "", ";".join(filter(None, (target, chain)))
         else:
             op.target = target

@@ -9,14 +9,10 @@
 
 #include "analysis/components.h"
 #include "core/errors.h"
+#include "core/timing.h"
 
 namespace shapeblend {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 std::string str(double value) {
     std::ostringstream out;

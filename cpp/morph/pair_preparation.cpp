@@ -7,14 +7,10 @@
 
 #include "analysis/normalization.h"
 #include "core/errors.h"
+#include "core/timing.h"
 
 namespace shapeblend {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 std::vector<SurfaceMoments> part_moments(const RowMatrixX3d& V, const Triangulation& triangulation,
                                          const std::vector<Part>& parts) {

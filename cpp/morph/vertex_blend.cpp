@@ -7,15 +7,11 @@
 
 #include "core/errors.h"
 #include "core/geometry.h"
+#include "core/timing.h"
 #include "morph/vertex_correspondence.h"
 
 namespace shapeblend {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 /// How close the w = 1 positions (v_ave) of a blended part come to its reference part, in world
 /// units (PartCorrespondence::distance scaled by the target's placement).

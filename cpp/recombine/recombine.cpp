@@ -9,13 +9,11 @@
 
 #include "analysis/normalization.h"
 #include "core/errors.h"
+#include "core/timing.h"
 #include "morph/vertex_blend.h"
 
 namespace shapeblend {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
 
 void check_analysis(const Shape& shape, const ShapeAnalysis& a, const std::string& name) {
     const auto P = static_cast<std::size_t>(a.part_count());

@@ -3,8 +3,10 @@
 #include <Eigen/SVD>
 
 #include <cmath>
+#include <exception>
 #include <numbers>
 
+#include "core/errors.h"
 #include "core/spatial.h"
 #include "matching/alignment.h"
 
@@ -85,10 +87,48 @@ Matrix3 sphere_rotation(const RowMatrixX3d& S, const RowMatrixX3d& V, const RowM
         const Vector3 d = V.row(i).transpose() - centre;
         if (d.norm() > 0) H += area[i] * d.normalized() * S.row(i);
     }
+    return procrustes_rotation(H);
+}
+
+Matrix3 procrustes_rotation(const Matrix3& H) {
     const Eigen::JacobiSVD<Matrix3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Matrix3 fix = Matrix3::Identity();
     fix(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
     return svd.matrixU() * fix * svd.matrixV().transpose();
+}
+
+SphericalPart embed_part(const RowMatrixX3d& V, const RowMatrixX3i& T, const PartFrame& frame, const Vector3& centroid,
+                         const EmbeddingOptions& options, const std::string& who) {
+    SphericalPart s;
+    s.mesh.vertices = V, s.mesh.triangles = T;
+    s.mesh.input_vertices = static_cast<int>(V.rows());
+    s.mesh.input_triangles = static_cast<int>(T.rows());
+    try {
+        try {
+            check_closed_genus0(s.mesh.vertices, s.mesh.triangles);
+        } catch (const Unsupported&) {  // open? then closed and checked again; else this reason stands
+            const std::exception_ptr reason = std::current_exception();
+            if (!options.fill_holes) std::rethrow_exception(reason);
+            try {
+                s.mesh = close_holes(V, T, options.hole_filling);
+            } catch (const InvalidInput&) {  // a degenerate triangle, say: the check said so first
+                std::rethrow_exception(reason);
+            }
+            if (s.mesh.holes == 0) std::rethrow_exception(reason);
+            check_closed_genus0(s.mesh.vertices, s.mesh.triangles);
+        }
+    } catch (const Unsupported& e) {
+        throw Unsupported(who + ": " + e.what());
+    }
+    const RowMatrixX3d normalized = frame.apply(s.mesh.vertices);
+    const Vector3 c = frame.linear * (centroid - frame.origin);
+    SphericalOptions parameterization = options.parameterization;
+    parameterization.centre = c;
+    s.embedding = spherical_parameterization(normalized, s.mesh.triangles, parameterization);
+    const Vector3 centre = projection_centre(normalized, s.mesh.triangles, c);
+    const Matrix3 Q = sphere_rotation(s.embedding.positions, normalized, s.mesh.triangles, centre);
+    s.sphere = s.embedding.positions * Q.transpose();
+    return s;
 }
 
 }  // namespace shapeblend

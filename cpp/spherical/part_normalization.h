@@ -2,8 +2,12 @@
 /// The geometry a matched part pair needs before and after its spherical parameterization
 /// (seed 000 §5.2.1–§5.2.2): the pair's normalization, the centre of the centre projection, and
 /// the rotation that puts an embedding where the centre projection would have put it.
+#include <string>
+
 #include "core/geometry.h"
 #include "core/types.h"
+#include "spherical/hole_filling.h"
+#include "spherical/spherical_parameterization.h"
 
 namespace shapeblend {
 
@@ -49,5 +53,31 @@ Vector3 projection_centre(const RowMatrixX3d& V, const RowMatrixX3i& T, const Ve
 /// det fixed to +1). Two parts projected this way correspond by direction from their centres,
 /// which is the correspondence the paper's centre projection gives (§5.2.2).
 Matrix3 sphere_rotation(const RowMatrixX3d& S, const RowMatrixX3d& V, const RowMatrixX3i& T, const Vector3& centre);
+
+/// The rotation Q maximizing trace(Qᵀ H) (orthogonal Procrustes by Eigen SVD, det fixed to +1):
+/// for H = Σ w_i d_i s_iᵀ it turns the s_i onto the d_i best in least squares.
+Matrix3 procrustes_rotation(const Matrix3& H);
+
+/// How embed_part closes and parameterizes a part.
+struct EmbeddingOptions {
+    bool fill_holes = true;            ///< close open parts with CGAL hole filling first
+    HoleFillingOptions hole_filling;
+    SphericalOptions parameterization;
+};
+
+/// A part closed and embedded on the sphere, in the frame where it corresponds to its partner.
+struct SphericalPart {
+    ClosedMesh mesh;              ///< the part as given (same coordinates), holes closed
+    RowMatrixX3d sphere;          ///< #v'×3 unit vectors, turned by sphere_rotation
+    SphericalEmbedding embedding;
+};
+
+/// Closes (if open and fill_holes), checks, parameterizes (§5.2.2, about the projection centre of
+/// the part in `frame`, `centroid` given in V's coordinates) and turns the sphere onto that centre
+/// projection, so that two parts embedded in corresponding frames correspond by direction.
+/// V: #v×3, T: #t×3 local ids. \throws Unsupported prefixed with `who` for parts that are not
+/// closed genus-0 manifolds (after hole filling).
+SphericalPart embed_part(const RowMatrixX3d& V, const RowMatrixX3i& T, const PartFrame& frame, const Vector3& centroid,
+                         const EmbeddingOptions& options, const std::string& who);
 
 }  // namespace shapeblend

@@ -10,17 +10,14 @@
 
 #include "core/errors.h"
 #include "core/spatial.h"
+#include "core/timing.h"
 #include "morph/vertex_blend.h"
 #include "morph/vertex_correspondence.h"
+#include "spherical/corner_maps.h"
 #include "spherical/part_normalization.h"
 
 namespace shapeblend {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 /// One part as a mesh of its own: local vertices (Part::vertices order) and triangles.
 struct PartMesh {
@@ -43,109 +40,12 @@ PartMesh part_mesh(const RowMatrixX3d& V, const Triangulation& triangulation, co
     return m;
 }
 
-/// A part closed and embedded on the sphere, in the frame where it corresponds to its partner.
-struct SphericalPart {
-    ClosedMesh mesh;              ///< the part (common space), holes closed
-    RowMatrixX3d sphere;          ///< #v'×3 unit vectors, rotated by sphere_rotation
-    SphericalEmbedding embedding;
-};
-
-/// Closes, checks, parameterizes (§5.2.2 about the projection centre of the normalized part) and
-/// turns the sphere onto the centre projection. \throws Unsupported prefixed with `who`.
-SphericalPart embed_part(const PartMesh& part, const PartFrame& frame, const Vector3& centroid,
-                         const SphericalBlendOptions& options, const std::string& who) {
-    SphericalPart s;
-    s.mesh.vertices = part.vertices, s.mesh.triangles = part.triangles;
-    s.mesh.input_vertices = static_cast<int>(part.vertices.rows());
-    s.mesh.input_triangles = static_cast<int>(part.triangles.rows());
-    try {
-        try {
-            check_closed_genus0(s.mesh.vertices, s.mesh.triangles);
-        } catch (const Unsupported&) {  // open? then closed and checked again; else this reason stands
-            const std::exception_ptr reason = std::current_exception();
-            if (!options.fill_holes) std::rethrow_exception(reason);
-            try {
-                s.mesh = close_holes(part.vertices, part.triangles, options.hole_filling);
-            } catch (const InvalidInput&) {  // a degenerate triangle, say: the check said so first
-                std::rethrow_exception(reason);
-            }
-            if (s.mesh.holes == 0) std::rethrow_exception(reason);
-            check_closed_genus0(s.mesh.vertices, s.mesh.triangles);
-        }
-    } catch (const Unsupported& e) {
-        throw Unsupported(who + ": " + e.what());
-    }
-    const RowMatrixX3d normalized = frame.apply(s.mesh.vertices);
-    const Vector3 c = frame.linear * (centroid - frame.origin);
-    SphericalOptions parameterization = options.parameterization;
-    parameterization.centre = c;
-    s.embedding = spherical_parameterization(normalized, s.mesh.triangles, parameterization);
-    const Vector3 centre = projection_centre(normalized, s.mesh.triangles, c);
-    const Matrix3 Q = sphere_rotation(s.embedding.positions, normalized, s.mesh.triangles, centre);
-    s.sphere = s.embedding.positions * Q.transpose();
-    return s;
-}
-
 /// normalize(Σ bary · X) without the normalization: the point of an overlay location on the mesh X.
 Vector3 point_of(const OverlayLocation& at, const RowMatrixX3i& T, const RowMatrixX3d& X) {
     Vector3 p = Vector3::Zero();
     for (int k = 0; k < 3; ++k)
         if (at.bary[k] != 0.0) p += at.bary[k] * X.row(T(at.triangle, k)).transpose();
     return p;
-}
-
-/// First triangle of every polygon of a fan triangulation (#F+1, the last = #T).
-std::vector<int> first_triangles(const Triangulation& triangulation, int face_count) {
-    std::vector<int> first(static_cast<std::size_t>(face_count) + 1, static_cast<int>(triangulation.face.size()));
-    for (int t = static_cast<int>(triangulation.face.size()) - 1; t >= 0; --t) first[triangulation.face[t]] = t;
-    for (int f = face_count - 1; f >= 0; --f) first[f] = std::min(first[f], first[f + 1]);
-    return first;
-}
-
-/// Appends, for M_c triangle corners, where they lie in one input shape: the polygon of the part's
-/// triangle containing the M_c triangle and that polygon's corners with the barycentric weights.
-void append_corners(CornerMap& map, const SphericalOverlay& overlay, const std::vector<OverlayLocation>& located,
-                    const std::vector<int>& containing, const RowMatrixX3i& T, int input_triangles,
-                    const Part& part, const Triangulation& triangulation, const std::vector<int>& first) {
-    const std::size_t base = map.face.size(), count = 3 * static_cast<std::size_t>(overlay.triangles.rows());
-    map.face.resize(base + count), map.corners.resize(3 * (base + count)), map.weights.resize(3 * (base + count));
-    int* face_out = map.face.data() + base;
-    int* corner_out = map.corners.data() + 3 * base;
-    float* weight_out = map.weights.data() + 3 * base;
-    for (Eigen::Index f = 0; f < overlay.triangles.rows(); ++f) {
-        const int t = containing[static_cast<std::size_t>(f)];
-        const bool real = t < input_triangles;  // else a hole's fill: no polygon, no UVs
-        const int global = real ? part.triangles[static_cast<std::size_t>(t)] : -1;
-        const int face = real ? triangulation.face[static_cast<std::size_t>(global)] : -1;
-        const int j = real ? global - first[static_cast<std::size_t>(face)] : 0;  // the fan (0, j+1, j+2)
-        for (int k = 0; k < 3; ++k, ++face_out, corner_out += 3, weight_out += 3) {
-            const OverlayLocation& at = located[static_cast<std::size_t>(overlay.triangles(f, k))];
-            *face_out = face;
-            corner_out[0] = 0, corner_out[1] = j + 1, corner_out[2] = j + 2;
-            weight_out[0] = weight_out[1] = weight_out[2] = 0.0f;
-            for (int a = 0; a < 3; ++a) {
-                if (at.bary[a] == 0.0) continue;
-                const int v = T(at.triangle, a);
-                const int b = T(t, 0) == v ? 0 : T(t, 1) == v ? 1 : 2;
-                weight_out[b] += static_cast<float>(at.bary[a]);
-            }
-        }
-    }
-}
-
-/// Corners of polygons copied as they are (w = 1 on the corner itself).
-void append_copied_corners(CornerMap& map, const Shape& shape, const std::vector<int>& faces) {
-    for (const int f : faces)
-        for (int c = 0; c < shape.face_offsets[f + 1] - shape.face_offsets[f]; ++c) {
-            map.face.push_back(f);
-            map.corners.insert(map.corners.end(), {c, c, c});
-            map.weights.insert(map.weights.end(), {1.0f, 0.0f, 0.0f});
-        }
-}
-void append_no_corners(CornerMap& map, std::size_t count) {
-    map.face.insert(map.face.end(), count, -1);
-    map.corners.insert(map.corners.end(), 3 * count, 0);
-    map.weights.insert(map.weights.end(), 3 * count, 0.0f);
 }
 
 /// The polygons of a part (ascending), from its triangles.
@@ -242,9 +142,10 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
         try {
             // (one after the other: on this project's 2-core machines a second thread made the
             // parameterizations no faster and the overlay after them slower, measured)
-            SphericalPart sa = embed_part(a, n.original, pair.source_moments[p].centroid, options,
+            const EmbeddingOptions embedding{options.fill_holes, options.hole_filling, options.parameterization};
+            SphericalPart sa = embed_part(a.vertices, a.triangles, n.original, pair.source_moments[p].centroid, embedding,
                                           part_name(source, "source", p));
-            SphericalPart sb = embed_part(b, n.reference, pair.target_moments[t].centroid, options,
+            SphericalPart sb = embed_part(b.vertices, b.triangles, n.reference, pair.target_moments[t].centroid, embedding,
                                           part_name(target, "target", t));
             embedded[i] = {std::move(sa), std::move(sb)};
         } catch (const Unsupported& e) {
@@ -383,11 +284,11 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
                                                   : -1);
             }
             auto in_target = std::async(std::launch::async, [&] {  // the two maps are independent
-                append_corners(sequence.corner_maps[1], o, o.in_b, o.triangle_in_b, sb.mesh.triangles,
-                               sb.mesh.input_triangles, target_parts[t], pair.target_triangles, target_first);
+                append_corners(sequence.corner_maps[1], o.triangles, o.in_b, o.triangle_in_b, sb.mesh.triangles,
+                               sb.mesh.input_triangles, target_parts[t].triangles, pair.target_triangles, target_first);
             });
-            append_corners(sequence.corner_maps[0], o, o.in_a, o.triangle_in_a, sa.mesh.triangles, sa.mesh.input_triangles,
-                           source_parts[p], pair.source_triangles, source_first);
+            append_corners(sequence.corner_maps[0], o.triangles, o.in_a, o.triangle_in_a, sa.mesh.triangles,
+                           sa.mesh.input_triangles, source_parts[p].triangles, pair.source_triangles, source_first);
             in_target.get();
         } else {
             block.kind = i >= 0 ? Block::SourcePart : report.matching.target_of_source[p] >= 0 ? Block::SourcePart : Block::SourceOnly;

@@ -1,5 +1,6 @@
 #include "spherical/spherical_parameterization.h"
 
+#include "core/timing.h"
 #include "spherical/part_normalization.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -31,12 +32,6 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 using Tri = std::array<int, 3>;
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 /// A point in plain doubles: the inner loops stay fast in unoptimized (sanitizer) builds too.
 struct P3 {
     double x, y, z;

@@ -1,7 +1,8 @@
 #pragma once
-/// Tiny analytic meshes for the engine tests: bare triangle meshes (TriMesh), boxes (quads, outward),
+/// Tiny analytic meshes for the engine tests: bare triangle meshes (TriMesh), boxes (quads, outward), ellipsoids,
 /// a table of five boxes, tetrahedra, subdivided boxes, and helpers to move them. Every Shape
 /// generator builds through make_shape, so the tests also exercise the validation.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -14,6 +15,7 @@
 
 #include "core/shape.h"
 #include "core/types.h"
+#include "morph/morph_sequence.h"
 
 namespace shapeblend::test {
 
@@ -151,6 +153,23 @@ inline Shape make_tetrahedron(const std::string& name = "tetrahedron") {
     return b.build(name);
 }
 
+/// An ellipsoid with radii r: a subdivided box (n×n quads a side) blown onto the unit sphere and
+/// scaled, optionally with a bump of relative height `bump` and angular width `width` (radians)
+/// around +z (r_z · (1 + bump · exp(−(θ/width)²)) along each direction).
+inline Shape make_ellipsoid(int n, const Vector3& r, const std::string& name = "ellipsoid", double bump = 0.0,
+                            double width = 0.3) {
+    MeshBuilder b;
+    b.add_subdivided_box({-1, -1, -1}, {1, 1, 1}, n, 0);
+    for (int v = 0; v < b.vertex_count(); ++v) {
+        double* p = b.xyz.data() + 3 * static_cast<std::size_t>(v);
+        const Vector3 d = Vector3(p[0], p[1], p[2]).normalized();
+        const double theta = std::acos(std::clamp(d.z(), -1.0, 1.0));
+        const Vector3 q = d.cwiseProduct(r) * (1.0 + bump * std::exp(-(theta / width) * (theta / width)));
+        p[0] = q.x(), p[1] = q.y(), p[2] = q.z();
+    }
+    return b.build(name);
+}
+
 /// A table of five boxes: part 0 is the top [-1,1]×[-0.6,0.6]×[0.9,1], parts 1..4 the legs
 /// (0.15×0.15×0.9, touching the top's underside at z = 0.9). No vertex is shared.
 inline void add_table(MeshBuilder& b, double leg_length = 0.9, int legs = 4) {
@@ -183,6 +202,13 @@ inline RowMatrixX3d random_points(int n, std::uint64_t seed, double extent = 1.0
     RowMatrixX3d P(n, 3);
     for (int i = 0; i < n; ++i) P.row(i) = (Vector3(u(rng), u(rng), u(rng)) * extent + centre).transpose();
     return P;
+}
+
+/// Key k of a sequence as #N×3 doubles.
+inline RowMatrixX3d key(const MorphSequence& s, std::size_t k) {
+    const Eigen::Map<const RowMatrixX3f> map(s.keys.data() + 3 * static_cast<std::size_t>(s.vertex_count) * k,
+                                             s.vertex_count, 3);
+    return map.cast<double>();
 }
 
 /// All triangle ids 0..T-1 (the subset argument of the geometry functions).

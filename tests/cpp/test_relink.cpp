@@ -186,12 +186,7 @@ TEST(PlanRelinking, PartsThatDoNotTouchAreStillConnected) {
 
 // ---- re-linking inside the vertex blend -----------------------------------------------------
 
-/// Key k of a sequence as #N×3 doubles.
-RowMatrixX3d key_of(const VertexBlendResult& r, std::size_t k) {
-    const int N = r.sequence.vertex_count;
-    const Eigen::Map<const RowMatrixX3f> map(r.sequence.keys.data() + 3 * static_cast<std::size_t>(N) * k, N, 3);
-    return map.cast<double>();
-}
+RowMatrixX3d key_of(const VertexBlendResult& r, std::size_t k) { return test::key(r.sequence, k); }
 
 /// Highest z of part `base` and lowest z of part `child` in key k.
 std::pair<double, double> contact_heights(const RowMatrixX3d& key, const std::vector<Part>& parts, int base, int child) {

@@ -21,12 +21,6 @@ namespace {
 
 using namespace test;
 
-RowMatrixX3d key(const MorphSequence& s, std::size_t k) {
-    const Eigen::Map<const RowMatrixX3f> map(s.keys.data() + 3 * static_cast<std::size_t>(s.vertex_count) * k,
-                                             s.vertex_count, 3);
-    return map.cast<double>();
-}
-
 SurfaceMoments moments_of(const Shape& shape) {
     const Triangulation t = triangulate(shape);
     return surface_moments(shape.vertices, t.triangles, all_ids(t.triangles.rows()));

@@ -18,12 +18,7 @@
 namespace shapeblend {
 namespace {
 
-/// Key k of a sequence as #N×3 doubles.
-RowMatrixX3d key(const MorphSequence& s, std::size_t k) {
-    const Eigen::Map<const RowMatrixX3f> map(s.keys.data() + 3 * static_cast<std::size_t>(s.vertex_count) * k,
-                                             s.vertex_count, 3);
-    return map.cast<double>();
-}
+using test::key;
 
 std::size_t key_count(const MorphSequence& s) { return s.keys.size() / (3 * static_cast<std::size_t>(s.vertex_count)); }
 

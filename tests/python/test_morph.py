@@ -474,14 +474,6 @@ def test_unknown_method_is_invalid_input(table, table3):
             shapeblend.morph(table, table3, method=method)
 
 
-@pytest.mark.parametrize("method", ["smooth"])
-def test_planned_methods_are_unsupported(table, table3, method):
-    with pytest.raises(shapeblend.UnsupportedError, match=f"'{method}' is not available") as info:
-        shapeblend.morph(table, table3, method=method)
-    assert isinstance(info.value, RuntimeError) and isinstance(info.value, shapeblend.Error)
-    assert not isinstance(info.value, ValueError)
-
-
 @pytest.mark.parametrize("weights, match", [
     ([0, np.nan, 1], "weight 1 is nan"),
     ([0, np.inf], "weight 1 is inf"),
@@ -546,7 +538,7 @@ def test_source_and_target_must_be_two_different_shapes(table, table3):
     with pytest.raises(shapeblend.InvalidInputError, match="the same shape"):
         shapeblend.morph(table, table)
     with pytest.raises(shapeblend.InvalidInputError,
-                       match=r"must be shapeblend.Shape \(for recombine, target may be a list of them\), got ndarray"):
+                       match=r"must be shapeblend.Shape \(for recombine and smooth, target may be a list of them\), got ndarray"):
         shapeblend.morph(table.vertices, table3)
 
 

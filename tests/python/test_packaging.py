@@ -41,7 +41,7 @@ def test_the_public_api_is_exported():
     assert issubclass(shapeblend.UnsupportedError, RuntimeError) and issubclass(shapeblend.UnsupportedError,
                                                                                 shapeblend.Error)
     assert issubclass(shapeblend.CancelledError, shapeblend.Error)
-    assert shapeblend.METHODS == ("vertex_blend", "recombine", "spherical")
+    assert shapeblend.METHODS == ("vertex_blend", "recombine", "spherical", "smooth")
 
 
 NO_BPY = """

@@ -1,0 +1,108 @@
+/// Engine benchmark of seed 002's smooth interpolator (morph_smooth), against the paper's figure
+/// (§3 and §4): "computing a blended shape ... took about 5 min" for a blend of about 25 000
+/// triangles (mannequin head → tiger head at level 4, 5632 triangles a key; Pentium III 700 MHz),
+/// "including reparameterization, initial meshing, variational optimization, and shape extraction".
+///
+/// The measured unit is one whole call with K = 6 slices (t = 0, 0.2, ..., 1), the default 41
+/// layers and detail transfer, inputs read before the timed loop, one untimed warm-up call per case.
+/// Counters (per call, averaged): the engine's own report (SmoothBlendReport::ms_*): prep_ms,
+/// param_ms (every key's spherical parameterization), overlay_ms (the shared surface), detail_ms,
+/// solve_ms (the I-mesh and the details along t), keys_ms (slices, topology, corner maps), total_ms;
+/// V_keys — input vertices of all keys; V_out, T_out — the shared surface; cg_iter — conjugate-
+/// gradient iterations of the I-mesh; paper_ms = 300 000 and x_paper = paper_ms / total_ms.
+///
+/// Cases:
+///   Organic/A_to_B[_to_C]   $SHAPEBLEND_DATA/organic, skipped with a note when absent;
+///   Scaling/blob_to_box/V:N samples.blob() into a subdivided box, about N vertices each
+///                           (write_samples.py), the shared surface growing to about 200 k triangles.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "harness.h"
+#include "smooth/smooth_blend.h"
+
+namespace {
+
+using namespace shapeblend::bench;
+
+constexpr double kPaperTotalMs = 300000.0;  // seed 002 §3: about 5 minutes for a 25 k-triangle blend
+
+shapeblend::SmoothBlendOptions options_of() {
+    shapeblend::SmoothBlendOptions options;
+    options.weights = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};
+    return options;
+}
+
+void run_morph(benchmark::State& state, const std::vector<const Shape*>& keys) {
+    const shapeblend::SmoothBlendOptions options = options_of();
+    const shapeblend::SmoothBlendResult last = measure(
+        state, [&] { return shapeblend::morph_smooth(keys, options); },
+        [](const shapeblend::SmoothBlendReport& r) {
+            return std::vector<std::pair<const char*, double>>{
+                {"prep_ms", r.ms_preprocess}, {"param_ms", r.ms_parameterize}, {"overlay_ms", r.ms_overlay},
+                {"detail_ms", r.ms_detail}, {"solve_ms", r.ms_solve}, {"keys_ms", r.ms_keys}, {"total_ms", r.ms_total}};
+        });
+    auto& c = state.counters;
+    double vertices = 0;
+    for (const Shape* k : keys) vertices += k->vertex_count();
+    c["V_keys"] = vertices;
+    c["V_out"] = last.report.shared_vertices, c["T_out"] = last.report.shared_triangles;
+    c["cg_iter"] = last.report.interpolation.iterations;
+    c["inverted"] = last.report.shared_inverted;
+    paper_counters(state, kPaperTotalMs);
+}
+
+template <class Inputs>
+void guarded(benchmark::State& state, Inputs inputs) {
+    shapeblend::bench::guarded(
+        state, inputs,
+        [](const std::vector<const Shape*>& keys) {
+            benchmark::DoNotOptimize(shapeblend::morph_smooth(keys, options_of()).sequence.keys.data());
+        },
+        run_morph);
+}
+
+bool register_all() {
+    const fs::path organic_dir = data_dir() / "organic";
+    if (!fs::is_directory(organic_dir)) {
+        std::fprintf(stderr, "note: %s is absent, the Organic/ cases are skipped (set SHAPEBLEND_DATA)\n",
+                     organic_dir.string().c_str());
+        const std::string message = "no data folder " + organic_dir.string() + " (set SHAPEBLEND_DATA)";
+        configure(benchmark::RegisterBenchmark("Organic/skipped_no_data", [message](benchmark::State& s) {
+            s.SkipWithError(message.c_str());
+        }));
+    } else {
+        const std::vector<std::vector<std::string>> chains = {
+            {"hand", "spool"}, {"spool", "cow"}, {"hand", "cow"}, {"hand", "spool", "cow"}};
+        for (const auto& chain : chains) {
+            std::string name = "Organic/" + chain[0];
+            for (std::size_t i = 1; i < chain.size(); ++i) name += "_to_" + chain[i];
+            configure(benchmark::RegisterBenchmark(name.c_str(), [chain](benchmark::State& s) {
+                guarded(s, [&] {
+                    std::vector<const Shape*> keys;
+                    for (const std::string& k : chain) keys.push_back(&organic(k));
+                    return keys;
+                });
+            }));
+        }
+    }
+    for (const int n : {1000, 4000, 16000})
+        configure(benchmark::RegisterBenchmark((std::string("Scaling/blob_to_box/V:") += std::to_string(n)).c_str(), [n](benchmark::State& s) {
+            guarded(s, [n] {
+                std::string blob = "blob_", box = "box_";  // (not "_" + to_string: GCC 12's -Wrestrict false positive)
+                blob += std::to_string(n), box += std::to_string(n);
+                return std::vector<const Shape*>{&sample(blob, 0), &sample(box, 0)};
+            });
+        }));
+    return true;
+}
+
+[[maybe_unused]] const bool registered = register_all();
+
+}  // namespace

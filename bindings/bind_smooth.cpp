@@ -1,0 +1,160 @@
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <numbers>
+
+#include "arrays.h"
+#include "bindings.h"
+#include "shared.h"
+#include "smooth/smooth_blend.h"
+
+namespace shapeblend::python {
+namespace {
+
+py::dict report_dict(const std::vector<const Shape*>& keys, const SmoothBlendReport& r) {
+    py::list per_key;
+    for (std::size_t k = 0; k < r.keys.size(); ++k) {
+        const SmoothKeyReport& key = r.keys[k];
+        py::dict d;
+        d["name"] = keys[k]->name;
+        d["vertices"] = key.vertices;
+        d["triangles"] = key.triangles;
+        d["holes"] = key.holes;
+        d["inverted"] = key.inverted;
+        d["paper_method"] = key.paper_method;
+        d["alignment"] = alignment_dict(key.alignment);
+        d["landmark_rotation_degrees"] = key.landmark_rotation_degrees;
+        d["parameterize_ms"] = key.ms_parameterize;
+        per_key.append(d);
+    }
+    py::dict timings;
+    timings["preprocess"] = r.ms_preprocess, timings["parameterize"] = r.ms_parameterize;
+    timings["overlay"] = r.ms_overlay, timings["detail"] = r.ms_detail, timings["solve"] = r.ms_solve;
+    timings["keys"] = r.ms_keys, timings["total"] = r.ms_total;
+    py::dict interpolation;
+    interpolation["free_layers"] = r.interpolation.free_layers;
+    interpolation["constraints"] = r.interpolation.constraints;
+    interpolation["iterations"] = r.interpolation.iterations;
+    py::dict report;
+    report["method"] = "smooth";
+    report["keys"] = per_key;
+    report["key_times"] = r.key_times;
+    report["layer_times"] = r.layer_times;
+    report["shared_vertices"] = r.shared_vertices;
+    report["shared_triangles"] = r.shared_triangles;
+    report["crossings"] = r.crossings;
+    report["shared_inverted"] = r.shared_inverted;
+    report["overlay_rotated"] = r.overlay_rotated;
+    report["sharp_edges"] = r.sharp_edges;
+    report["landmark_constraints"] = r.landmark_constraints;
+    report["pull_constraints"] = r.pull_constraints;
+    report["interpolation"] = interpolation;
+    report["detail_smoothing"] = r.detail_smoothing;
+    report["max_key_error"] = r.max_key_error;
+    report["timings_ms"] = timings;
+    return report;
+}
+
+/// (E, 2) integer array-likes per key → vertex pairs (the engine checks the range).
+std::vector<std::vector<std::array<int, 2>>> sharp_edge_lists(const std::optional<std::vector<py::object>>& lists) {
+    std::vector<std::vector<std::array<int, 2>>> out;
+    if (!lists) return out;
+    for (std::size_t k = 0; k < lists->size(); ++k) {
+        const auto edges = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure((*lists)[k]);
+        if (!edges || (edges.size() > 0 && (edges.ndim() != 2 || edges.shape(1) != 2)))
+            throw InvalidInput("sharp_edges[" + std::to_string(k) + "] must be an (E, 2) array of vertex indices");
+        std::vector<std::array<int, 2>> list;
+        const std::int64_t* p = edges.data();
+        for (py::ssize_t e = 0; e < (edges.size() > 0 ? edges.shape(0) : 0); ++e) {
+            for (int c = 0; c < 2; ++c)
+                if (p[2 * e + c] < 0 || p[2 * e + c] > std::numeric_limits<int>::max())
+                    throw InvalidInput("sharp_edges[" + std::to_string(k) + "] holds the vertex index " +
+                                       std::to_string(p[2 * e + c]));
+            list.push_back({static_cast<int>(p[2 * e]), static_cast<int>(p[2 * e + 1])});
+        }
+        out.push_back(std::move(list));
+    }
+    return out;
+}
+
+}  // namespace
+
+void bind_smooth(py::module_& m) {
+    m.def(
+        "morph_smooth",
+        [](const std::vector<const Shape*>& keys, std::vector<double> weights, std::vector<double> key_times,
+           const std::string& alignment, double max_rotation_degrees, int layers, double surface_smoothness,
+           bool detail_transfer, double detail_smoothing, std::vector<std::vector<int>> landmarks,
+           std::vector<std::vector<Vector3>> landmark_bulges, int landmark_level, bool align_landmarks,
+           std::vector<std::tuple<int, int, double, Vector3, int>> pulls,
+           std::optional<std::vector<py::object>> sharp_edges, std::vector<double> warp, int sweep_axis,
+           double sweep_strength, bool fill_holes, int relaxation_sweeps, std::uint64_t seed,
+           std::optional<py::function> progress) {
+            SmoothBlendOptions options;
+            options.weights = std::move(weights);
+            options.key_times = std::move(key_times);
+            options.alignment = alignment_options(alignment, max_rotation_degrees, seed);
+            options.layers = layers;
+            options.interpolation.surface_smoothness = surface_smoothness;
+            options.detail_transfer = detail_transfer;
+            options.detail_smoothing = detail_smoothing;
+            if (!landmark_bulges.empty() && landmark_bulges.size() != landmarks.size())
+                throw InvalidInput("landmark_bulges has " + std::to_string(landmark_bulges.size()) + " entries for " +
+                                   std::to_string(landmarks.size()) + " landmarks; give one per landmark or none");
+            for (std::size_t i = 0; i < landmarks.size(); ++i)
+                options.landmarks.push_back(
+                    {landmarks[i], landmark_bulges.empty() ? std::vector<Vector3>{} : landmark_bulges[i], landmark_level});
+            options.align_landmarks = align_landmarks;
+            for (const auto& [key, vertex, t, offset, level] : pulls) options.pulls.push_back({key, vertex, t, offset, level});
+            options.sharp_edges = sharp_edge_lists(sharp_edges);
+            if (sweep_axis >= 0) {
+                if (!warp.empty()) throw InvalidInput("give either a warp or a sweep, not both");
+                options.warp = Warp::sweep(sweep_axis, sweep_strength);
+            } else {
+                options.warp.control = std::move(warp);
+            }
+            options.fill_holes = fill_holes;
+            if (relaxation_sweeps < 0)
+                throw InvalidInput("relaxation_sweeps must be >= 0 (the paper: 50), got " + std::to_string(relaxation_sweeps));
+            options.parameterization.relaxation_sweeps = relaxation_sweeps;
+            for (std::size_t k = 0; k < keys.size(); ++k)
+                if (!keys[k]) throw InvalidInput("key shape " + std::to_string(k) + " is None");
+            ProgressCallback callback = progress_callback(progress);
+            SmoothBlendResult result;
+            {
+                py::gil_scoped_release release;
+                result = morph_smooth(keys, options, Progress(std::move(callback)));
+            }
+            const auto K = static_cast<py::ssize_t>(result.progress.size());
+            const auto V = static_cast<py::ssize_t>(result.sequence.vertex_count);
+            std::vector<float> progress_values;
+            progress_values.reserve(static_cast<std::size_t>(K * V));
+            for (const std::vector<float>& p : result.progress) progress_values.insert(progress_values.end(), p.begin(), p.end());
+            py::dict out = sequence_dict(std::move(result.sequence));
+            out["report"] = report_dict(keys, result.report);
+            out["progress"] = to_numpy(std::move(progress_values), {K, V});
+            out["warp_coordinates"] = result.warp_coordinates;
+            return out;
+        },
+        py::arg("keys"), py::arg("weights"), py::kw_only(), py::arg("key_times") = std::vector<double>{},
+        py::arg("alignment") = "pca", py::arg("max_rotation") = AlignmentOptions{}.max_rotation * 180.0 / std::numbers::pi,
+        py::arg("layers") = SmoothBlendOptions{}.layers,
+        py::arg("surface_smoothness") = InterpolatorOptions{}.surface_smoothness, py::arg("detail_transfer") = true,
+        py::arg("detail_smoothing") = SmoothBlendOptions{}.detail_smoothing,
+        py::arg("landmarks") = std::vector<std::vector<int>>{},
+        py::arg("landmark_bulges") = std::vector<std::vector<Vector3>>{}, py::arg("landmark_level") = kFinestLevel,
+        py::arg("align_landmarks") = true, py::arg("pulls") = std::vector<std::tuple<int, int, double, Vector3, int>>{},
+        py::arg("sharp_edges") = py::none(), py::arg("warp") = std::vector<double>{}, py::arg("sweep_axis") = -1,
+        py::arg("sweep_strength") = 0.5, py::arg("fill_holes") = true,
+        py::arg("relaxation_sweeps") = SphericalOptions{}.relaxation_sweeps, py::arg("seed") = 0,
+        py::arg("progress") = py::none(),
+        "Seed 002's smooth interpolator through n >= 2 closed genus-0 key shapes: the shared surface of their spherical\n"
+        "parameterizations, the I-mesh (surface x layers) solved with the keys as hard constraints, landmarks as line\n"
+        "constraints, pulls at levels, sharp edges, the eq. 9 warp (256 control values or a sweep), the keys' details\n"
+        "added back. Returns the dict of morph_spherical (one corner map per key) plus progress (K, N) float32 (the t\n"
+        "each vertex's slice took) and warp_coordinates (N, 3).");
+}
+
+}  // namespace shapeblend::python

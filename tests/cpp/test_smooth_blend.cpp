@@ -1,0 +1,340 @@
+// The smooth interpolator of seed 002 (smooth/): the shared surface of n keys, the I-mesh's
+// key reproduction and smoothness in t (eq. 5), line constraints (eq. 6–7), multiresolution
+// levels (§2.3.2), sharpness flags (§2.4.2), the warp (eq. 9) and the detail transfer.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numbers>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "core/errors.h"
+#include "smooth/interpolator.h"
+#include "smooth/shared_surface.h"
+#include "smooth/smooth_blend.h"
+#include "generators.h"
+
+namespace shapeblend {
+namespace {
+
+using namespace test;
+
+SmoothBlendResult blend(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options) {
+    return morph_smooth(keys, options);
+}
+
+/// The weights t_l of layers l (evenly spaced ones, as make_layers puts them when the keys fall on layers).
+std::vector<double> layer_weights(int layers, std::initializer_list<int> ids) {
+    std::vector<double> w;
+    for (const int l : ids) w.push_back(static_cast<double>(l) / (layers - 1));
+    return w;
+}
+
+TEST(SmoothBlend, KeysAtTheirTimesAreTheKeyShapes) {
+    const Shape a = make_ellipsoid(4, {1, 1, 1}, "sphere");
+    const Shape b = make_ellipsoid(5, {1.6, 0.8, 0.7}, "long");
+    const Shape c = transformed(make_ellipsoid(3, {0.7, 1.4, 0.9}, "wide"), rotation_deg(10, {0, 0, 1}));
+    SmoothBlendOptions options;
+    options.weights = {0.0, 0.25, 0.5, 0.75, 1.0};
+    const SmoothBlendResult r = blend({&a, &b, &c}, options);
+    const MorphSequence& s = r.sequence;
+    ASSERT_EQ(s.weights.size(), 5u);
+    EXPECT_EQ(r.report.shared_inverted, 0);
+    EXPECT_GT(r.report.shared_vertices, a.vertex_count() + b.vertex_count() + c.vertex_count());
+    // every key vertex sits where it is in its key (key 0 in the world, the others placed on key 0)
+    const Shape* shapes[3] = {&a, &b, &c};
+    const std::size_t at[3] = {0, 2, 4};
+    int checked[3] = {0, 0, 0};
+    for (int v = 0; v < s.vertex_count; ++v) {
+        const int k = s.vertex_shape[v];
+        if (k < 0) continue;
+        const RowMatrixX3d K = key(s, at[k]);
+        const Placement& p = r.report.keys[k].alignment.target;
+        const Vector3 expected = k == 0 ? Vector3(a.vertices.row(s.vertex_index[v]))
+                                        : Vector3(p.rotation * (shapes[k]->vertices.row(s.vertex_index[v]).transpose() - p.centre) +
+                                                  r.report.keys[0].alignment.source.centre);
+        EXPECT_LT((K.row(v).transpose() - expected).norm(), 1e-6) << "key " << k << " vertex " << s.vertex_index[v];
+        ++checked[k];
+    }
+    EXPECT_EQ(checked[0], a.vertex_count());
+    EXPECT_EQ(checked[1], b.vertex_count());
+    EXPECT_EQ(checked[2], c.vertex_count());
+    // the I-mesh's own slices (not the shortcut) reproduce the keys too
+    EXPECT_LT(r.report.max_key_error, 1e-9);
+    EXPECT_EQ(s.corner_maps.size(), 3u);
+}
+
+TEST(SmoothBlend, VelocityJumpsAtAMiddleKeyAreTenTimesSmallerThanLinearBlendings) {
+    const Shape a = make_ellipsoid(4, {1, 1, 1}, "sphere");
+    const Shape b = make_ellipsoid(4, {1.8, 0.7, 0.7}, "long");
+    const Shape c = make_ellipsoid(4, {0.7, 0.7, 1.8}, "tall");
+    SmoothBlendOptions options;
+    options.alignment.mode = AlignmentMode::Centres;
+    const int L = options.layers;   // keys at layers 0, (L−1)/2, L−1
+    const int m = (L - 1) / 2;
+    options.weights = layer_weights(L, {0, m - 1, m, m + 1, L - 1});
+    const SmoothBlendResult r = blend({&a, &b, &c}, options);
+    const MorphSequence& s = r.sequence;
+    const double dt = 1.0 / (L - 1);
+    const RowMatrixX3d before = key(s, 1), middle = key(s, 2), after = key(s, 3);
+    const RowMatrixX3d k0 = key(s, 0), k2 = key(s, 4);
+    // velocity jump at the middle key: one-sided velocities over one layer; linear blending's: over each half
+    const double smooth = ((after - middle) / dt - (middle - before) / dt).rowwise().norm().mean();
+    const double linear = ((k2 - middle) / 0.5 - (middle - k0) / 0.5).rowwise().norm().mean();
+    std::printf("velocity jump: smooth %.4f linear %.4f (%.1f %%)\n", smooth, linear, 100 * smooth / linear);
+    ASSERT_GT(linear, 0.5);
+    EXPECT_LT(smooth, 0.1 * linear) << "smooth " << smooth << " linear " << linear;
+}
+
+/// The vertex of `shape` farthest along direction d.
+int extreme_vertex(const Shape& shape, const Vector3& d) {
+    Eigen::Index best = 0;
+    (shape.vertices * d).maxCoeff(&best);
+    return static_cast<int>(best);
+}
+
+/// The output vertex that is key `k`'s vertex `v`.
+int output_vertex(const MorphSequence& s, int k, int v) {
+    for (int i = 0; i < s.vertex_count; ++i)
+        if (s.vertex_shape[i] == k && s.vertex_index[i] == v) return i;
+    return -1;
+}
+
+TEST(SmoothBlend, ALandmarkPairsTrajectoryFollowsItsLineConstraint) {
+    const Shape a = make_ellipsoid(4, {1, 1, 1}, "sphere");
+    const Shape b = make_ellipsoid(5, {1.6, 0.8, 0.7}, "long");
+    SmoothBlendOptions options;
+    options.alignment.mode = AlignmentMode::Centres;
+    options.weights = {0.0, 0.25, 0.5, 0.75, 1.0};
+    SmoothLandmark landmark;  // the sphere's +y pole becomes the long one's +x tip
+    landmark.vertices = {extreme_vertex(a, {0, 1, 0}), extreme_vertex(b, {1, 0, 0})};
+    options.landmarks = {landmark};
+    options.landmark_samples = 39;  // every layer
+    const SmoothBlendResult with = blend({&a, &b}, options);
+    options.landmarks.clear();
+    const SmoothBlendResult without = blend({&a, &b}, options);
+    const Vector3 pa = a.vertices.row(landmark.vertices[0]);
+    const Vector3 pb = Vector3(b.vertices.row(landmark.vertices[1])) +
+                       with.report.keys[0].alignment.source.centre - with.report.keys[1].alignment.target.centre;
+    EXPECT_EQ(with.report.landmark_constraints, 39);
+    EXPECT_GT(with.report.keys[1].landmark_rotation_degrees, 60.0);  // the spheres turned to bring them together
+    for (const std::size_t k : {1u, 2u, 3u}) {
+        const double u = with.sequence.weights[k];
+        const Vector3 line = (1 - u) * pa + u * pb;
+        const Vector3 on = key(with.sequence, k).row(output_vertex(with.sequence, 0, landmark.vertices[0]));
+        const Vector3 off = key(without.sequence, k).row(output_vertex(without.sequence, 0, landmark.vertices[0]));
+        EXPECT_LT((on - line).norm(), 0.03) << "t = " << u;   // the shape is 2 across
+        EXPECT_GT((off - line).norm(), 0.3) << "t = " << u;
+    }
+}
+
+TEST(SmoothBlend, CoarseLevelPullsActGloballyFineLevelPullsLocally) {
+    const Shape a = make_ellipsoid(5, {1, 1, 1}, "sphere");
+    const Shape b = make_ellipsoid(4, {1.4, 0.9, 0.8}, "long");
+    SmoothBlendOptions options;
+    options.alignment.mode = AlignmentMode::Centres;
+    options.weights = {0.5};
+    options.detail_transfer = false;
+    const SmoothBlendResult plain = blend({&a, &b}, options);
+    const int top = extreme_vertex(a, {0, 0, 1});
+    const Vector3 offset(0, 0, 0.4);
+    const auto displacement = [&](int level) {
+        SmoothBlendOptions o = options;
+        o.pulls = {{0, top, 0.5, offset, level}};
+        const SmoothBlendResult r = blend({&a, &b}, o);
+        EXPECT_EQ(r.report.pull_constraints, 1);
+        return RowMatrixX3d(key(r.sequence, 0) - key(plain.sequence, 0));
+    };
+    const RowMatrixX3d coarse = displacement(0), fine = displacement(4);
+    const MorphSequence& s = plain.sequence;
+    const int apex = output_vertex(s, 0, top), side = output_vertex(s, 0, extreme_vertex(a, {1, 0, 2}));
+    std::printf("pull: apex %.3f / %.3f, side %.3f / %.3f (coarse / fine)\n", coarse.row(apex).z(), fine.row(apex).z(), coarse.row(side).norm(), fine.row(side).norm());
+    EXPECT_GT(coarse.row(apex).z(), 0.2);
+    EXPECT_GT(fine.row(apex).z(), 0.3);
+    EXPECT_GT(coarse.row(side).norm(), 0.1);   // about 27° away: moved by the broad basis
+    EXPECT_LT(fine.row(side).norm(), 0.02);    // untouched by the narrow one
+}
+
+TEST(SmoothBlend, ASweepMakesProgressMonotoneAlongItsAxis) {
+    const Shape a = make_ellipsoid(4, {1, 1, 1}, "sphere");
+    const Shape b = make_ellipsoid(4, {1.6, 0.8, 0.7}, "long");
+    SmoothBlendOptions options;
+    options.weights = {0.25, 0.5, 0.75};
+    options.warp = Warp::sweep(0, 0.5);
+    const SmoothBlendResult r = blend({&a, &b}, options);
+    const RowMatrixX3d& x = r.warp_coordinates;
+    std::vector<int> order(static_cast<std::size_t>(x.rows()));
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int i, int j) { return x(i, 0) < x(j, 0); });
+    for (std::size_t w = 0; w < 3; ++w) {
+        const std::vector<float>& p = r.progress[w];
+        for (std::size_t i = 1; i < order.size(); ++i) ASSERT_LE(p[order[i]], p[order[i - 1]] + 1e-6) << "weight " << w;
+        EXPECT_GT(p[order.front()] - p[order.back()], 0.15);   // the low end leads
+        EXPECT_GT(p[order.front()], r.sequence.weights[w]);
+    }
+    // without the warp every vertex is at the slice's t
+    options.warp = Warp();
+    const SmoothBlendResult u = blend({&a, &b}, options);
+    for (const float p : u.progress[1]) ASSERT_EQ(p, 0.5f);
+    // the uniform warp is the identity
+    options.warp = Warp::uniform();
+    const SmoothBlendResult uniform = blend({&a, &b}, options);
+    for (const float p : uniform.progress[1]) ASSERT_NEAR(p, 0.5f, 1e-6);
+}
+
+/// Mean angle (degrees) between the normals of the two triangles at every edge where key `k`'s are
+/// more than 45° apart: how sharp the creases are.
+double crease_angle(const MorphSequence& s, std::size_t reference, std::size_t k) {
+    const RowMatrixX3d R = key(s, reference), X = key(s, k);
+    const auto normal = [&](const RowMatrixX3d& P, std::size_t f) {
+        const int* t = s.face_indices.data() + 3 * f;
+        return Vector3((P.row(t[1]) - P.row(t[0])).cross(P.row(t[2]) - P.row(t[0])).normalized().transpose());
+    };
+    std::map<std::pair<int, int>, std::size_t> first;
+    double sum = 0;
+    int count = 0;
+    const std::size_t F = s.face_indices.size() / 3;
+    for (std::size_t f = 0; f < F; ++f)
+        for (int c = 0; c < 3; ++c) {
+            const int u = s.face_indices[3 * f + c], v = s.face_indices[3 * f + (c + 1) % 3];
+            const auto e = std::make_pair(std::min(u, v), std::max(u, v));
+            const auto it = first.find(e);
+            if (it == first.end()) {
+                first[e] = f;
+                continue;
+            }
+            if (normal(R, f).dot(normal(R, it->second)) > std::cos(std::numbers::pi / 4)) continue;
+            sum += std::acos(std::clamp(normal(X, f).dot(normal(X, it->second)), -1.0, 1.0));
+            ++count;
+        }
+    return sum / std::max(count, 1) * 180.0 / std::numbers::pi;
+}
+
+/// Edges of a polygon mesh whose two polygons' normals are more than 45° apart.
+std::vector<std::array<int, 2>> sharp_edges_of(const Shape& shape) {
+    std::map<std::pair<int, int>, Vector3> seen;
+    std::vector<std::array<int, 2>> sharp;
+    for (int f = 0; f < shape.face_count(); ++f) {
+        const int* p = shape.face_indices.data() + shape.face_offsets[f];
+        const int m = shape.face_offsets[f + 1] - shape.face_offsets[f];
+        const Vector3 n = (shape.vertices.row(p[1]) - shape.vertices.row(p[0]))
+                              .cross(shape.vertices.row(p[2]) - shape.vertices.row(p[0])).normalized().transpose();
+        for (int c = 0; c < m; ++c) {
+            const auto e = std::make_pair(std::min(p[c], p[(c + 1) % m]), std::max(p[c], p[(c + 1) % m]));
+            const auto it = seen.find(e);
+            if (it == seen.end()) seen[e] = n;
+            else if (it->second.dot(n) < std::cos(std::numbers::pi / 4)) sharp.push_back({e.first, e.second});
+        }
+    }
+    return sharp;
+}
+
+TEST(SmoothBlend, EdgesFlaggedSharpStaySharperInTheInBetweens) {
+    const Shape a = make_subdivided_box(4, {-1, -1, -1}, {1, 1, 1}, "cube");
+    const Shape b = make_subdivided_box(5, {-1.4, -0.8, -1}, {1.4, 0.8, 1}, "slab");
+    SmoothBlendOptions options;
+    options.alignment.mode = AlignmentMode::Centres;
+    options.weights = {0.0, 0.5, 1.0};
+    options.detail_transfer = false;
+    options.interpolation.surface_smoothness = 1e5;
+    const SmoothBlendResult smooth = blend({&a, &b}, options);
+    options.sharp_edges = {sharp_edges_of(a), sharp_edges_of(b)};
+    ASSERT_EQ(options.sharp_edges[0].size(), 12u * 4u);
+    const SmoothBlendResult sharp = blend({&a, &b}, options);
+    EXPECT_GT(sharp.report.sharp_edges, 12 * 4);
+    const double flagged = crease_angle(sharp.sequence, 0, 1), unflagged = crease_angle(smooth.sequence, 0, 1);
+    std::printf("crease angle at t = 0.5: %.1f° flagged, %.1f° not (keys: %.1f°)\n", flagged, unflagged,
+                crease_angle(sharp.sequence, 0, 0));
+    EXPECT_GT(flagged, unflagged + 10.0);
+}
+
+/// Height of the bump around +z of key 0 on slice k: the apex's distance from the centre minus the
+/// mean over the vertices 0.6–0.8 rad away from it (outside the bump).
+double bump_height(const MorphSequence& s, std::size_t k, int apex) {
+    const RowMatrixX3d K0 = key(s, 0), X = key(s, k);
+    const Vector3 centre = X.colwise().mean().transpose();
+    double ring = 0;
+    int count = 0;
+    for (int v = 0; v < s.vertex_count; ++v) {
+        const double theta = std::acos(std::clamp(K0.row(v).normalized().dot(K0.row(apex).normalized()), -1.0, 1.0));
+        if (theta > 0.6 && theta < 0.8) ring += (X.row(v).transpose() - centre).norm(), ++count;
+    }
+    return (X.row(apex).transpose() - centre).norm() - ring / count;
+}
+
+TEST(SmoothBlend, DetailTransferKeepsABumpOfBothEndsInTheMiddle) {
+    const Shape a = make_ellipsoid(6, {1, 1, 1}, "bumpy sphere", 0.3, 0.25);
+    const Shape b = make_ellipsoid(5, {1.3, 1.0, 0.9}, "bumpy ellipsoid", 0.3, 0.25);
+    SmoothBlendOptions options;
+    options.alignment.mode = AlignmentMode::Centres;
+    options.weights = {0.0, 0.5, 1.0};
+    options.interpolation.surface_smoothness = 1e4;
+    const SmoothBlendResult with = blend({&a, &b}, options);
+    options.detail_transfer = false;
+    const SmoothBlendResult without = blend({&a, &b}, options);
+    const int apex = output_vertex(with.sequence, 0, extreme_vertex(a, {0, 0, 1}));
+    const int apex_without = output_vertex(without.sequence, 0, extreme_vertex(a, {0, 0, 1}));
+    const double ends = 0.5 * (bump_height(with.sequence, 0, apex) + bump_height(with.sequence, 2, apex));
+    const double kept = bump_height(with.sequence, 1, apex), lost = bump_height(without.sequence, 1, apex_without);
+    std::printf("bump: ends %.3f, middle %.3f with detail transfer, %.3f without\n", ends, kept, lost);
+    ASSERT_GT(ends, 0.1);
+    EXPECT_GT(kept, 0.85 * ends);
+    EXPECT_LT(kept, 1.35 * ends);
+    EXPECT_LT(lost, 0.7 * ends);
+}
+
+TEST(SmoothBlend, BadKeysAndOptionsSayWhatIsWrong) {
+    const Shape a = make_ellipsoid(3, {1, 1, 1}, "sphere");
+    const Shape b = make_ellipsoid(3, {1.5, 1, 1}, "ellipsoid");
+    MeshBuilder two;
+    two.add_box({0, 0, 0}, {1, 1, 1}, 0);
+    two.add_box({2, 0, 0}, {3, 1, 1}, 0);
+    const Shape pair = two.build("two boxes");
+    const auto message = [&](const std::vector<const Shape*>& keys, const SmoothBlendOptions& o) {
+        try {
+            morph_smooth(keys, o);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    SmoothBlendOptions o;
+    EXPECT_NE(message({&a, &pair}, o).find("closed genus-0 surface per key shape, but key shape 'two boxes'"), std::string::npos)
+        << message({&a, &pair}, o);
+    EXPECT_NE(message({&a}, o).find("at least two key shapes"), std::string::npos);
+    o.key_times = {0.0, 0.7};
+    EXPECT_NE(message({&a, &b}, o).find("start at 0 and end at 1"), std::string::npos);
+    o.key_times = {0.0, 0.5, 0.51, 1.0};
+    EXPECT_NE(message({&a, &b, &a, &b}, o).find("same of 41 layers; raise layers"), std::string::npos);
+    o = SmoothBlendOptions();
+    o.layers = 2;
+    EXPECT_NE(message({&a, &b}, o).find("layers is 2"), std::string::npos);
+    o = SmoothBlendOptions();
+    o.landmarks = {SmoothLandmark{{0}, {}, kFinestLevel}};
+    EXPECT_NE(message({&a, &b}, o).find("landmark 0 has 1 vertices for 2 key shapes"), std::string::npos);
+    o.landmarks = {SmoothLandmark{{0, 999}, {}, kFinestLevel}};
+    EXPECT_NE(message({&a, &b}, o).find("names vertex 999 of key shape 'ellipsoid'"), std::string::npos);
+    o = SmoothBlendOptions();
+    o.pulls = {{0, 0, 0.0, Vector3(0, 0, 1), 2}};
+    EXPECT_NE(message({&a, &b}, o).find("0 < t < 1"), std::string::npos);
+    o = SmoothBlendOptions();
+    o.warp.control.assign(256, 0.5);
+    EXPECT_NE(message({&a, &b}, o).find("map t = 0 to 0 and t = 1 to 1"), std::string::npos);
+    o = SmoothBlendOptions();
+    o.sharp_edges = {{{0, 1}}};
+    EXPECT_NE(message({&a, &b}, o).find("one per key"), std::string::npos);
+    // an open key shape is closed by hole filling first
+    MeshBuilder open;
+    open.add_box({-1, -1, -1}, {1, 1, 1}, 0, /*open_top=*/true);
+    const Shape cup = open.build("open box");
+    const SmoothBlendResult r = morph_smooth({&a, &cup}, SmoothBlendOptions());
+    EXPECT_EQ(r.report.keys[1].holes, 1);
+    EXPECT_LT(r.report.max_key_error, 1e-9);
+}
+
+}  // namespace
+}  // namespace shapeblend
