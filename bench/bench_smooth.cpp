@@ -69,15 +69,7 @@ void guarded(benchmark::State& state, Inputs inputs) {
 }
 
 bool register_all() {
-    const fs::path organic_dir = data_dir() / "organic";
-    if (!fs::is_directory(organic_dir)) {
-        std::fprintf(stderr, "note: %s is absent, the Organic/ cases are skipped (set SHAPEBLEND_DATA)\n",
-                     organic_dir.string().c_str());
-        const std::string message = "no data folder " + organic_dir.string() + " (set SHAPEBLEND_DATA)";
-        configure(benchmark::RegisterBenchmark("Organic/skipped_no_data", [message](benchmark::State& s) {
-            s.SkipWithError(message.c_str());
-        }));
-    } else {
+    if (organic_data_or_skip()) {
         const std::vector<std::vector<std::string>> chains = {
             {"hand", "spool"}, {"spool", "cow"}, {"hand", "cow"}, {"hand", "spool", "cow"}};
         for (const auto& chain : chains) {

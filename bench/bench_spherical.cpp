@@ -85,15 +85,7 @@ bool register_all() {
         guarded(s, [] { return std::pair(&sample("airliner", 0), &sample("light_plane", 0)); }, true);
     }));
 
-    const fs::path organic_dir = data_dir() / "organic";
-    if (!fs::is_directory(organic_dir)) {
-        std::fprintf(stderr, "note: %s is absent, the Organic/ cases are skipped (set SHAPEBLEND_DATA)\n",
-                     organic_dir.string().c_str());
-        const std::string message = "no data folder " + organic_dir.string() + " (set SHAPEBLEND_DATA)";
-        configure(benchmark::RegisterBenchmark("Organic/skipped_no_data", [message](benchmark::State& s) {
-            s.SkipWithError(message.c_str());
-        }));
-    } else {
+    if (organic_data_or_skip()) {
         const std::vector<std::pair<std::string, std::string>> pairs = {
             {"hand", "cow"}, {"cow", "camel"}, {"camel", "man"}, {"man", "camel"}};
         for (const auto& [a, b] : pairs)

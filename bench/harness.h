@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <exception>
 #include <map>
 #include <set>
@@ -25,6 +26,19 @@ inline void configure(benchmark::internal::Benchmark* b) {
 inline const Shape& organic(const std::string& name) {
     const fs::path path = data_dir() / "organic" / (name + ".off");
     return cached(path.string(), [&] { return read_shape_file(path); });
+}
+
+/// Whether $SHAPEBLEND_DATA/organic exists; when it does not, says so and registers one skipped
+/// case "Organic/skipped_no_data" in place of the Organic/ cases.
+inline bool organic_data_or_skip() {
+    const fs::path dir = data_dir() / "organic";
+    if (fs::is_directory(dir)) return true;
+    std::fprintf(stderr, "note: %s is absent, the Organic/ cases are skipped (set SHAPEBLEND_DATA)\n", dir.string().c_str());
+    const std::string message = "no data folder " + dir.string() + " (set SHAPEBLEND_DATA)";
+    configure(benchmark::RegisterBenchmark("Organic/skipped_no_data", [message](benchmark::State& s) {
+        s.SkipWithError(message.c_str());
+    }));
+    return false;
 }
 
 /// inputs() → the case's inputs (any ordered value: shape pointers); warm_up(inputs) runs one untimed

@@ -54,6 +54,15 @@ py::dict report_dict(const std::vector<const Shape*>& keys, const SmoothBlendRep
     report["detail_smoothing"] = r.detail_smoothing;
     report["max_key_error"] = r.max_key_error;
     report["timings_ms"] = timings;
+    report["by_parts"] = r.by_parts;
+    if (r.by_parts) {  // two keys of several parts: the matching and the pairs, by part label
+        report["matching"] = matching_dict(*keys[0], *keys[1], r.matching);
+        py::list pairs;
+        for (const auto& [p, t] : r.part_pairs) pairs.append(py::make_tuple(keys[0]->part_labels[p], keys[1]->part_labels[t]));
+        report["part_pairs"] = pairs;
+        report["source_only"] = labels_of(*keys[0], r.source_only);
+        report["target_only"] = labels_of(*keys[1], r.target_only);
+    }
     return report;
 }
 
@@ -85,7 +94,8 @@ void bind_smooth(py::module_& m) {
     m.def(
         "morph_smooth",
         [](const std::vector<const Shape*>& keys, std::vector<double> weights, std::vector<double> key_times,
-           const std::string& alignment, double max_rotation_degrees, int layers, double surface_smoothness,
+           const std::string& alignment, double max_rotation_degrees, double similarity_threshold, int layers,
+           double surface_smoothness,
            bool detail_transfer, double detail_smoothing, std::vector<std::vector<int>> landmarks,
            std::vector<std::vector<Vector3>> landmark_bulges, int landmark_level, bool align_landmarks,
            std::vector<std::tuple<int, int, double, Vector3, int>> pulls,
@@ -96,6 +106,7 @@ void bind_smooth(py::module_& m) {
             options.weights = std::move(weights);
             options.key_times = std::move(key_times);
             options.alignment = alignment_options(alignment, max_rotation_degrees, seed);
+            options.matching.similarity_threshold = similarity_threshold;
             options.layers = layers;
             options.interpolation.surface_smoothness = surface_smoothness;
             options.detail_transfer = detail_transfer;
@@ -140,7 +151,7 @@ void bind_smooth(py::module_& m) {
         },
         py::arg("keys"), py::arg("weights"), py::kw_only(), py::arg("key_times") = std::vector<double>{},
         py::arg("alignment") = "pca", py::arg("max_rotation") = AlignmentOptions{}.max_rotation * 180.0 / std::numbers::pi,
-        py::arg("layers") = SmoothBlendOptions{}.layers,
+        py::arg("similarity_threshold") = MatchingOptions{}.similarity_threshold, py::arg("layers") = SmoothBlendOptions{}.layers,
         py::arg("surface_smoothness") = InterpolatorOptions{}.surface_smoothness, py::arg("detail_transfer") = true,
         py::arg("detail_smoothing") = SmoothBlendOptions{}.detail_smoothing,
         py::arg("landmarks") = std::vector<std::vector<int>>{},
@@ -150,7 +161,8 @@ void bind_smooth(py::module_& m) {
         py::arg("sweep_strength") = 0.5, py::arg("fill_holes") = true,
         py::arg("relaxation_sweeps") = SphericalOptions{}.relaxation_sweeps, py::arg("seed") = 0,
         py::arg("progress") = py::none(),
-        "Seed 002's smooth interpolator through n >= 2 closed genus-0 key shapes: the shared surface of their spherical\n"
+        "Seed 002's smooth interpolator through n >= 2 closed genus-0 key shapes (or the matched part pairs of two\n"
+        "shapes of several parts, seed 000 §4): the shared surface of their spherical\n"
         "parameterizations, the I-mesh (surface x layers) solved with the keys as hard constraints, landmarks as line\n"
         "constraints, pulls at levels, sharp edges, the eq. 9 warp (256 control values or a sweep), the keys' details\n"
         "added back. Returns the dict of morph_spherical (one corner map per key) plus progress (K, N) float32 (the t\n"

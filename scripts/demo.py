@@ -33,17 +33,9 @@ def main(out: str):
                                   (target, "Airliner", (0.75, 0.78, 0.85, 1), 45.0)):
         objects[name] = _painted(mesh_io, mesh, name, colour, (x, 0.0, 0.0))  # the samples are Y-up
 
-    result = bpy.ops.shapeblend.morph(source="LightPlane", target="Airliner", key_count=6,
-                                      keyframe=True, frame_start=1, frame_end=96)
-    if result != {'FINISHED'}:
-        _fail(RuntimeError(f"the morph operator returned {result}"))
-    morph = bpy.data.objects["LightPlane_to_Airliner"]
+    morph = _morph(source="LightPlane", target="Airliner", key_count=6)
     morph.location.x = -45.0  # the morph, the source and the target side by side
-    result = bpy.ops.shapeblend.morph(method='SPHERICAL', source="LightPlane", target="Airliner", key_count=6,
-                                      keyframe=True, frame_start=1, frame_end=96)
-    if result != {'FINISHED'}:
-        _fail(RuntimeError(f"the spherical operator returned {result}"))
-    spherical = bpy.data.objects["LightPlane_to_Airliner.001"]
+    spherical = _morph(method='SPHERICAL', source="LightPlane", target="Airliner", key_count=6)
     spherical.name = "LightPlane_to_Airliner_spherical"
     spherical.location = (-45.0, -30.0, 0.0)
     bpy.context.scene.frame_start, bpy.context.scene.frame_end = 1, 96
@@ -52,11 +44,7 @@ def main(out: str):
                                   (samples.table(legs=6, top_size=(1.8, 0.05, 0.8), height=0.9), "Table6",
                                    (0.3, 0.55, 0.85, 1), 3.0)):
         objects[name] = _painted(mesh_io, mesh, name, colour, (x, 30.0, 0.0))
-    result = bpy.ops.shapeblend.morph(method='RECOMBINE', source="Table4", target="Table6", key_count=6,
-                                      keyframe=True, frame_start=1, frame_end=96)
-    if result != {'FINISHED'}:
-        _fail(RuntimeError(f"the recombine operator returned {result}"))
-    tables = bpy.data.objects["Table4_to_Table6"]
+    tables = _morph(method='RECOMBINE', source="Table4", target="Table6", key_count=6)
     tables.location.x = -3.0
 
     keys = ((samples.box(size=(1.4, 1.4, 1.4), subdivisions=6), "Box", (0.85, 0.55, 0.25, 1), 0.0),
@@ -65,11 +53,7 @@ def main(out: str):
     for mesh, name, colour, x in keys:
         objects[name] = _painted(mesh_io, mesh, name, colour, (x, 60.0, 0.0))
         _mark_sharp(objects[name])
-    result = bpy.ops.shapeblend.morph(method='SMOOTH', source="Box", targets="Blob;Cylinder", key_count=9,
-                                      keyframe=True, frame_start=1, frame_end=96)
-    if result != {'FINISHED'}:
-        _fail(RuntimeError(f"the smooth operator returned {result}"))
-    smooth = bpy.data.objects["Box_to_Blob_to_Cylinder"]
+    smooth = _morph(method='SMOOTH', source="Box", targets="Blob;Cylinder", key_count=9)
     smooth.location.x = -3.0
 
     sheets = []
@@ -105,6 +89,14 @@ def _painted(mesh_io, mesh, name, colour, location, rotation_x=math.pi / 2):
     ob.rotation_euler.x = rotation_x
     bpy.context.collection.objects.link(ob)
     return ob
+
+
+def _morph(**options):
+    """The operator's result object (animated over frames 1-96); the demo fails if it does not finish."""
+    result = bpy.ops.shapeblend.morph(keyframe=True, frame_start=1, frame_end=96, **options)
+    if result != {'FINISHED'}:
+        _fail(RuntimeError(f"the {options.get('method', 'VERTEX_BLEND')} operator returned {result}"))
+    return bpy.context.view_layer.objects.active
 
 
 def _mark_sharp(ob, angle=math.radians(60)):

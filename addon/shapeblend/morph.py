@@ -106,7 +106,9 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
         source, then the targets) on one shared surface (the overlay of all their spherical
         parameterizations), interpolated by the I-mesh, the surface × `layers` along the blend,
         solved for smoothness with the keys as hard constraints (eq. 5); the keys' details added
-        back (detail_transfer, beyond the paper). Every key is reproduced exactly at its time.
+        back (detail_transfer, beyond the paper). Every key is reproduced exactly at its time. Two
+        shapes of several parts blend their matched part pairs (§4, similarity_threshold) one by
+        one, unmatched parts kept as "spherical" keeps them (§7).
     weights: ascending values in [0, 1]; default `key_count` evenly spaced from 0 to 1.
     alignment: "pca" (centres, sizes and principal axes normalized, §3), "centres" (centres and
         sizes only) or "world" (the target stays where it stands).
@@ -178,7 +180,8 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
                           order=order, symmetric_switch=symmetric_switch, brush=brush,
                           enforce_contacts=enforce_contacts, seed=seed, progress=progress)
     if method == "smooth":
-        return _smooth(shapes, weights, alignment=alignment, max_rotation=max_rotation, key_times=key_times,
+        return _smooth(shapes, weights, alignment=alignment, max_rotation=max_rotation,
+                       similarity_threshold=similarity_threshold, key_times=key_times,
                        layers=layers, surface_smoothness=surface_smoothness, detail_transfer=detail_transfer,
                        detail_smoothing=detail_smoothing, landmarks=landmarks, landmark_bulges=landmark_bulges,
                        landmark_level=landmark_level, pulls=pulls, sharp_edges=sharp_edges, warp=warp,
@@ -245,7 +248,8 @@ def _recombine(shapes: list, weights: np.ndarray, *, analyses, alignment, max_ro
     return MorphSequence(report=report, **result)
 
 
-def _smooth(shapes: list, weights: np.ndarray, *, alignment, max_rotation, key_times, layers, surface_smoothness,
+def _smooth(shapes: list, weights: np.ndarray, *, alignment, max_rotation, similarity_threshold, key_times, layers,
+            surface_smoothness,
             detail_transfer, detail_smoothing, landmarks, landmark_bulges, landmark_level, pulls, sharp_edges, warp,
             fill_holes, relaxation_sweeps, seed, progress) -> MorphSequence:
     """morph(method="smooth"): the controls checked and converted, then the engine."""
@@ -303,7 +307,8 @@ def _smooth(shapes: list, weights: np.ndarray, *, alignment, max_rotation, key_t
         control = array.ravel().tolist()
     result = _core.morph_smooth(
         [shape._core for shape in shapes], weights.tolist(), key_times=times, alignment=str(alignment),
-        max_rotation=_real(max_rotation, "max_rotation"), layers=_integer(layers, "layers", 3, 100000),
+        max_rotation=_real(max_rotation, "max_rotation"), similarity_threshold=_real(similarity_threshold, "similarity_threshold"),
+        layers=_integer(layers, "layers", 3, 100000),
         surface_smoothness=_real(surface_smoothness, "surface_smoothness"), detail_transfer=bool(detail_transfer),
         detail_smoothing=-1.0 if detail_smoothing is None else _real(detail_smoothing, "detail_smoothing"),
         landmarks=landmark_rows, landmark_bulges=bulges,

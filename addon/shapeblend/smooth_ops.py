@@ -49,8 +49,9 @@ def sharp_edges(mesh) -> np.ndarray:
     return vertices.reshape(-1, 2)[flags].astype(np.int64)
 
 
-def smooth_keywords(operator, reads: list) -> dict:
-    """morph(method="smooth")'s keywords for the operator's settings and the key shapes' marks."""
+def smooth_keywords(operator, reads: list) -> tuple[dict, list]:
+    """morph(method="smooth")'s keywords for the operator's settings and the key shapes' marks, and the
+    names of the landmarks found on two or more of them."""
     marks = [landmark_vertices(read) for read in reads]
     names = sorted({name for m in marks for name in m if sum(name in other for other in marks) >= 2})
     warp = None
@@ -58,7 +59,8 @@ def smooth_keywords(operator, reads: list) -> dict:
         sign, axis = operator.sweep_axis[0], operator.sweep_axis[1].lower()
         warp = ("sweep", axis, operator.sweep_strength if sign == '+' else -operator.sweep_strength)
     return dict(
-        key_count=operator.key_count, alignment=operator.alignment.lower(), layers=operator.layers,
+        key_count=operator.key_count, alignment=operator.alignment.lower(),
+        similarity_threshold=operator.similarity_threshold, layers=operator.layers,
         surface_smoothness=operator.surface_smoothness, detail_transfer=operator.detail_transfer,
         landmarks=[[m.get(name, -1) for m in marks] for name in names] or None,
         sharp_edges=[sharp_edges(read.mesh) for read in reads] if operator.use_sharp_edges else None,
@@ -74,7 +76,7 @@ def execute_smooth(operator, context, result_collection=None) -> tuple[set, obje
     try:
         chain = pick_chain(context, operator.source, operator.target, operator.targets)
         for model in chain:
-            reads.append(mesh_io.read_model(context, model, 'AUTO', operator.use_modifiers))
+            reads.append(mesh_io.read_model(context, model, operator.part_source, operator.use_modifiers))
         keywords, landmarks = smooth_keywords(operator, reads)
         sequence = morph(reads[0].shape, [read.shape for read in reads[1:]], method="smooth",
                          progress=lambda fraction, _stage: wm.progress_update(int(100 * fraction)) or True, **keywords)

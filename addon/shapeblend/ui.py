@@ -37,7 +37,8 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
         names = {'RECOMBINE': ("method", "key_count", "alignment", "order", "symmetric_switch", "enforce_contacts",
                                "brush"),
                  'SPHERICAL': part_pair + ("fill_holes", "vertex_blend_fallback"),
-                 'SMOOTH': ("method", "key_count", "alignment", "use_modifiers", "layers", "surface_smoothness",
+                 'SMOOTH': ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers",
+                            "layers", "surface_smoothness",
                             "detail_transfer", "use_sharp_edges", "fill_holes", "transition")}.get(settings.method, part_pair)
         if settings.method == 'SMOOTH' and settings.transition == 'SWEEP':
             names += ("sweep_axis", "sweep_strength")

@@ -7,13 +7,16 @@
 #include <limits>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <set>
+#include <string>
 
 #include "analysis/normalization.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/spatial.h"
 #include "core/timing.h"
+#include "morph/pair_preparation.h"
 #include "morph/vertex_blend.h"
 #include "smooth/detail_transfer.h"
 #include "smooth/shared_surface.h"
@@ -27,31 +30,52 @@ namespace {
 /// function on the sphere (each 1-to-4 subdivision halves it).
 constexpr double kLevelZeroRadius = 1.1071487177940904;
 
-/// One key shape as a closed triangle mesh.
-struct KeyMesh {
+/// A shape's triangulation, shared by the key meshes made of it.
+struct ShapeMesh {
     Triangulation triangulation;
-    std::vector<int> shape_vertex;   ///< local vertex → the shape's vertex (referenced vertices only)
+    std::vector<int> first;          ///< first_triangles of it
+};
+
+/// One key shape, or one part of it, as a closed triangle mesh.
+struct KeyMesh {
+    const ShapeMesh* shape = nullptr;
+    std::string who;                 ///< for messages: "key shape 'a'" or "part 3 of key shape 'a'"
+    std::vector<int> shape_vertex;   ///< local vertex → the shape's vertex (ascending)
+    std::vector<int> shape_triangle; ///< local triangle → the shape's triangulation
     RowMatrixX3d normalized;         ///< local vertices in the common normalized space (alignment applied)
-    RowMatrixX3i triangles;          ///< local ids, triangulation order
+    RowMatrixX3i triangles;          ///< local ids
     SurfaceMoments moments;
     SphericalPart part;              ///< closed (holes filled), on the sphere
     RowMatrixX3d output;             ///< closed mesh's vertices in output (world) coordinates
-    std::vector<int> first;          ///< first_triangles of the triangulation
+
+    int local(int shape_vertex_id) const {  ///< −1 when the mesh does not use that vertex
+        const auto it = std::lower_bound(shape_vertex.begin(), shape_vertex.end(), shape_vertex_id);
+        return it != shape_vertex.end() && *it == shape_vertex_id ? static_cast<int>(it - shape_vertex.begin()) : -1;
+    }
 };
 
-KeyMesh key_mesh(const Shape& shape) {
+/// The triangles `triangles` (rows of the shape's triangulation) as a mesh of their own, its
+/// vertices taken from `normalized` (#shape vertices × 3).
+KeyMesh key_mesh(const ShapeMesh& shape, const std::vector<int>& triangles, const RowMatrixX3d& normalized) {
     KeyMesh k;
-    k.triangulation = triangulate(shape);
-    const RowMatrixX3i& T = k.triangulation.triangles;
-    std::vector<int> local(static_cast<std::size_t>(shape.vertex_count()), -1);
-    for (Eigen::Index t = 0; t < T.rows(); ++t)
-        for (int c = 0; c < 3; ++c) local[T(t, c)] = 0;
-    for (int v = 0; v < shape.vertex_count(); ++v)
-        if (local[v] == 0) local[v] = static_cast<int>(k.shape_vertex.size()), k.shape_vertex.push_back(v);
-    k.triangles.resize(T.rows(), 3);
-    for (Eigen::Index t = 0; t < T.rows(); ++t)
-        for (int c = 0; c < 3; ++c) k.triangles(t, c) = local[T(t, c)];
-    k.first = first_triangles(k.triangulation, shape.face_count());
+    k.shape = &shape;
+    k.shape_triangle = triangles;
+    const RowMatrixX3i& T = shape.triangulation.triangles;
+    std::vector<int> ids;
+    for (const int t : triangles)
+        for (int c = 0; c < 3; ++c) ids.push_back(T(t, c));
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    k.shape_vertex = std::move(ids);
+    k.normalized.resize(static_cast<Eigen::Index>(k.shape_vertex.size()), 3);
+    for (std::size_t v = 0; v < k.shape_vertex.size(); ++v)
+        k.normalized.row(static_cast<Eigen::Index>(v)) = normalized.row(k.shape_vertex[v]);
+    k.triangles.resize(static_cast<Eigen::Index>(triangles.size()), 3);
+    for (std::size_t t = 0; t < triangles.size(); ++t)
+        for (int c = 0; c < 3; ++c) k.triangles(static_cast<Eigen::Index>(t), c) = k.local(T(triangles[t], c));
+    std::vector<int> every(triangles.size());
+    std::iota(every.begin(), every.end(), 0);
+    k.moments = surface_moments(k.normalized, k.triangles, every);
     return k;
 }
 
@@ -164,84 +188,48 @@ void check_options(const std::vector<const Shape*>& keys, const SmoothBlendOptio
     check_warp(o.warp);
 }
 
-}  // namespace
+/// One interpolated surface: the whole key shapes, or one matched part pair (n = 2).
+struct Block {
+    std::vector<KeyMesh> mesh;       ///< per key
+    std::vector<int> same_as;        ///< per key: an earlier key with the same mesh, or −1
+    SharedSurface surface;
+    std::vector<RowMatrixX3d> P;     ///< per key: the shared vertices on it (output coordinates)
+    std::optional<SurfaceFrames> frames;
+    IMesh imesh, detail_mesh;
+    int first = 0;                   ///< its first output vertex
+};
 
-SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
-                               const Progress& progress) {
-    const auto start = Clock::now();
-    check_options(keys, options);
-    const int n = static_cast<int>(keys.size());
-    SmoothBlendResult result;
-    SmoothBlendReport& report = result.report;
-    report.key_times = options.key_times;
-    if (report.key_times.empty())
-        for (int k = 0; k < n; ++k) report.key_times.push_back(static_cast<double>(k) / (n - 1));
-    const Layers layers = make_layers(report.key_times, options.layers);
-    report.layer_times = layers.t;
-    report.keys.resize(static_cast<std::size_t>(n));
-
-    // Placement against key 0 (seed 000 §3), each key as a closed triangle mesh.
-    progress.report(0.0, "preprocess");
-    auto t0 = Clock::now();
-    std::vector<KeyMesh> mesh(static_cast<std::size_t>(n));
-    std::vector<ShapeFrame> frames(static_cast<std::size_t>(n));
-    for (int k = 0; k < n; ++k) {
-        mesh[k] = key_mesh(*keys[k]);
-        frames[k] = shape_frame(*keys[k], mesh[k].triangulation);
-        if (k > 0)
-            report.keys[k].alignment = align_pair(*keys[0], mesh[0].triangulation, frames[0], *keys[k], mesh[k].triangulation,
-                                                  frames[k], options.alignment);
-    }
-    report.keys[0].alignment.source = report.keys[1].alignment.source;
-    report.keys[0].alignment.target = report.keys[1].alignment.source;
-    report.keys[0].alignment.candidate = "identity";
-    std::vector<int> every;
-    for (int k = 0; k < n; ++k) {
-        KeyMesh& m = mesh[k];
-        const Placement& placement = report.keys[k].alignment.target;
-        m.normalized.resize(static_cast<Eigen::Index>(m.shape_vertex.size()), 3);
-        for (std::size_t v = 0; v < m.shape_vertex.size(); ++v)
-            m.normalized.row(static_cast<Eigen::Index>(v)) =
-                (placement.rotation * (keys[k]->vertices.row(m.shape_vertex[v]).transpose() - placement.centre) /
-                 placement.scale).transpose();
-        every.resize(static_cast<std::size_t>(m.triangles.rows()));
-        std::iota(every.begin(), every.end(), 0);
-        m.moments = surface_moments(m.normalized, m.triangles, every);
-    }
-    report.ms_preprocess = ms_since(t0);
-
-    // Seed 000 §5.2.1 frames against key 0, §5.2.2 embeddings, spheres turned onto each other.
-    t0 = Clock::now();
+/// §5.2.1 frames against key 0, §5.2.2 embeddings in them, output coordinates (key 0 and keys kept in
+/// the world where they stand, others moved onto key 0's centre with their own size), the spheres
+/// turned to bring landmarks together.
+void embed_block(Block& block, const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
+                 SmoothBlendReport& report) {
+    const int n = static_cast<int>(block.mesh.size());
     const EmbeddingOptions embedding{options.fill_holes, options.hole_filling, options.parameterization};
-    std::vector<int> same_as(static_cast<std::size_t>(n), -1);  // a chain back to a shape: that shape's data
-    for (int k = 1; k < n; ++k)
-        for (int j = 0; j < k && same_as[k] < 0; ++j)
-            if (keys[j] == keys[k]) same_as[k] = j;
+    std::vector<KeyMesh>& mesh = block.mesh;
     for (int k = 0; k < n; ++k) {
-        progress.report(0.05 + 0.45 * k / n, "parameterize key shapes");
         const auto tk = Clock::now();
-        if (same_as[k] >= 0) {  // (aligning a shape to itself is the identity, so key 0's data serve too)
-            mesh[k] = mesh[same_as[k]];
-            report.keys[k] = report.keys[same_as[k]];
+        if (block.same_as[k] >= 0) {  // (aligning a shape to itself is the identity, so key 0's data serve too)
+            mesh[k] = mesh[block.same_as[k]];
             continue;
         }
-        const PartPairNormalization pair = normalize_part_pair(mesh[0].normalized, mesh[0].moments, mesh[k == 0 ? 1 : k].normalized,
-                                                               mesh[k == 0 ? 1 : k].moments, options.alignment.max_rotation);
+        const int other = k == 0 ? 1 : k;
+        const PartPairNormalization pair = normalize_part_pair(mesh[0].normalized, mesh[0].moments, mesh[other].normalized,
+                                                               mesh[other].moments, options.alignment.max_rotation);
         try {
             mesh[k].part = embed_part(mesh[k].normalized, mesh[k].triangles, k == 0 ? pair.original : pair.reference,
-                                      mesh[k].moments.centroid, embedding, "key shape '" + keys[k]->name + "'");
+                                      mesh[k].moments.centroid, embedding, mesh[k].who);
         } catch (const Unsupported& e) {
-            throw Unsupported(std::string("the smooth blend needs one closed genus-0 surface per key shape, but ") + e.what() +
-                              ". Close or repair the mesh, or use the spherical blend, which takes one part pair at a time");
+            throw Unsupported(std::string("the smooth blend needs closed genus-0 surfaces (one per key shape, or one per "
+                                          "matched part of two), but ") + e.what() +
+                              ". Close or repair the mesh, or give it parts that are");
         }
         SmoothKeyReport& r = report.keys[k];
         const SphericalPart& part = mesh[k].part;
-        r.vertices = static_cast<int>(mesh[k].shape_vertex.size());
-        r.triangles = static_cast<int>(mesh[k].triangles.rows());
-        r.holes = part.mesh.holes;
-        r.inverted = part.embedding.inverted_triangles;
-        r.paper_method = part.embedding.paper_method;
-        // output coordinates: key 0 and keys kept in the world where they stand, others moved onto key 0's centre
+        r.triangles += static_cast<int>(mesh[k].triangles.rows());
+        r.holes += part.mesh.holes;
+        r.inverted += part.embedding.inverted_triangles;
+        r.paper_method = r.paper_method || part.embedding.paper_method;
         const Placement& placement = r.alignment.target;
         const bool world = k == 0 || options.alignment.mode == AlignmentMode::World;
         const Vector3 centre = world ? placement.centre : report.keys[0].alignment.source.centre;
@@ -251,58 +239,58 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
         if (world)
             for (std::size_t v = 0; v < m.shape_vertex.size(); ++v)
                 m.output.row(static_cast<Eigen::Index>(v)) = keys[k]->vertices.row(m.shape_vertex[v]);
-        r.ms_parameterize = ms_since(tk);
+        r.ms_parameterize += ms_since(tk);
     }
     for (int k = 1; k < n && options.align_landmarks; ++k) {  // Procrustes of the landmarks onto the previous keys'
-        if (same_as[k] >= 0) continue;  // located as the shape it repeats
+        if (block.same_as[k] >= 0) continue;  // located as the shape it repeats
         Matrix3 H = Matrix3::Zero();
         int pairs = 0;
         for (const SmoothLandmark& l : options.landmarks) {
-            if (l.vertices[k] < 0) continue;
+            const int mine = l.vertices[k] < 0 ? -1 : mesh[k].local(l.vertices[k]);
+            if (mine < 0) continue;
             int j = k - 1;
-            while (j >= 0 && l.vertices[j] < 0) --j;
+            while (j >= 0 && (l.vertices[j] < 0 || mesh[j].local(l.vertices[j]) < 0)) --j;
             if (j < 0) continue;
-            const auto sphere_of = [&](int key) {
-                const int local = static_cast<int>(std::lower_bound(mesh[key].shape_vertex.begin(), mesh[key].shape_vertex.end(),
-                                                                    l.vertices[key]) - mesh[key].shape_vertex.begin());
-                return Vector3(mesh[key].part.sphere.row(local).transpose());
-            };
-            H += sphere_of(j) * sphere_of(k).transpose(), ++pairs;
+            H += Vector3(mesh[j].part.sphere.row(mesh[j].local(l.vertices[j])).transpose()) *
+                 mesh[k].part.sphere.row(mine), ++pairs;
         }
         if (pairs == 0) continue;
         const Matrix3 R = procrustes_rotation(H + 1e-3 * pairs * Matrix3::Identity());  // the smallest turn that does it
         mesh[k].part.sphere = mesh[k].part.sphere * R.transpose();
         report.keys[k].landmark_rotation_degrees =
-            std::acos(std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+            std::max(report.keys[k].landmark_rotation_degrees,
+                     std::acos(std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0)) * 180.0 / std::numbers::pi);
     }
-    for (const SmoothLandmark& l : options.landmarks)
-        for (int k = 0; k < n; ++k)
-            if (l.vertices[k] >= 0 && !std::binary_search(mesh[k].shape_vertex.begin(), mesh[k].shape_vertex.end(), l.vertices[k]))
-                throw InvalidInput("a landmark names vertex " + std::to_string(l.vertices[k]) + " of key shape '" +
-                                   keys[k]->name + "', which no face uses");
-    report.ms_parameterize = ms_since(t0);
+}
 
-    // The shared surface (the TS-meshes' role, §2.2) and every key's positions on it.
-    progress.report(0.5, "overlay key shapes");
+/// The shared surface (the TS-meshes' role, §2.2), sharpness (§2.4.2), detail bases (beyond the
+/// paper), the controls (§2.4.1, §2.4.3) and the I-mesh (§2.3). Counts, per landmark and pull,
+/// the blocks that took it.
+void solve_block(Block& block, const SmoothBlendOptions& options, const Layers& layers, SmoothBlendReport& report,
+                 std::vector<int>& landmark_uses, std::vector<int>& pull_uses) {
+    const int n = static_cast<int>(block.mesh.size());
+    const std::vector<KeyMesh>& mesh = block.mesh;
     std::vector<KeySphere> spheres;
-    for (int k = 0; k < n; ++k) spheres.push_back({&mesh[k].part.sphere, &mesh[k].part.mesh.triangles, same_as[k]});
-    const SharedSurface surface = share_surface(spheres, options.overlay);
-    report.ms_overlay = surface.overlay_ms;
+    for (int k = 0; k < n; ++k) spheres.push_back({&mesh[k].part.sphere, &mesh[k].part.mesh.triangles, block.same_as[k]});
+    block.surface = share_surface(spheres, options.overlay);
+    const SharedSurface& surface = block.surface;
+    report.ms_overlay += surface.overlay_ms;
     const int V = static_cast<int>(surface.sphere.rows());
-    report.shared_vertices = V;
-    report.shared_triangles = static_cast<int>(surface.triangles.rows());
-    report.crossings = surface.crossings;
-    report.shared_inverted = surface.inverted_triangles;
-    report.overlay_rotated = surface.rotated;
-    std::vector<RowMatrixX3d> P(static_cast<std::size_t>(n));
+    report.shared_vertices += V;
+    report.shared_triangles += static_cast<int>(surface.triangles.rows());
+    report.crossings += surface.crossings;
+    report.shared_inverted += surface.inverted_triangles;
+    report.overlay_rotated = report.overlay_rotated || surface.rotated;
+    std::vector<RowMatrixX3d>& P = block.P;
+    P.resize(static_cast<std::size_t>(n));
     for (int k = 0; k < n; ++k) P[k] = surface.positions_on(k, mesh[k].output, mesh[k].part.mesh.triangles);
     std::vector<std::vector<int>> shared_of(static_cast<std::size_t>(n));  // [key][closed-mesh vertex] → shared vertex
     for (int k = 0; k < n; ++k) shared_of[k].assign(static_cast<std::size_t>(mesh[k].part.mesh.vertices.rows()), -1);
     for (int v = 0; v < V; ++v)
         if (surface.origin_key[v] >= 0) shared_of[surface.origin_key[v]][surface.origin_vertex[v]] = v;
-    const auto shared_vertex = [&](int key, int shape_vertex) {
-        const std::vector<int>& ids = mesh[key].shape_vertex;
-        return shared_of[key][static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), shape_vertex) - ids.begin())];
+    const auto shared_vertex = [&](int key, int shape_vertex) {  // −1: not in this block
+        const int local = mesh[key].local(shape_vertex);
+        return local < 0 ? -1 : shared_of[key][static_cast<std::size_t>(local)];
     };
 
     // §2.4.2: shared edges lying on a key's sharp edge.
@@ -311,11 +299,8 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
         std::vector<std::set<std::pair<int, int>>> key_sharp(static_cast<std::size_t>(n));
         for (int k = 0; k < n; ++k)
             for (const auto& e : options.sharp_edges[k]) {
-                const auto& ids = mesh[k].shape_vertex;
-                if (!std::binary_search(ids.begin(), ids.end(), e[0]) || !std::binary_search(ids.begin(), ids.end(), e[1])) continue;
-                const int a = static_cast<int>(std::lower_bound(ids.begin(), ids.end(), e[0]) - ids.begin());
-                const int b = static_cast<int>(std::lower_bound(ids.begin(), ids.end(), e[1]) - ids.begin());
-                key_sharp[k].insert({std::min(a, b), std::max(a, b)});
+                const int a = mesh[k].local(e[0]), b = mesh[k].local(e[1]);
+                if (a >= 0 && b >= 0) key_sharp[k].insert({std::min(a, b), std::max(a, b)});
             }
         std::set<std::pair<int, int>> seen;
         for (Eigen::Index t = 0; t < surface.triangles.rows(); ++t)
@@ -337,23 +322,18 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
                 }
             }
     }
-    report.sharp_edges = static_cast<int>(sharp.size());
+    report.sharp_edges += static_cast<int>(sharp.size());
     const SparseMatrix U = umbrella_operator(V, surface.triangles, sharp);
 
     // Beyond the paper: smooth bases for the I-mesh, details to add back.
-    progress.report(0.6, "detail transfer");
-    t0 = Clock::now();
-    const SurfaceFrames surface_frames(surface.triangles, V);
+    auto t0 = Clock::now();
+    block.frames.emplace(surface.triangles, V);
     std::vector<RowMatrixX3d> bases = P, details;
-    const double mu = options.detail_smoothing >= 0.0
-                          ? options.detail_smoothing
-                          : 2.0 * options.interpolation.surface_smoothness / std::pow(std::numbers::pi, 4);
-    report.detail_smoothing = mu;
     if (options.detail_transfer) {
         details.resize(static_cast<std::size_t>(n));
         const auto split = [&](int k) {
-            bases[k] = smooth_base(U, P[k], mu, options.interpolation);
-            details[k] = detail_coefficients(surface_frames, P[k], bases[k]);
+            bases[k] = smooth_base(U, P[k], report.detail_smoothing, options.interpolation);
+            details[k] = detail_coefficients(*block.frames, P[k], bases[k]);
         };
         auto odd = std::async(std::launch::async, [&] {  // the keys are independent: every other one on a second thread
             for (int k = 1; k < n; k += 2) split(k);
@@ -361,16 +341,19 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
         for (int k = 0; k < n; k += 2) split(k);
         odd.get();
     }
-    report.ms_detail = ms_since(t0);
+    report.ms_detail += ms_since(t0);
 
     // §2.4.1/§2.4.3 controls as layer constraints.
     std::vector<LayerConstraint> constraints;
     if (!options.landmarks.empty() || !options.pulls.empty()) {
         const SphereLocator locator(surface);
-        for (const SmoothLandmark& l : options.landmarks)
+        for (std::size_t i = 0; i < options.landmarks.size(); ++i) {
+            const SmoothLandmark& l = options.landmarks[i];
             for (int k = 0; k + 1 < n; ++k) {
                 if (l.vertices[k] < 0 || l.vertices[k + 1] < 0) continue;
                 const int a = shared_vertex(k, l.vertices[k]), b = shared_vertex(k + 1, l.vertices[k + 1]);
+                if (a < 0 || b < 0) continue;
+                ++landmark_uses[i];
                 const Vector3 sa = surface.sphere.row(a), sb = surface.sphere.row(b);
                 const Vector3 pa = P[k].row(a), pb = P[k + 1].row(b);
                 const Vector3 bulge = l.bulge.empty() ? Vector3::Zero() : l.bulge[k];
@@ -395,14 +378,18 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
                     ++report.landmark_constraints;
                 }
             }
-        for (const SmoothPull& p : options.pulls) {
+        }
+        for (std::size_t i = 0; i < options.pulls.size(); ++i) {
+            const SmoothPull& p = options.pulls[i];
+            const int v = shared_vertex(p.key, p.vertex);
+            if (v < 0) continue;
+            ++pull_uses[i];
             const int layer = static_cast<int>(std::upper_bound(layers.t.begin(), layers.t.end(), p.t) - layers.t.begin());
             const int nearest = layer > 0 && p.t - layers.t[layer - 1] < layers.t[layer] - p.t ? layer - 1 : layer;
             if (std::find(layers.key_layer.begin(), layers.key_layer.end(), nearest) != layers.key_layer.end())
                 throw InvalidInput("a pull at t = " + std::to_string(p.t) + " falls on a key shape's layer; pull between the keys");
             LayerConstraint c;
             c.layer = nearest;
-            const int v = shared_vertex(p.key, p.vertex);
             c.vertices = {v}, c.weights = {1.0};
             locator.kernel(surface.sphere.row(v).transpose(), p.level, c.force_vertices, c.force_weights);
             c.target = p.offset, c.displacement = true;
@@ -412,84 +399,271 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
     }
 
     // §2.3: the I-mesh (and the details' own interpolation along t, without surface smoothing).
-    progress.report(0.65, "solve the I-mesh");
     t0 = Clock::now();
-    const IMesh imesh = solve_imesh(U, layers, bases, constraints, options.interpolation, &report.interpolation);
-    IMesh detail_mesh;
+    InterpolatorReport r;
+    block.imesh = solve_imesh(U, layers, bases, constraints, options.interpolation, &r);
+    report.interpolation.free_layers = r.free_layers;
+    report.interpolation.constraints += r.constraints;
+    report.interpolation.iterations += r.iterations;
+    report.interpolation.ms_modes += r.ms_modes, report.interpolation.ms_solve += r.ms_solve;
+    report.interpolation.ms_constraints += r.ms_constraints;
     if (options.detail_transfer) {
         InterpolatorOptions along_t = options.interpolation;
         along_t.surface_smoothness = 0.0;
-        detail_mesh = solve_imesh(U, layers, details, {}, along_t);
+        block.detail_mesh = solve_imesh(U, layers, details, {}, along_t);
     }
-    report.ms_solve = ms_since(t0);
+    report.ms_solve += ms_since(t0);
+}
+
+/// A block's slice at per-vertex progress `at` (its vertices), with the details added back.
+void evaluate(const Block& block, const SmoothBlendOptions& options, const std::vector<double>& at, RowMatrixX3d& out) {
+    RowMatrixX3d base, detail;
+    slice(block.imesh, at, base);
+    if (!options.detail_transfer) return void(out = std::move(base));
+    slice(block.detail_mesh, at, detail);
+    add_detail(*block.frames, base, detail, out);
+}
+
+/// A part that one key has and the other lacks (§7): shown on its side of w = 0.5, else collapsed to
+/// its centroid.
+struct LoosePart {
+    int shape = 0;                   ///< 0 source-only, 1 target-only
+    int part = -1;
+    std::vector<int> vertices;       ///< shape vertices, ascending
+    std::vector<int> triangles;      ///< rows of the shape's triangulation
+    RowMatrixX3d output;             ///< their output positions
+    Vector3 centroid = Vector3::Zero();
+    int first = 0;
+};
+
+}  // namespace
+
+SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
+                               const Progress& progress) {
+    const auto start = Clock::now();
+    check_options(keys, options);
+    const int n = static_cast<int>(keys.size());
+    SmoothBlendResult result;
+    SmoothBlendReport& report = result.report;
+    report.key_times = options.key_times;
+    if (report.key_times.empty())
+        for (int k = 0; k < n; ++k) report.key_times.push_back(static_cast<double>(k) / (n - 1));
+    const Layers layers = make_layers(report.key_times, options.layers);
+    report.layer_times = layers.t;
+    report.keys.resize(static_cast<std::size_t>(n));
+    report.detail_smoothing = !options.detail_transfer ? 0.0
+                              : options.detail_smoothing >= 0.0
+                                  ? options.detail_smoothing
+                                  : 2.0 * options.interpolation.surface_smoothness / std::pow(std::numbers::pi, 4);
+    for (int k = 0; k < n; ++k) report.keys[k].vertices = keys[k]->vertex_count();
+
+    // Placement against key 0 (seed 000 §3), and the blocks: the whole shapes, or with two keys of
+    // several parts each matched part pair (§4), the unmatched parts kept as §7 shows.
+    progress.report(0.0, "preprocess");
+    auto t0 = Clock::now();
+    std::vector<ShapeMesh> shapes(static_cast<std::size_t>(n));
+    std::vector<Block> blocks;
+    std::vector<LoosePart> loose;
+    report.by_parts = n == 2 && (keys[0]->part_count() > 1 || keys[1]->part_count() > 1);
+    if (!report.by_parts) {
+        std::vector<ShapeFrame> frames(static_cast<std::size_t>(n));
+        for (int k = 0; k < n; ++k) {
+            shapes[k].triangulation = triangulate(*keys[k]);
+            shapes[k].first = first_triangles(shapes[k].triangulation, keys[k]->face_count());
+            frames[k] = shape_frame(*keys[k], shapes[k].triangulation);
+            if (k > 0)
+                report.keys[k].alignment = align_pair(*keys[0], shapes[0].triangulation, frames[0], *keys[k],
+                                                      shapes[k].triangulation, frames[k], options.alignment);
+        }
+        report.keys[0].alignment.source = report.keys[0].alignment.target = report.keys[1].alignment.source;
+        report.keys[0].alignment.candidate = "identity";
+        Block block;
+        block.same_as.assign(static_cast<std::size_t>(n), -1);  // a chain back to a shape: that shape's data
+        for (int k = 0; k < n; ++k) {
+            const Placement& placement = report.keys[k].alignment.target;
+            std::vector<int> all(static_cast<std::size_t>(shapes[k].triangulation.triangles.rows()));
+            std::iota(all.begin(), all.end(), 0);
+            block.mesh.push_back(key_mesh(shapes[k], all, placement.apply(keys[k]->vertices)));
+            block.mesh.back().who = "key shape '" + keys[k]->name + "'";
+            for (int j = 0; j < k && block.same_as[k] < 0; ++j)
+                if (keys[j] == keys[k]) block.same_as[k] = j;
+        }
+        blocks.push_back(std::move(block));
+    } else {
+        PairOptions pair_options;
+        pair_options.alignment = options.alignment;
+        pair_options.matching = options.matching;
+        pair_options.relink = false;
+        PairReport pair_report;
+        const PreparedPair pair = prepare_pair(*keys[0], *keys[1], pair_options, pair_report, Progress());
+        report.matching = pair_report.matching;
+        report.keys[1].alignment = pair_report.alignment;
+        report.keys[0].alignment = pair_report.alignment;
+        report.keys[0].alignment.target = pair_report.alignment.source;
+        report.keys[0].alignment.candidate = "identity";
+        shapes[0].triangulation = pair.source_triangles, shapes[1].triangulation = pair.target_triangles;
+        for (int k = 0; k < 2; ++k) shapes[k].first = first_triangles(shapes[k].triangulation, keys[k]->face_count());
+        for (const int p : pair_report.blended_parts) {
+            const int t = report.matching.target_of_source[p];
+            Block block;
+            block.same_as = {-1, -1};
+            block.mesh.push_back(key_mesh(shapes[0], pair.source_parts[p].triangles, pair.source_vertices));
+            block.mesh.push_back(key_mesh(shapes[1], pair.target_parts[t].triangles, pair.target_vertices));
+            for (int k = 0; k < 2; ++k)
+                block.mesh[k].who = "part " + std::to_string(keys[k]->part_labels[k == 0 ? p : t]) + " of key shape '" +
+                                    keys[k]->name + "'";
+            report.part_pairs.push_back({p, t});
+            blocks.push_back(std::move(block));
+        }
+        const auto add_loose = [&](int shape, int part, const Part& elements, const RowMatrixX3d& normalized) {
+            LoosePart l;
+            l.shape = shape, l.part = part, l.vertices = elements.vertices, l.triangles = elements.triangles;
+            const Placement& placement = report.keys[shape].alignment.target;
+            const bool world = shape == 0 || options.alignment.mode == AlignmentMode::World;
+            l.output.resize(static_cast<Eigen::Index>(l.vertices.size()), 3);
+            for (std::size_t v = 0; v < l.vertices.size(); ++v)
+                l.output.row(static_cast<Eigen::Index>(v)) =
+                    world ? Eigen::RowVector3d(keys[shape]->vertices.row(l.vertices[v]))
+                          : Eigen::RowVector3d(normalized.row(l.vertices[v]) * placement.scale +
+                                               report.keys[0].alignment.source.centre.transpose());
+            l.centroid = l.output.colwise().mean().transpose();
+            (shape == 0 ? report.source_only : report.target_only).push_back(part);
+            loose.push_back(std::move(l));
+        };
+        for (std::size_t p = 0; p < pair.source_parts.size(); ++p)
+            if (std::find(pair_report.blended_parts.begin(), pair_report.blended_parts.end(), static_cast<int>(p)) ==
+                pair_report.blended_parts.end())
+                add_loose(0, static_cast<int>(p), pair.source_parts[p], pair.source_vertices);
+        for (std::size_t t = 0; t < pair.target_parts.size(); ++t)
+            if (report.matching.source_of_target[t] < 0) add_loose(1, static_cast<int>(t), pair.target_parts[t], pair.target_vertices);
+    }
+    report.ms_preprocess = ms_since(t0);
+
+    // Per block: embeddings, the shared surface, the I-mesh.
+    t0 = Clock::now();
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+        progress.report(0.05 + 0.3 * static_cast<double>(b) / static_cast<double>(blocks.size()), "parameterize key shapes");
+        embed_block(blocks[b], keys, options, report);
+    }
+    report.ms_parameterize = ms_since(t0);
+    std::vector<int> landmark_uses(options.landmarks.size(), 0), pull_uses(options.pulls.size(), 0);
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+        progress.report(0.35 + 0.45 * static_cast<double>(b) / static_cast<double>(blocks.size()), "solve the I-mesh");
+        solve_block(blocks[b], options, layers, report, landmark_uses, pull_uses);
+    }
+    for (std::size_t i = 0; i < options.landmarks.size(); ++i)
+        if (landmark_uses[i] == 0)
+            throw InvalidInput("landmark " + std::to_string(i) + " joins no two consecutive keys on one surface" +
+                               (report.by_parts ? " (its vertices lie on parts that are not a matched pair)"
+                                                : " (a vertex that no face uses, or one key only)"));
+    for (std::size_t i = 0; i < options.pulls.size(); ++i)
+        if (pull_uses[i] == 0)
+            throw InvalidInput("pull " + std::to_string(i) + " names a vertex that no blended surface holds (a vertex no "
+                               "face uses, or one on an unmatched part)");
+
+    // The output topology: each block's shared surface, then the unmatched parts.
+    progress.report(0.8, "write keys");
+    t0 = Clock::now();
+    MorphSequence& sequence = result.sequence;
+    sequence.corner_maps.resize(static_cast<std::size_t>(n));
+    sequence.face_offsets.push_back(0);
+    int V = 0;
+    for (Block& block : blocks) {
+        const SharedSurface& surface = block.surface;
+        block.first = V;
+        for (Eigen::Index f = 0; f < surface.triangles.rows(); ++f) {
+            for (int c = 0; c < 3; ++c) sequence.face_indices.push_back(V + surface.triangles(f, c));
+            sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
+            const int t = surface.containing[0][static_cast<std::size_t>(f)];
+            sequence.face_shape.push_back(0);
+            sequence.face_index.push_back(
+                t < block.mesh[0].part.mesh.input_triangles
+                    ? block.mesh[0].shape->triangulation.face[static_cast<std::size_t>(block.mesh[0].shape_triangle[t])]
+                    : -1);
+        }
+        for (Eigen::Index v = 0; v < surface.sphere.rows(); ++v) {
+            const int k = surface.origin_key[v], local = surface.origin_vertex[v];
+            const bool real = k >= 0 && local < static_cast<int>(block.mesh[k].shape_vertex.size());
+            sequence.vertex_shape.push_back(real ? k : -1);
+            sequence.vertex_index.push_back(real ? block.mesh[k].shape_vertex[local] : -1);
+        }
+        for (int k = 0; k < n; ++k)
+            append_corners(sequence.corner_maps[k], surface.triangles, surface.located[k], surface.containing[k],
+                           block.mesh[k].part.mesh.triangles, block.mesh[k].part.mesh.input_triangles,
+                           block.mesh[k].shape_triangle, block.mesh[k].shape->triangulation, block.mesh[k].shape->first);
+        V += static_cast<int>(surface.sphere.rows());
+    }
+    for (LoosePart& l : loose) {
+        l.first = V;
+        const Shape& shape = *keys[l.shape];
+        const std::vector<int> faces = faces_of(Part{l.vertices, l.triangles}, shapes[l.shape].triangulation);
+        for (const int f : faces) {
+            for (int c = shape.face_offsets[f]; c < shape.face_offsets[f + 1]; ++c)
+                sequence.face_indices.push_back(
+                    V + static_cast<int>(std::lower_bound(l.vertices.begin(), l.vertices.end(), shape.face_indices[c]) -
+                                         l.vertices.begin()));
+            sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
+            sequence.face_shape.push_back(l.shape);
+            sequence.face_index.push_back(f);
+        }
+        const std::size_t corners = static_cast<std::size_t>(sequence.face_offsets.back()) - sequence.corner_maps[l.shape].face.size();
+        append_copied_corners(sequence.corner_maps[l.shape], shape, faces);
+        append_no_corners(sequence.corner_maps[1 - l.shape], corners);
+        for (const int v : l.vertices) sequence.vertex_shape.push_back(l.shape), sequence.vertex_index.push_back(v);
+        V += static_cast<int>(l.vertices.size());
+    }
+    sequence.vertex_count = V;
 
     // §2.4.4 warp argument: each vertex's mean position over the blend, in the I-mesh's tight box.
     RowMatrixX3d& normalized = result.warp_coordinates;
     normalized = RowMatrixX3d::Zero(V, 3);
-    if (!options.warp.control.empty()) {
-        Eigen::RowVector3d lo = imesh.X[0].colwise().minCoeff(), hi = imesh.X[0].colwise().maxCoeff();
-        for (const RowMatrixX3d& X : imesh.X) {
-            normalized += X / static_cast<double>(imesh.X.size());
-            lo = lo.cwiseMin(X.colwise().minCoeff()), hi = hi.cwiseMax(X.colwise().maxCoeff());
+    if (!options.warp.control.empty() && !blocks.empty()) {
+        Eigen::RowVector3d lo = Eigen::RowVector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+        for (const Block& block : blocks) {
+            auto mean = normalized.middleRows(block.first, block.surface.sphere.rows());
+            for (const RowMatrixX3d& X : block.imesh.X) {
+                mean += X / static_cast<double>(block.imesh.X.size());
+                lo = lo.cwiseMin(X.colwise().minCoeff()), hi = hi.cwiseMax(X.colwise().maxCoeff());
+            }
         }
         const Eigen::RowVector3d extent = (hi - lo).cwiseMax(1e-300);
-        normalized = (normalized.rowwise() - lo).array().rowwise() / extent.array();
+        for (const Block& block : blocks) {
+            auto mean = normalized.middleRows(block.first, block.surface.sphere.rows());
+            mean = (mean.rowwise() - lo).array().rowwise() / extent.array();
+        }
     }
 
     // §2.2 step 4: the slices.
-    progress.report(0.8, "write keys");
-    t0 = Clock::now();
-    MorphSequence& sequence = result.sequence;
     sequence.weights = options.weights;
-    sequence.vertex_count = V;
     sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(V));
-    RowMatrixX3d base, detail, X;
-    const auto evaluate = [&](const std::vector<double>& at, RowMatrixX3d& out) {
-        slice(imesh, at, base);
-        if (!options.detail_transfer) return void(out = base);
-        slice(detail_mesh, at, detail);
-        add_detail(surface_frames, base, detail, out);
-    };
+    RowMatrixX3d X;
     for (std::size_t w = 0; w < options.weights.size(); ++w) {
         const double T = options.weights[w];
-        const std::vector<double> at = vertex_progress(options.warp, normalized, T);
+        Eigen::Map<RowMatrixX3f> out(sequence.keys.data() + 3 * static_cast<std::size_t>(V) * w, V, 3);
+        std::vector<float> progressed(static_cast<std::size_t>(V), static_cast<float>(T));
         const auto key = std::find(report.key_times.begin(), report.key_times.end(), T);
-        if (options.warp.control.empty() && key != report.key_times.end()) X = P[key - report.key_times.begin()];
-        else evaluate(at, X);
-        Eigen::Map<RowMatrixX3f>(sequence.keys.data() + 3 * static_cast<std::size_t>(V) * w, V, 3) = X.cast<float>();
-        result.progress.emplace_back(at.begin(), at.end());
+        for (const Block& block : blocks) {
+            const Eigen::Index count = block.surface.sphere.rows();
+            const std::vector<double> at = vertex_progress(options.warp, normalized.middleRows(block.first, count), T);
+            if (options.warp.control.empty() && key != report.key_times.end()) X = block.P[key - report.key_times.begin()];
+            else evaluate(block, options, at, X);
+            out.middleRows(block.first, count) = X.cast<float>();
+            std::copy(at.begin(), at.end(), progressed.begin() + block.first);
+        }
+        for (const LoosePart& l : loose) {  // §7: each side of w = 0.5 shows its own
+            const bool shown = (l.shape == 0) == (T <= 0.5);
+            auto rows = out.middleRows(l.first, static_cast<Eigen::Index>(l.vertices.size()));
+            if (shown) rows = l.output.cast<float>();
+            else rows.rowwise() = l.centroid.transpose().cast<float>();
+        }
+        result.progress.push_back(std::move(progressed));
         progress.report(0.8 + 0.15 * static_cast<double>(w + 1) / static_cast<double>(options.weights.size()), "write keys");
     }
-    for (int k = 0; k < n; ++k) {  // how well the I-mesh's own slices reproduce the keys (no shortcut)
-        evaluate(std::vector<double>(static_cast<std::size_t>(V), report.key_times[k]), X);
-        report.max_key_error = std::max(report.max_key_error, (X - P[k]).rowwise().norm().maxCoeff());
-    }
-
-    // The shared topology, with each vertex's and face's origin and every key's corner map.
-    sequence.face_indices.assign(surface.triangles.data(), surface.triangles.data() + surface.triangles.size());
-    sequence.face_offsets.resize(static_cast<std::size_t>(surface.triangles.rows()) + 1);
-    for (std::size_t f = 0; f < sequence.face_offsets.size(); ++f) sequence.face_offsets[f] = static_cast<int>(3 * f);
-    sequence.vertex_shape.resize(static_cast<std::size_t>(V)), sequence.vertex_index.resize(static_cast<std::size_t>(V));
-    for (int v = 0; v < V; ++v) {
-        const int k = surface.origin_key[v], local = surface.origin_vertex[v];
-        const bool real = k >= 0 && local < static_cast<int>(mesh[k].shape_vertex.size());
-        sequence.vertex_shape[v] = real ? k : -1;
-        sequence.vertex_index[v] = real ? mesh[k].shape_vertex[local] : -1;
-    }
-    sequence.face_shape.assign(static_cast<std::size_t>(surface.triangles.rows()), 0);
-    sequence.face_index.resize(static_cast<std::size_t>(surface.triangles.rows()));
-    for (std::size_t f = 0; f < sequence.face_index.size(); ++f) {
-        const int t = surface.containing[0][f];
-        sequence.face_index[f] = t < mesh[0].part.mesh.input_triangles ? mesh[0].triangulation.face[static_cast<std::size_t>(t)] : -1;
-    }
-    sequence.corner_maps.resize(static_cast<std::size_t>(n));
-    for (int k = 0; k < n; ++k) {
-        std::vector<int> identity(static_cast<std::size_t>(mesh[k].part.mesh.input_triangles));
-        std::iota(identity.begin(), identity.end(), 0);
-        append_corners(sequence.corner_maps[k], surface.triangles, surface.located[k], surface.containing[k],
-                       mesh[k].part.mesh.triangles, mesh[k].part.mesh.input_triangles, identity, mesh[k].triangulation,
-                       mesh[k].first);
-    }
+    for (const Block& block : blocks)  // how well the I-mesh's own slices reproduce the keys (no shortcut)
+        for (int k = 0; k < n; ++k) {
+            evaluate(block, options, std::vector<double>(static_cast<std::size_t>(block.surface.sphere.rows()), report.key_times[k]), X);
+            report.max_key_error = std::max(report.max_key_error, (X - block.P[k]).rowwise().norm().maxCoeff());
+        }
     report.ms_keys = ms_since(t0);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

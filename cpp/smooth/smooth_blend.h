@@ -19,6 +19,7 @@
 #include "core/progress.h"
 #include "core/shape.h"
 #include "matching/alignment.h"
+#include "matching/part_matching.h"
 #include "morph/morph_sequence.h"
 #include "smooth/interpolator.h"
 #include "spherical/hole_filling.h"
@@ -52,6 +53,8 @@ struct SmoothBlendOptions {
     std::vector<double> key_times;  ///< t of each key shape, ascending from 0 to 1; empty = evenly spaced
     /// Placement of key k against key 0 (DESIGN.md "Placement"; the pair alignment of seed 000 §3).
     AlignmentOptions alignment;
+    /// Two keys of several parts each blend part pair by part pair: seed 000 §4's matching (θ).
+    MatchingOptions matching;
     int layers = 41;                ///< t-layers of the I-mesh (≥ 3 and ≥ n)
     InterpolatorOptions interpolation;
     bool detail_transfer = true;    ///< add each key's detail back on the smooth blend (off: the paper's I-mesh)
@@ -72,9 +75,9 @@ struct SmoothBlendOptions {
 };
 
 struct SmoothKeyReport {
-    int vertices = 0, triangles = 0, holes = 0;
-    int inverted = 0;                    ///< of its spherical embedding (0 expected)
-    bool paper_method = false;           ///< seed 000's relaxation alone was fold-free
+    int vertices = 0, triangles = 0, holes = 0;  ///< triangles and holes of its blended surfaces
+    int inverted = 0;                    ///< of its spherical embeddings (0 expected)
+    bool paper_method = false;           ///< seed 000's relaxation alone was fold-free (for one of them)
     PairAlignment alignment;             ///< against key 0 (key 0: the identity)
     double landmark_rotation_degrees = 0;
     double ms_parameterize = 0;
@@ -82,6 +85,12 @@ struct SmoothKeyReport {
 
 struct SmoothBlendReport {
     std::vector<SmoothKeyReport> keys;
+    /// Two keys of several parts: the matching (seed 000 §4), the pairs that blend (source part,
+    /// target part), and the parts kept as §7 shows (source-only for w ≤ 0.5, target-only after).
+    bool by_parts = false;
+    PartMatching matching;
+    std::vector<std::array<int, 2>> part_pairs;
+    std::vector<int> source_only, target_only;
     std::vector<double> key_times, layer_times;
     int shared_vertices = 0, shared_triangles = 0, crossings = 0, shared_inverted = 0;
     bool overlay_rotated = false;
@@ -104,12 +113,14 @@ struct SmoothBlendResult {
     RowMatrixX3d warp_coordinates;
 };
 
-/// The smooth blend through `keys` (n ≥ 2 shapes, each one closed genus-0 surface after hole
-/// filling; parts are ignored). Every key is placed against key 0, parameterized on the sphere
-/// (seed 000 §5.2.1–§5.2.2 frames), the spheres turned to bring landmarks together, overlaid
-/// into the shared surface, the I-mesh solved and sliced at each weight (warped, §2.4.4).
-/// A slice at a key's t is that key's surface exactly (its positions on the shared surface; bit
-/// for bit without a warp). corner_maps: one per key.
+/// The smooth blend through `keys`: n ≥ 2 shapes of one part each, every one a closed genus-0
+/// surface after hole filling; or two shapes of several parts, whose matched part pairs (seed 000
+/// §4, each a closed genus-0 surface) blend one by one while unmatched parts are kept as §7 shows.
+/// Every key is placed against key 0, parameterized on the sphere (seed 000 §5.2.1–§5.2.2 frames),
+/// the spheres turned to bring landmarks together, overlaid into the shared surface, the I-mesh
+/// solved and sliced at each weight (warped, §2.4.4). A slice at a key's t is that key's surface
+/// exactly (its positions on the shared surface; bit for bit without a warp). The output: each
+/// blended surface, then the unmatched parts' own polygons; corner_maps: one per key.
 /// \throws InvalidInput for bad options, Unsupported naming the key for a shape that is not a
 /// closed genus-0 surface, Cancelled when `progress` says so.
 SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options = {},

@@ -41,6 +41,13 @@ void append_corners(CornerMap& map, const RowMatrixX3i& combined, const std::vec
     }
 }
 
+std::vector<int> faces_of(const Part& part, const Triangulation& triangulation) {
+    std::vector<int> faces;
+    for (const int t : part.triangles) faces.push_back(triangulation.face[static_cast<std::size_t>(t)]);
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    return faces;
+}
+
 void append_copied_corners(CornerMap& map, const Shape& shape, const std::vector<int>& faces) {
     for (const int f : faces)
         for (int c = 0; c < shape.face_offsets[f + 1] - shape.face_offsets[f]; ++c) {

@@ -22,6 +22,9 @@ void append_corners(CornerMap& map, const RowMatrixX3i& combined, const std::vec
                     const std::vector<int>& part_triangles, const Triangulation& triangulation,
                     const std::vector<int>& first);
 
+/// The polygons of a part (ascending), from its triangles.
+std::vector<int> faces_of(const Part& part, const Triangulation& triangulation);
+
 /// Corners of polygons copied as they are (w = 1 on the corner itself).
 void append_copied_corners(CornerMap& map, const Shape& shape, const std::vector<int>& faces);
 /// `count` corners that lie in no polygon of the shape.

@@ -48,14 +48,6 @@ Vector3 point_of(const OverlayLocation& at, const RowMatrixX3i& T, const RowMatr
     return p;
 }
 
-/// The polygons of a part (ascending), from its triangles.
-std::vector<int> faces_of(const Part& part, const Triangulation& triangulation) {
-    std::vector<int> faces;
-    for (const int t : part.triangles) faces.push_back(triangulation.face[static_cast<std::size_t>(t)]);
-    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-    return faces;
-}
-
 /// The mean of the vertices of `ids` within (closest distance + tolerance) of the vertices
 /// `other`: where a one-to-null part attaches to its neighbour (the nearest vertex set of §6).
 Vector3 attachment_point(const RowMatrixX3d& V, const std::vector<int>& ids, const std::vector<int>& other,

@@ -134,12 +134,30 @@ def test_the_sweep_preset_runs_ahead_at_the_low_end():
     assert f[z > np.quantile(z, 0.7)].mean() > f[z < np.quantile(z, 0.3)].mean() + 0.15
 
 
+def test_models_of_several_parts_blend_part_by_part():
+    pair = samples.combine(samples.uv_sphere(center=(-2, 0, 0), radius=0.8, segments=16, rings=8),
+                           samples.box(center=(2, 0, 0), size=(1.4, 1.4, 1.4), subdivisions=3))
+    trio = samples.combine(samples.ellipsoid(center=(-2, 0, 0), radii=(1.1, 0.7, 0.7), segments=12, rings=6),
+                           samples.box(center=(2, 0, 0), size=(1.2, 1.2, 2.0), subdivisions=4),
+                           samples.uv_sphere(center=(0, 0, 2.0), radius=0.3))
+    source = helpers.add_sample(pair, "Pair")
+    target = helpers.add_sample(trio, "Trio", location=(0, 6, 0))
+    ob = _smooth(source="Pair", target="Trio", key_count=5, alignment='WORLD')  # parts: the loose pieces
+    keys = _keys(ob)
+    for model, key in ((source, keys[0]), (target, keys[-1])):
+        world = helpers.to_world(helpers.mesh_vertices(model.data), helpers.matrix(model))
+        assert _nearest(world, key).max() < 1e-4
+    small = helpers.to_world(helpers.mesh_vertices(target.data), helpers.matrix(target))[-len(samples.uv_sphere().vertices):]
+    assert _nearest(small, keys[1]).min() > 0.1   # the target's extra ball is not there at w = 0.25
+    assert _nearest(small, keys[3]).max() < 1e-4  # and is at w = 0.75
+
+
 def test_a_torus_key_is_reported_without_leftovers():
     bpy.ops.mesh.primitive_torus_add(location=(0, 0, 0))
     bpy.context.active_object.name = "Ring"
     helpers.add_sample(samples.uv_sphere(radius=0.7), "Ball", location=(3, 0, 0))
     before = helpers.ids()
-    with pytest.raises(RuntimeError, match="closed genus-0 surface per key shape, but key shape 'Ring'"):
+    with pytest.raises(RuntimeError, match="closed genus-0 surfaces .* but key shape 'Ring'"):
         bpy.ops.shapeblend.morph(method='SMOOTH', source="Ball", target="Ring")
     assert helpers.ids() == before
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <numbers>
@@ -303,7 +304,7 @@ TEST(SmoothBlend, BadKeysAndOptionsSayWhatIsWrong) {
         return std::string("no error");
     };
     SmoothBlendOptions o;
-    EXPECT_NE(message({&a, &pair}, o).find("closed genus-0 surface per key shape, but key shape 'two boxes'"), std::string::npos)
+    EXPECT_NE(message({&a, &pair}, o).find("closed genus-0 surfaces (one per key shape, or one per matched part of two), but key shape 'two boxes'"), std::string::npos)
         << message({&a, &pair}, o);
     EXPECT_NE(message({&a}, o).find("at least two key shapes"), std::string::npos);
     o.key_times = {0.0, 0.7};
@@ -334,6 +335,64 @@ TEST(SmoothBlend, BadKeysAndOptionsSayWhatIsWrong) {
     const SmoothBlendResult r = morph_smooth({&a, &cup}, SmoothBlendOptions());
     EXPECT_EQ(r.report.keys[1].holes, 1);
     EXPECT_LT(r.report.max_key_error, 1e-9);
+}
+
+/// Parts appended to `b` from `shape` (one part label), moved by t.
+void add_shape(MeshBuilder& b, const Shape& shape, const Vector3& t, std::int64_t part) {
+    const int first = b.vertex_count();
+    for (int v = 0; v < shape.vertex_count(); ++v) b.add_vertex(Vector3(shape.vertices.row(v).transpose()) + t);
+    for (int f = 0; f < shape.face_count(); ++f) {
+        std::vector<int> ids;
+        for (int c = shape.face_offsets[f]; c < shape.face_offsets[f + 1]; ++c) ids.push_back(first + shape.face_indices[c]);
+        b.add_face(ids, part);
+    }
+}
+
+TEST(SmoothBlend, TwoShapesOfSeveralPartsBlendTheirMatchedPairsAndKeepTheRest) {
+    MeshBuilder s, t;  // a ball and a box side by side; then a longer ball, a taller box and a small extra ball
+    add_shape(s, make_ellipsoid(4, {1, 1, 1}), {-2, 0, 0}, 0);
+    add_shape(s, make_subdivided_box(3, {-0.8, -0.8, -0.8}, {0.8, 0.8, 0.8}), {2, 0, 0}, 1);
+    add_shape(t, make_ellipsoid(3, {1.3, 0.9, 0.9}), {-2, 0, 0}, 0);
+    add_shape(t, make_subdivided_box(4, {-0.8, -0.8, -1.1}, {0.8, 0.8, 1.1}), {2, 0, 0}, 1);
+    add_shape(t, make_ellipsoid(3, {0.3, 0.3, 0.3}), {0, 0, 2.2}, 2);
+    const Shape source = s.build("ball and box"), target = t.build("three parts");
+    SmoothBlendOptions options;
+    options.alignment.mode = AlignmentMode::World;
+    options.weights = {0.0, 0.25, 0.75, 1.0};
+    const SmoothBlendResult r = morph_smooth({&source, &target}, options);
+    ASSERT_TRUE(r.report.by_parts);
+    ASSERT_EQ(r.report.part_pairs.size(), 2u);
+    EXPECT_EQ(r.report.target_only, std::vector<int>{2});
+    EXPECT_TRUE(r.report.source_only.empty());
+    EXPECT_LT(r.report.max_key_error, 1e-9);
+    const MorphSequence& q = r.sequence;
+    const RowMatrixX3d k0 = key(q, 0), k1 = key(q, 3), quarter = key(q, 1), late = key(q, 2);
+    int source_vertices = 0, target_vertices = 0, extra = 0;
+    for (int v = 0; v < q.vertex_count; ++v) {
+        if (q.vertex_shape[v] == 0) {
+            ++source_vertices;
+            EXPECT_LT((k0.row(v) - source.vertices.row(q.vertex_index[v])).norm(), 1e-6);
+        } else if (q.vertex_shape[v] == 1) {
+            ++target_vertices;
+            EXPECT_LT((k1.row(v) - target.vertices.row(q.vertex_index[v])).norm(), 1e-6);
+            if (target.vertices(q.vertex_index[v], 2) > 1.8) {  // the extra ball: collapsed, then shown
+                ++extra;
+                EXPECT_LT((quarter.row(v) - Eigen::RowVector3d(0, 0, 2.2)).norm(), 0.05);
+                EXPECT_LT((late.row(v) - target.vertices.row(q.vertex_index[v])).norm(), 1e-6);
+            }
+        }
+    }
+    EXPECT_EQ(source_vertices, source.vertex_count());
+    EXPECT_EQ(target_vertices, target.vertex_count());
+    EXPECT_EQ(extra, make_ellipsoid(3, {1, 1, 1}).vertex_count());
+    EXPECT_EQ(q.corner_maps.size(), 2u);
+    // three keys of several parts are not supported: one surface per key then
+    try {
+        morph_smooth({&source, &target, &source}, options);
+        ADD_FAILURE() << "no error";
+    } catch (const Unsupported& e) {
+        EXPECT_NE(std::string(e.what()).find("key shape 'ball and box'"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace

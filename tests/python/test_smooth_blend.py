@@ -150,6 +150,26 @@ def test_a_chain_may_return_to_its_first_shape(three):
     np.testing.assert_array_equal(seq.keys[0], seq.keys[2])
 
 
+def test_two_shapes_of_several_parts_blend_their_matched_pairs():
+    source = _shape(samples.combine(samples.uv_sphere(center=(-2, 0, 0), radius=0.8, segments=16, rings=8),
+                                    samples.box(center=(2, 0, 0), size=(1.4, 1.4, 1.4), subdivisions=3)), "pair")
+    target = _shape(samples.combine(samples.ellipsoid(center=(-2, 0, 0), radii=(1.1, 0.7, 0.7), segments=12, rings=6),
+                                    samples.box(center=(2, 0, 0), size=(1.2, 1.2, 2.0), subdivisions=4),
+                                    samples.uv_sphere(center=(0, 0, 2.0), radius=0.3)), "trio")
+    seq = shapeblend.morph(source, target, method="smooth", weights=[0, 0.25, 0.75, 1], alignment="world")
+    r = seq.report
+    assert r["by_parts"] and sorted(r["part_pairs"]) == [(0, 0), (1, 1)] and r["target_only"] == [2]
+    assert r["matching"]["pairs"] and r["max_key_error"] < 1e-9
+    for shape, key in ((source, 0), (target, 1)):
+        mine = seq.vertex_shape == key
+        assert np.array_equal(np.sort(seq.vertex_index[mine]), np.arange(shape.vertex_count))
+        np.testing.assert_array_equal(seq.keys[-key][mine], np.asarray(shape.vertices, np.float32)[seq.vertex_index[mine]])
+    extra = (seq.vertex_shape == 1) & (np.asarray(target.vertices)[np.maximum(seq.vertex_index, 0)][:, 2] > 1.5)
+    assert extra.sum() > 0
+    np.testing.assert_allclose(seq.keys[1][extra], np.broadcast_to([0, 0, 2.0], (extra.sum(), 3)), atol=0.05)
+    np.testing.assert_allclose(seq.keys[2][extra], seq.keys[3][extra])
+
+
 @pytest.mark.parametrize("kwargs, error, match", [
     (dict(key_times=[0, 0.4]), shapeblend.InvalidInputError, "key_times has 2 values for 3 key shapes"),
     (dict(key_times=[0.1, 0.5, 1]), shapeblend.InvalidInputError, "start at 0 and end at 1"),
@@ -179,7 +199,8 @@ def test_a_shape_that_is_not_genus_0_is_unsupported(three):
     i, j = np.meshgrid(np.arange(16), np.arange(8), indexing="ij")
     quads = np.stack([i * 8 + j, i * 8 + (j + 1) % 8, ((i + 1) % 16) * 8 + (j + 1) % 8, ((i + 1) % 16) * 8 + j], -1)
     ring = shapeblend.Shape.from_polygons(V.reshape(-1, 3), quads.reshape(-1), np.arange(0, 4 * 128 + 1, 4), name="ring")
-    with pytest.raises(shapeblend.UnsupportedError, match="closed genus-0 surface per key shape, but key shape 'ring'"):
+    with pytest.raises(shapeblend.UnsupportedError,
+                       match=r"closed genus-0 surfaces \(one per key shape, or one per matched part of two\), but key shape 'ring'"):
         shapeblend.morph(three[0], ring, method="smooth")
 
 
