@@ -425,7 +425,8 @@ void evaluate(const Block& block, const SmoothBlendOptions& options, const std::
 }
 
 /// A part that one key has and the other lacks (§7): shown on its side of w = 0.5, else collapsed to
-/// its centroid.
+/// its centroid; either way carried along by the blended surface it is nearest to (the way that
+/// surface's nearest vertex moves from its key), so it stays attached while the rest changes size.
 struct LoosePart {
     int shape = 0;                   ///< 0 source-only, 1 target-only
     int part = -1;
@@ -434,7 +435,24 @@ struct LoosePart {
     RowMatrixX3d output;             ///< their output positions
     Vector3 centroid = Vector3::Zero();
     int first = 0;
+    int carrier = -1;                ///< output vertex of the nearest blended surface (−1: none)
+    Vector3 carrier_at_key = Vector3::Zero();  ///< where that vertex is on this part's key
 };
+
+/// The output vertex (of any block) nearest to the loose part on its own key, and its position there.
+void find_carrier(LoosePart& l, const std::vector<Block>& blocks) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Block& block : blocks) {
+        const RowMatrixX3d& on_key = block.P[static_cast<std::size_t>(l.shape)];
+        const PointIndex index(on_key);
+        for (Eigen::Index v = 0; v < l.output.rows(); ++v) {
+            const PointIndex::Hit hit = index.nearest(l.output.row(v).transpose());
+            if (hit.index >= 0 && hit.squared_distance < best)
+                best = hit.squared_distance, l.carrier = block.first + hit.index,
+                l.carrier_at_key = on_key.row(hit.index).transpose();
+        }
+    }
+}
 
 }  // namespace
 
@@ -595,6 +613,7 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
     }
     for (LoosePart& l : loose) {
         l.first = V;
+        find_carrier(l, blocks);
         const Shape& shape = *keys[l.shape];
         const std::vector<int> faces = faces_of(Part{l.vertices, l.triangles}, shapes[l.shape].triangulation);
         for (const int f : faces) {
@@ -650,11 +669,14 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
             out.middleRows(block.first, count) = X.cast<float>();
             std::copy(at.begin(), at.end(), progressed.begin() + block.first);
         }
-        for (const LoosePart& l : loose) {  // §7: each side of w = 0.5 shows its own
+        for (const LoosePart& l : loose) {  // §7: each side of w = 0.5 shows its own, carried along
             const bool shown = (l.shape == 0) == (T <= 0.5);
+            const Eigen::RowVector3d moved =  // (none on its own key: that key stays bit for bit)
+                l.carrier < 0 || T == report.key_times[static_cast<std::size_t>(l.shape)] ? Eigen::RowVector3d::Zero()
+                              : Eigen::RowVector3d(out.row(l.carrier).cast<double>() - l.carrier_at_key.transpose());
             auto rows = out.middleRows(l.first, static_cast<Eigen::Index>(l.vertices.size()));
-            if (shown) rows = l.output.cast<float>();
-            else rows.rowwise() = l.centroid.transpose().cast<float>();
+            if (shown) rows = (l.output.rowwise() + moved).cast<float>();
+            else rows.rowwise() = (l.centroid.transpose() + moved).cast<float>();
         }
         result.progress.push_back(std::move(progressed));
         progress.report(0.8 + 0.15 * static_cast<double>(w + 1) / static_cast<double>(options.weights.size()), "write keys");

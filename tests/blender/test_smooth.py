@@ -147,9 +147,11 @@ def test_models_of_several_parts_blend_part_by_part():
     for model, key in ((source, keys[0]), (target, keys[-1])):
         world = helpers.to_world(helpers.mesh_vertices(model.data), helpers.matrix(model))
         assert _nearest(world, key).max() < 1e-4
-    small = helpers.to_world(helpers.mesh_vertices(target.data), helpers.matrix(target))[-len(samples.uv_sphere().vertices):]
-    assert _nearest(small, keys[1]).min() > 0.1   # the target's extra ball is not there at w = 0.25
-    assert _nearest(small, keys[3]).max() < 1e-4  # and is at w = 0.75
+    count = len(samples.uv_sphere().vertices)  # the target's extra ball: the result's last vertices
+    ball = helpers.to_world(helpers.mesh_vertices(target.data), helpers.matrix(target))[-count:]
+    assert np.ptp(keys[1][-count:], axis=0).max() < 1e-5  # collapsed at w = 0.25
+    late = keys[3][-count:]                               # at w = 0.75 the ball, moved rigidly with its neighbour
+    np.testing.assert_allclose(late - late.mean(0), ball - ball.mean(0), atol=1e-4)
 
 
 def test_a_torus_key_is_reported_without_leftovers():

@@ -368,6 +368,7 @@ TEST(SmoothBlend, TwoShapesOfSeveralPartsBlendTheirMatchedPairsAndKeepTheRest) {
     const MorphSequence& q = r.sequence;
     const RowMatrixX3d k0 = key(q, 0), k1 = key(q, 3), quarter = key(q, 1), late = key(q, 2);
     int source_vertices = 0, target_vertices = 0, extra = 0;
+    std::vector<int> ball;
     for (int v = 0; v < q.vertex_count; ++v) {
         if (q.vertex_shape[v] == 0) {
             ++source_vertices;
@@ -375,16 +376,21 @@ TEST(SmoothBlend, TwoShapesOfSeveralPartsBlendTheirMatchedPairsAndKeepTheRest) {
         } else if (q.vertex_shape[v] == 1) {
             ++target_vertices;
             EXPECT_LT((k1.row(v) - target.vertices.row(q.vertex_index[v])).norm(), 1e-6);
-            if (target.vertices(q.vertex_index[v], 2) > 1.8) {  // the extra ball: collapsed, then shown
-                ++extra;
-                EXPECT_LT((quarter.row(v) - Eigen::RowVector3d(0, 0, 2.2)).norm(), 0.05);
-                EXPECT_LT((late.row(v) - target.vertices.row(q.vertex_index[v])).norm(), 1e-6);
-            }
+            if (target.vertices(q.vertex_index[v], 2) > 1.8) ++extra, ball.push_back(v);  // the extra ball
         }
     }
     EXPECT_EQ(source_vertices, source.vertex_count());
     EXPECT_EQ(target_vertices, target.vertex_count());
     EXPECT_EQ(extra, make_ellipsoid(3, {1, 1, 1}).vertex_count());
+    // w = 0.25: collapsed to one point near its centre; w = 0.75: the ball itself, moved rigidly with the
+    // box it sits nearest to (by less than the box changes)
+    const Eigen::RowVector3d shift = late.row(ball[0]) - target.vertices.row(q.vertex_index[ball[0]]);
+    EXPECT_LT(shift.norm(), 0.3);
+    for (const int v : ball) {
+        EXPECT_LT((quarter.row(v) - quarter.row(ball[0])).norm(), 1e-6);
+        EXPECT_LT((late.row(v) - target.vertices.row(q.vertex_index[v]) - shift).norm(), 1e-5);
+    }
+    EXPECT_LT((quarter.row(ball[0]) - Eigen::RowVector3d(0, 0, 2.2)).norm(), 0.3);
     EXPECT_EQ(q.corner_maps.size(), 2u);
     // three keys of several parts are not supported: one surface per key then
     try {

@@ -166,8 +166,13 @@ def test_two_shapes_of_several_parts_blend_their_matched_pairs():
         np.testing.assert_array_equal(seq.keys[-key][mine], np.asarray(shape.vertices, np.float32)[seq.vertex_index[mine]])
     extra = (seq.vertex_shape == 1) & (np.asarray(target.vertices)[np.maximum(seq.vertex_index, 0)][:, 2] > 1.5)
     assert extra.sum() > 0
-    np.testing.assert_allclose(seq.keys[1][extra], np.broadcast_to([0, 0, 2.0], (extra.sum(), 3)), atol=0.05)
-    np.testing.assert_allclose(seq.keys[2][extra], seq.keys[3][extra])
+    # w = 0.25: the target's extra ball collapsed to a point near its centre; w = 0.75: the ball itself,
+    # moved rigidly (a little) with the blended part it sits nearest to
+    np.testing.assert_allclose(seq.keys[1][extra], np.broadcast_to(seq.keys[1][extra][0], (extra.sum(), 3)), atol=1e-6)
+    assert np.linalg.norm(seq.keys[1][extra][0] - [0, 0, 2.0]) < 0.3
+    shift = seq.keys[2][extra] - seq.keys[3][extra]
+    np.testing.assert_allclose(shift, np.broadcast_to(shift[0], shift.shape), atol=1e-5)
+    assert 0 < np.linalg.norm(shift[0]) < 0.3
 
 
 @pytest.mark.parametrize("kwargs, error, match", [
