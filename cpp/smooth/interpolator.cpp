@@ -325,11 +325,6 @@ IMesh solve_imesh(const SparseMatrix& U, const Layers& layers, const std::vector
     return mesh;
 }
 
-double Warp::operator()(const Vector3& normalized, double t) const {
-    if (control.empty()) return t;
-    return cardinal(warp_values(*this, normalized), t);
-}
-
 Warp Warp::uniform() {
     Warp w;
     w.control.resize(256);

@@ -83,7 +83,6 @@ IMesh solve_imesh(const SparseMatrix& U, const Layers& layers, const std::vector
 /// t = 0, 1/3, 2/3, 1. control: 4·4·4·4 values, index ((a·4 + b)·4 + c)·4 + m; empty = no warp.
 struct Warp {
     std::vector<double> control;
-    double operator()(const Vector3& normalized, double t) const;
     /// The uniform warp P = t, and the preset sweeping along `axis` (0, 1, 2): the low end of the
     /// axis runs ahead by up to strength/3 in t, the high end behind (−1 < strength < 1; negative:
     /// the high end leads).
