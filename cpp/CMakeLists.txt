@@ -1,13 +1,14 @@
 # The engine: one static library, folders by responsibility, includes rooted at cpp/
 # (`#include "core/shape.h"`). Imports flow core <- analysis <- matching <- layout <- morph.
 add_library(shapeblend_engine STATIC
-  core/shape.cpp core/geometry.cpp core/spatial.cpp core/mesh_file.cpp
+  core/shape.cpp core/geometry.cpp core/spatial.cpp core/mesh_file.cpp core/mesh_topology.cpp
+  core/sphere_predicates.cpp
   analysis/components.cpp analysis/normalization.cpp analysis/eigen_transform.cpp analysis/sampling.cpp
   analysis/contacts.cpp analysis/segmentation.cpp analysis/symmetry.cpp analysis/hierarchy.cpp
   analysis/shape_analysis.cpp analysis/serialization.cpp
   matching/part_matching.cpp matching/alignment.cpp
   layout/relink.cpp
-  morph/pair_preparation.cpp morph/vertex_correspondence.cpp morph/vertex_blend.cpp
+  morph/pair_preparation.cpp morph/vertex_correspondence.cpp morph/key_placement.cpp morph/vertex_blend.cpp
   recombine/node_frames.cpp recombine/hierarchy_matching.cpp recombine/switch_order.cpp
   recombine/contact_enforcement.cpp recombine/recombine.cpp
   spherical/spherical_parameterization.cpp

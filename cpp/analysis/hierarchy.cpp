@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <span>
+#include <string>
 
 #include "core/errors.h"
 
@@ -15,7 +17,7 @@ struct Plane {
 };
 
 /// Contact-connected components of `parts` (the adjacency restricted to them), each ascending.
-std::vector<std::vector<int>> connected_sets(const std::vector<int>& parts, const std::vector<std::vector<int>>& adjacency) {
+std::vector<std::vector<int>> connected_sets(const std::vector<int>& parts, std::span<const std::vector<int>> adjacency) {
     std::vector<std::vector<int>> sets;
     std::vector<char> seen(parts.size(), 0);
     const auto position = [&](int part) {
@@ -45,12 +47,12 @@ class Builder {
 public:
     Builder(const HierarchyInput& input, const SymmetryOptions& symmetry, const HierarchyOptions& options)
         : input_(input), symmetry_(symmetry), options_(options) {
-        for (const EigenTransform& frame : *input.frames) centres_.push_back(frame.centre);
+        for (const EigenTransform& frame : input.frames) centres_.push_back(frame.centre);
     }
 
     Hierarchy build() {
         Hierarchy h;
-        std::vector<int> all(input_.samples->size());
+        std::vector<int> all(input_.samples.size());
         std::iota(all.begin(), all.end(), 0);
         HierarchyNode root = make_node(all, -1);
         root.symmetry = input_.global_symmetry;
@@ -75,11 +77,11 @@ private:
         node.parts = std::move(parts);
         node.parent = parent;
         Eigen::Index rows = 0;
-        for (const int p : node.parts) rows += (*input_.samples)[static_cast<std::size_t>(p)].points.rows(), node.area += (*input_.areas)[static_cast<std::size_t>(p)];
+        for (const int p : node.parts) rows += input_.samples[static_cast<std::size_t>(p)].points.rows(), node.area += input_.areas[static_cast<std::size_t>(p)];
         RowMatrixX3d points(rows, 3);
         rows = 0;
         for (const int p : node.parts) {
-            const RowMatrixX3d& s = (*input_.samples)[static_cast<std::size_t>(p)].points;
+            const RowMatrixX3d& s = input_.samples[static_cast<std::size_t>(p)].points;
             points.middleRows(rows, s.rows()) = s;
             rows += s.rows();
         }
@@ -138,11 +140,11 @@ private:
     std::vector<std::vector<int>> enforce_connected(const std::vector<std::vector<int>>& children) const {
         std::vector<std::vector<int>> sets;
         for (const std::vector<int>& child : children)
-            for (std::vector<int>& set : connected_sets(child, *input_.adjacency)) sets.push_back(std::move(set));
+            for (std::vector<int>& set : connected_sets(child, input_.adjacency)) sets.push_back(std::move(set));
         if (sets.size() <= children.size()) return sets;
         const auto area = [&](const std::vector<int>& set) {
             double a = 0.0;
-            for (const int p : set) a += (*input_.areas)[static_cast<std::size_t>(p)];
+            for (const int p : set) a += input_.areas[static_cast<std::size_t>(p)];
             return a;
         };
         std::stable_sort(sets.begin(), sets.end(), [&](const auto& a, const auto& b) { return area(a) > area(b); });
@@ -153,7 +155,7 @@ private:
         std::vector<std::vector<int>> waiting(sets.begin() + static_cast<std::ptrdiff_t>(kept), sets.end());
         const auto touches = [&](const std::vector<int>& a, const std::vector<int>& b) {
             for (const int p : a)
-                for (const int q : (*input_.adjacency)[static_cast<std::size_t>(p)])
+                for (const int q : input_.adjacency[static_cast<std::size_t>(p)])
                     if (std::binary_search(b.begin(), b.end(), q)) return true;
             return false;
         };
@@ -188,13 +190,14 @@ private:
 }  // namespace
 
 Hierarchy build_hierarchy(const HierarchyInput& input, const SymmetryOptions& symmetry, const HierarchyOptions& options) {
-    if (!input.samples || !input.frames || !input.areas || !input.adjacency)
-        throw InvalidInput("build_hierarchy needs samples, frames, areas and the contact adjacency");
-    if (input.samples->empty()) throw InvalidInput("build_hierarchy needs at least one part");
-    const std::size_t n = input.samples->size();
-    if (input.frames->size() != n || input.areas->size() != n || input.adjacency->size() != n)
-        throw InvalidInput("build_hierarchy: samples, frames, areas and adjacency must have one entry per part");
-    for (const PartSamples& s : *input.samples)
+    if (input.samples.empty()) throw InvalidInput("build_hierarchy needs at least one part");
+    const std::size_t n = input.samples.size();
+    if (input.frames.size() != n || input.areas.size() != n || input.adjacency.size() != n)
+        throw InvalidInput("build_hierarchy: samples, frames, areas and adjacency must have one entry per part (got " +
+                           std::to_string(n) + " samples, " + std::to_string(input.frames.size()) + " frames, " +
+                           std::to_string(input.areas.size()) + " areas, " + std::to_string(input.adjacency.size()) +
+                           " adjacency lists)");
+    for (const PartSamples& s : input.samples)
         if (s.points.rows() == 0) throw InvalidInput("build_hierarchy: every part needs samples");
     if (!(options.near_plane >= 0.0) || !(options.size_exception > 0.0 && options.size_exception <= 1.0) ||
         options.max_levels < 1)

@@ -1,6 +1,7 @@
 #pragma once
 /// Hierarchy generation of Jain et al. 2012 §3.1 ("Hierarchy", "Enforcing Nodes without
 /// Disconnected Parts").
+#include <span>
 #include <vector>
 
 #include "analysis/eigen_transform.h"
@@ -36,10 +37,10 @@ struct Hierarchy {
 
 /// What building the hierarchy needs of each part.
 struct HierarchyInput {
-    const std::vector<PartSamples>* samples = nullptr;          ///< per part
-    const std::vector<EigenTransform>* frames = nullptr;        ///< per part (eigen_transform of its samples)
-    const std::vector<double>* areas = nullptr;                 ///< per part
-    const std::vector<std::vector<int>>* adjacency = nullptr;   ///< contact graph (contact_adjacency)
+    std::span<const PartSamples> samples;            ///< per part
+    std::span<const EigenTransform> frames;          ///< per part (eigen_transform of its samples)
+    std::span<const double> areas;                   ///< per part
+    std::span<const std::vector<int>> adjacency;     ///< per part: contact graph (contact_adjacency)
     double diagonal = 1.0;                                      ///< the shape's bounding-box diagonal
     Symmetry global_symmetry;                                   ///< for the root (dominant_symmetry of all parts)
 };

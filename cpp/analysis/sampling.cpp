@@ -6,15 +6,11 @@
 #include <random>
 
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "core/spatial.h"
 
 namespace shapeblend {
 namespace {
-
-double triangle_area(const RowMatrixX3d& V, const RowMatrixX3i& T, int t) {
-    const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
-    return 0.5 * (b - a).cross(c - a).norm();
-}
 
 /// The distinct corner positions of a part of zero area.
 PartSamples corners(const RowMatrixX3d& V, const RowMatrixX3i& T, const Part& part) {
@@ -142,12 +138,7 @@ std::vector<PartSamples> sample_parts(const Shape& shape, const Triangulation& t
         throw InvalidInput("the sample spacing must be a positive fraction of the diagonal, e.g. 0.01");
     if (options.min_samples < 1 || options.max_samples < options.min_samples)
         throw InvalidInput("sample counts need 1 <= min_samples <= max_samples");
-    Vector3 lower = Vector3::Constant(std::numeric_limits<double>::infinity()), upper = -lower;
-    for (const int v : shape.face_indices) {
-        lower = lower.cwiseMin(shape.vertices.row(v).transpose());
-        upper = upper.cwiseMax(shape.vertices.row(v).transpose());
-    }
-    const double spacing = options.relative_spacing * (upper - lower).norm();
+    const double spacing = options.relative_spacing * bounding_box_diagonal(shape);
     std::vector<PartSamples> result;
     result.reserve(parts.size());
     for (std::size_t p = 0; p < parts.size(); ++p) {

@@ -24,10 +24,12 @@
 #include <cstddef>
 #include <map>
 #include <set>
-#include <numeric>
 #include <string>
 #include <utility>
 
+#include "core/disjoint_sets.h"
+#include "core/geometry.h"
+#include "core/mesh_topology.h"
 #include "core/errors.h"
 
 namespace shapeblend {
@@ -51,20 +53,6 @@ std::string prefix(const std::string& name) { return name.empty() ? std::string(
 
 const char* const kAdvice = "use loose parts, materials or vertex groups as parts instead";
 
-/// Union-find with path halving.
-struct DisjointSets {
-    std::vector<int> parent;
-    explicit DisjointSets(int n) : parent(static_cast<std::size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
-    int find(int x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    }
-    void unite(int a, int b) {
-        a = find(a), b = find(b);
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
-};
-
 std::uint64_t edge_key(int a, int b) {
     const auto lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
     return lo << 32 | hi;
@@ -76,24 +64,14 @@ void make_manifold_soup(const Shape& shape, std::vector<Triangle>& triangles) {
     if (PMP::is_polygon_soup_a_polygon_mesh(triangles)) return;
     const std::string p = prefix(shape.name);
 
-    std::vector<std::pair<std::uint64_t, int>> edges;
-    edges.reserve(triangles.size() * 3);
-    for (const Triangle& t : triangles)
-        for (int k = 0; k < 3; ++k)
-            edges.emplace_back(edge_key(static_cast<int>(t[k]), static_cast<int>(t[(k + 1) % 3])), 0);
-    std::sort(edges.begin(), edges.end());
-    std::size_t non_manifold = 0;
-    std::uint64_t example = 0;
-    for (std::size_t i = 0; i < edges.size();) {
-        std::size_t j = i;
-        while (j < edges.size() && edges[j].first == edges[i].first) ++j;
-        if (j - i > 2 && non_manifold++ == 0) example = edges[i].first;
-        i = j;
-    }
-    if (non_manifold > 0)
-        throw Unsupported(p + "the mesh has non-manifold edges (" + std::to_string(non_manifold) +
-                          " edges shared by more than two faces, e.g. between vertices " + std::to_string(example >> 32) +
-                          " and " + std::to_string(example & 0xffffffffu) +
+    RowMatrixX3i T(static_cast<Eigen::Index>(triangles.size()), 3);
+    for (std::size_t t = 0; t < triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) T(static_cast<Eigen::Index>(t), k) = static_cast<int>(triangles[t][static_cast<std::size_t>(k)]);
+    const ManifoldDefect defect = find_manifold_defect(T, shape.vertex_count(), false);
+    if (defect.kind == ManifoldDefect::Kind::NonManifoldEdge)
+        throw Unsupported(p + "the mesh has non-manifold edges (" + std::to_string(defect.count) +
+                          " edges shared by more than two faces, e.g. between vertices " + std::to_string(defect.a) +
+                          " and " + std::to_string(defect.b) +
                           "), which the automatic segmentation cannot handle; " + kAdvice +
                           ", or make the mesh manifold (Blender: Select > All by Trait > Non Manifold)");
 
@@ -184,12 +162,9 @@ void merge_smallest_regions(const Shape& shape, const Triangulation& triangulati
                             const std::vector<std::pair<int, int>>& neighbours, int part_count, DisjointSets& sets) {
     const int face_count = shape.face_count();
     std::vector<double> area(static_cast<std::size_t>(face_count), 0.0);
-    for (Eigen::Index t = 0; t < triangulation.triangles.rows(); ++t) {
-        const Eigen::RowVector3d a = shape.vertices.row(triangulation.triangles(t, 0)),
-                                 b = shape.vertices.row(triangulation.triangles(t, 1)),
-                                 c = shape.vertices.row(triangulation.triangles(t, 2));
-        area[static_cast<std::size_t>(triangulation.face[static_cast<std::size_t>(t)])] += 0.5 * (b - a).cross(c - a).norm();
-    }
+    for (Eigen::Index t = 0; t < triangulation.triangles.rows(); ++t)
+        area[static_cast<std::size_t>(triangulation.face[static_cast<std::size_t>(t)])] +=
+            triangle_area(shape.vertices, triangulation.triangles, t);
     std::map<int, double> region_area;  // root -> area
     for (int f = 0; f < face_count; ++f) region_area[sets.find(f)] += area[static_cast<std::size_t>(f)];
     if (static_cast<int>(region_area.size()) <= part_count) return;
@@ -342,7 +317,7 @@ std::vector<std::int64_t> sdf_segmentation(const Shape& shape, const SdfSegmenta
         }
     }
     // Connected regions of one segment (a polygon's majority can cut a triangle-level region).
-    DisjointSets sets(face_count);
+    DisjointSets sets(static_cast<std::size_t>(face_count));
     for (const auto& [a, b] : neighbours)
         if (label[static_cast<std::size_t>(a)] == label[static_cast<std::size_t>(b)]) sets.unite(a, b);
     merge_smallest_regions(shape, triangulation, neighbours, options.part_count, sets);

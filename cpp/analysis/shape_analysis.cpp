@@ -9,6 +9,7 @@
 
 #include "analysis/components.h"
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "core/timing.h"
 
 namespace shapeblend {
@@ -74,11 +75,6 @@ void check_shape(const Shape& shape) {
         if (!used[static_cast<std::size_t>(part)])
             throw InvalidInput(p + "part label " + std::to_string(shape.part_labels[static_cast<std::size_t>(part)]) +
                                " has no faces; relabel with set_face_parts");
-}
-
-double triangle_area(const RowMatrixX3d& V, const RowMatrixX3i& T, Eigen::Index t) {
-    const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
-    return 0.5 * (b - a).cross(c - a).norm();
 }
 
 /// FNV-1a over 64-bit words, each word first scrambled by the murmur3/splitmix64 finalizer (so that
@@ -176,16 +172,13 @@ ShapeAnalysis analyze(const Shape& shape, const AnalysisOptions& options, const 
     a.triangle_count = static_cast<int>(triangulation.triangles.rows());
     const std::vector<Part> parts = split_parts(*segmented, triangulation);
 
-    Vector3 lower = Vector3::Constant(std::numeric_limits<double>::infinity()), upper = -lower;
-    for (const int v : shape.face_indices) {
-        lower = lower.cwiseMin(shape.vertices.row(v).transpose());
-        upper = upper.cwiseMax(shape.vertices.row(v).transpose());
-    }
-    a.diagonal = (upper - lower).norm();
-    if (!(a.diagonal > 0.0) || !std::isfinite(a.diagonal))
-        throw InvalidInput(prefix(shape) + "the faces have no extent (every face vertex lies at (" + str(lower.x()) +
-                           ", " + str(lower.y()) + ", " + str(lower.z()) +
+    a.diagonal = bounding_box_diagonal(shape);
+    if (!(a.diagonal > 0.0) || !std::isfinite(a.diagonal)) {
+        const Vector3 at = shape.vertices.row(shape.face_indices.front()).transpose();
+        throw InvalidInput(prefix(shape) + "the faces have no extent (every face vertex lies at (" + str(at.x()) +
+                           ", " + str(at.y()) + ", " + str(at.z()) +
                            ")), so there is nothing to analyse; give a mesh with a size");
+    }
     a.areas.assign(static_cast<std::size_t>(P), 0.0);
     for (int p = 0; p < P; ++p)
         for (const int t : parts[static_cast<std::size_t>(p)].triangles)
@@ -209,8 +202,8 @@ ShapeAnalysis analyze(const Shape& shape, const AnalysisOptions& options, const 
     progress.report(0.7, "symmetry");
     t0 = Clock::now();
     SymmetryInput symmetry_input;
-    symmetry_input.frames = &a.frames;
-    symmetry_input.samples = &a.samples;
+    symmetry_input.frames = a.frames;
+    symmetry_input.samples = a.samples;
     symmetry_input.parts.resize(static_cast<std::size_t>(P));
     std::iota(symmetry_input.parts.begin(), symmetry_input.parts.end(), 0);
     symmetry_input.diagonal = a.diagonal;
@@ -220,10 +213,10 @@ ShapeAnalysis analyze(const Shape& shape, const AnalysisOptions& options, const 
     progress.report(0.8, "hierarchy");
     t0 = Clock::now();
     HierarchyInput hierarchy_input;
-    hierarchy_input.samples = &a.samples;
-    hierarchy_input.frames = &a.frames;
-    hierarchy_input.areas = &a.areas;
-    hierarchy_input.adjacency = &a.adjacency;
+    hierarchy_input.samples = a.samples;
+    hierarchy_input.frames = a.frames;
+    hierarchy_input.areas = a.areas;
+    hierarchy_input.adjacency = a.adjacency;
     hierarchy_input.diagonal = a.diagonal;
     hierarchy_input.global_symmetry = a.symmetry;
     a.hierarchy = build_hierarchy(hierarchy_input, options.symmetry, options.hierarchy);

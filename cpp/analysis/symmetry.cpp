@@ -7,7 +7,6 @@
 #include <random>
 #include <string>
 #include <tuple>
-#include <unordered_map>
 #include <utility>
 
 #include "core/errors.h"
@@ -66,11 +65,9 @@ std::string part_name(int part) { return "part " + std::to_string(part); }
 class Context {
 public:
     Context(const SymmetryInput& input, const SymmetryOptions& options) : options_(options) {
-        if (!input.frames || !input.samples)
-            throw InvalidInput("symmetry detection needs per-part frames and samples (got a null pointer)");
-        if (input.frames->size() != input.samples->size())
-            throw InvalidInput("symmetry detection got " + std::to_string(input.frames->size()) + " frames but " +
-                               std::to_string(input.samples->size()) + " sample sets; pass one of each per part");
+        if (input.frames.size() != input.samples.size())
+            throw InvalidInput("symmetry detection got " + std::to_string(input.frames.size()) + " frames but " +
+                               std::to_string(input.samples.size()) + " sample sets; pass one of each per part");
         if (!std::isfinite(input.diagonal) || !(input.diagonal > 0.0))
             throw InvalidInput("symmetry detection needs a positive, finite bounding-box diagonal (got " +
                                std::to_string(input.diagonal) + ")");
@@ -82,7 +79,7 @@ public:
         if (options.trials < 1)
             throw InvalidInput("symmetry options: trials must be ≥ 1 (got " + std::to_string(options.trials) + ")");
 
-        const int count = static_cast<int>(input.frames->size());
+        const int count = static_cast<int>(input.frames.size());
         std::vector<char> seen(static_cast<std::size_t>(count), 0);
         for (const int part : input.parts) {
             if (part < 0 || part >= count)
@@ -105,8 +102,8 @@ public:
         indices_.resize(n);
         for (std::size_t i = 0; i < n; ++i) {
             const int part = parts_[i];
-            const EigenTransform& frame = (*input.frames)[static_cast<std::size_t>(part)];
-            const RowMatrixX3d& points = (*input.samples)[static_cast<std::size_t>(part)].points;
+            const EigenTransform& frame = input.frames[static_cast<std::size_t>(part)];
+            const RowMatrixX3d& points = input.samples[static_cast<std::size_t>(part)].points;
             if (!frame.centre.allFinite() || !frame.singular_values.allFinite() ||
                 !(frame.singular_values.minCoeff() > 0.0))
                 throw InvalidInput(part_name(part) + ": its eigen-transformation has a non-finite centre or a "
@@ -116,7 +113,7 @@ public:
             centres_[i] = frame.centre;
             singular_[i] = frame.singular_values;
             samples_[i] = &points;
-            spacing_[i] = (*input.samples)[static_cast<std::size_t>(part)].spacing;
+            spacing_[i] = input.samples[static_cast<std::size_t>(part)].spacing;
             const Eigen::Index rows = points.rows();
             if (rows == 0) continue;  // never matches (see the header)
             const Eigen::Index m = std::min<Eigen::Index>(rows, kShapeProbes);
@@ -124,7 +121,10 @@ public:
             for (Eigen::Index r = 0; r < m; ++r) probes_[i].row(r) = points.row(r * rows / m);
             eligible_.push_back(static_cast<int>(i));
         }
-        build_grid();
+        RowMatrixX3d eligible_centres(static_cast<Eigen::Index>(eligible_.size()), 3);
+        for (std::size_t r = 0; r < eligible_.size(); ++r)
+            eligible_centres.row(static_cast<Eigen::Index>(r)) = centre(eligible_[r]).transpose();
+        centre_index_ = std::make_unique<PointIndex>(eligible_centres);
     }
 
     int size() const { return static_cast<int>(parts_.size()); }
@@ -157,22 +157,15 @@ public:
     std::pair<int, double> partner(int i, const Vector3& image, const Map& map, bool self) {
         if (!image.allFinite()) return {-1, 0.0};
         near_.clear();
+        found_.clear();
         const double tol2 = position_tolerance_ * position_tolerance_;
-        // The ball of radius tol around the image spans at most two cells of size 2·tol per axis.
-        const Key base = cell(image - Vector3::Constant(position_tolerance_));
-        for (std::int64_t dx = 0; dx <= 1; ++dx)
-            for (std::int64_t dy = 0; dy <= 1; ++dy)
-                for (std::int64_t dz = 0; dz <= 1; ++dz) {
-                    const Key key{base[0] + dx, base[1] + dy, base[2] + dz};
-                    const std::size_t h = KeyHash{}(key);
-                    if (!(occupied_[(h >> 6) & mask_] >> (h & 63) & 1u)) continue;  // most cells are empty
-                    const auto it = grid_.find(key);
-                    if (it == grid_.end()) continue;
-                    for (const int j : it->second) {
-                        const double d2 = (centre(j) - image).squaredNorm();
-                        if (d2 <= tol2) near_.emplace_back(d2, j);
-                    }
-                }
+        // (the query ball a little larger, so that the exact test below alone decides the border)
+        centre_index_->within(image, position_tolerance_ * (1.0 + 1e-9), found_);
+        for (const int r : found_) {
+            const int j = eligible_[static_cast<std::size_t>(r)];
+            const double d2 = (centre(j) - image).squaredNorm();
+            if (d2 <= tol2) near_.emplace_back(d2, j);
+        }
         std::sort(near_.begin(), near_.end());
         for (const auto& [d2, j] : near_)
             if ((self || j != i) && similar(i, j) && same_shape(i, j, map)) return {j, std::sqrt(d2)};
@@ -203,41 +196,6 @@ private:
         return *slot;
     }
 
-    /// Hash grid of cell size 2 × position tolerance over the centres of parts with samples.
-    using Key = std::array<std::int64_t, 3>;
-    struct KeyHash {
-        std::size_t operator()(const Key& k) const {
-            std::uint64_t h = 0xcbf29ce484222325ull;
-            for (const std::int64_t v : k) h = (h ^ static_cast<std::uint64_t>(v)) * 0x100000001b3ull;
-            return static_cast<std::size_t>(h ^ (h >> 29));
-        }
-    };
-    void build_grid() {
-        cell_ = position_tolerance_ > 0.0 ? 2.0 * position_tolerance_ : diagonal_;
-        origin_ = Vector3::Zero();
-        if (!eligible_.empty()) {
-            origin_ = centre(eligible_.front());
-            for (const int i : eligible_) origin_ = origin_.cwiseMin(centre(i));
-        }
-        for (const int i : eligible_) grid_[cell(centre(i))].push_back(i);  // ascending positions per cell
-        std::size_t words = 16;
-        while (words * 64 < 32 * grid_.size()) words *= 2;
-        occupied_.assign(words, 0);
-        mask_ = words - 1;
-        for (const auto& [key, parts] : grid_) {
-            const std::size_t h = KeyHash{}(key);
-            occupied_[(h >> 6) & mask_] |= std::uint64_t{1} << (h & 63);
-        }
-    }
-    Key cell(const Vector3& p) const {
-        constexpr double kLimit = 1e15;  // far outside every cell; keeps the conversion defined
-        Key k{};
-        for (int a = 0; a < 3; ++a)
-            k[static_cast<std::size_t>(a)] =
-                static_cast<std::int64_t>(std::clamp(std::floor((p(a) - origin_(a)) / cell_), -kLimit, kLimit));
-        return k;
-    }
-
     SymmetryOptions options_;
     std::vector<int> parts_;
     double diagonal_ = 1.0, position_tolerance_ = 0.0, shape_tolerance_ = 0.0;
@@ -247,11 +205,8 @@ private:
     std::vector<RowMatrixX3d> probes_;
     std::vector<std::unique_ptr<PointIndex>> indices_;
     std::vector<int> eligible_;
-    double cell_ = 1.0;
-    Vector3 origin_ = Vector3::Zero();
-    std::unordered_map<Key, std::vector<int>, KeyHash> grid_;
-    std::vector<std::uint64_t> occupied_;  ///< a bit per hashed cell: rejects empty cells without a lookup
-    std::size_t mask_ = 0;
+    std::unique_ptr<PointIndex> centre_index_;  ///< kd-tree over the centres of eligible_ (rows in that order)
+    std::vector<int> found_;
     std::vector<std::pair<double, int>> near_;
 };
 

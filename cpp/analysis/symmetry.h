@@ -14,6 +14,7 @@
 ///   other's wins: a row of parts gets its step, a ring 2π/n rather than 4π/n), else the smaller
 ///   mean centre error, else the first candidate found.
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "analysis/eigen_transform.h"
@@ -77,8 +78,8 @@ struct SymmetryOptions {
 /// A part with no samples neither generates candidates nor matches (partner -1), but counts in the
 /// subset size.
 struct SymmetryInput {
-    const std::vector<EigenTransform>* frames = nullptr;  ///< per part of the shape
-    const std::vector<PartSamples>* samples = nullptr;    ///< per part of the shape (same count)
+    std::span<const EigenTransform> frames;  ///< per part of the shape
+    std::span<const PartSamples> samples;    ///< per part of the shape (same count)
     std::vector<int> parts;  ///< the subset to analyse (a hierarchy node; all parts for the shape), distinct ids
     double diagonal = 1.0;   ///< bounding-box diagonal of the whole shape (> 0; tolerances are relative to it)
 };
@@ -94,7 +95,7 @@ struct SymmetryInput {
 /// Kind None (support 0, partner all -1) when there is no candidate: fewer than two parts with
 /// samples (three non-collinear matching ones for a rotation), or no matching pair.
 /// Deterministic for options.seed (each kind draws from its own stream).
-/// \throws InvalidInput for null or mismatched frames/samples, part ids out of range or repeated, a
+/// \throws InvalidInput for mismatched frames/samples, part ids out of range or repeated, a
 /// diagonal that is not positive and finite, bad options (negative or NaN tolerances, trials < 1),
 /// non-finite frames or samples of a subset part.
 Symmetry detect_reflection(const SymmetryInput& input, const SymmetryOptions& options = {});

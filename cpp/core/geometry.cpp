@@ -7,13 +7,18 @@
 
 namespace shapeblend {
 
+double bounding_box_diagonal(const RowMatrixX3d& points) {
+    if (points.rows() == 0) return 0.0;
+    return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
+}
+
 SurfaceMoments surface_moments(const RowMatrixX3d& V, const RowMatrixX3i& T, std::span<const int> subset) {
     SurfaceMoments m;
     Vector3 first = Vector3::Zero();
     Matrix3 second = Matrix3::Zero();
     for (const int t : subset) {
         const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
-        const double area = 0.5 * (b - a).cross(c - a).norm();
+        const double area = triangle_area(a, b, c);
         const Vector3 s = a + b + c;
         m.area += area;
         first += area / 3.0 * s;
@@ -57,11 +62,7 @@ RowMatrixX3d sample_surface(const RowMatrixX3d& V, const RowMatrixX3i& T, std::s
     std::vector<double> cumulative;
     cumulative.reserve(subset.size());
     double total = 0.0;
-    for (const int t : subset) {
-        const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
-        total += 0.5 * (b - a).cross(c - a).norm();
-        cumulative.push_back(total);
-    }
+    for (const int t : subset) cumulative.push_back(total += triangle_area(V, T, t));
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
     if (!(total > 0.0) || count <= 0) {  // degenerate: the corners themselves

@@ -7,6 +7,18 @@
 
 namespace shapeblend {
 
+/// Area of the triangle (a, b, c): |(b − a) × (c − a)| / 2.
+inline double triangle_area(const Vector3& a, const Vector3& b, const Vector3& c) {
+    return 0.5 * (b - a).cross(c - a).norm();
+}
+/// Area of triangle t of the mesh (V: #V×3, T: #T×3).
+inline double triangle_area(const RowMatrixX3d& V, const RowMatrixX3i& T, Eigen::Index t) {
+    return triangle_area(V.row(T(t, 0)).transpose(), V.row(T(t, 1)).transpose(), V.row(T(t, 2)).transpose());
+}
+
+/// Length of the diagonal of the axis-aligned bounding box of #N×3 points (0 for none).
+double bounding_box_diagonal(const RowMatrixX3d& points);
+
 /// Area-weighted moments of a triangle set: ∫ dA, ∫ x dA / A and the covariance
 /// ∫ (x-μ)(x-μ)^T dA / A, in closed form per triangle (∫_T x x^T dA = A/12 (Σ v_i v_iᵀ + s sᵀ),
 /// s = v_0+v_1+v_2). Mesh-density independent. A set of zero area falls back to the

@@ -81,6 +81,15 @@ Shape make_shape(std::string name, const Eigen::Ref<const RowMatrixX3d>& vertice
     return shape;
 }
 
+double bounding_box_diagonal(const Shape& shape) {
+    Vector3 lower = Vector3::Constant(std::numeric_limits<double>::infinity()), upper = -lower;
+    for (const int v : shape.face_indices) {
+        lower = lower.cwiseMin(shape.vertices.row(v).transpose());
+        upper = upper.cwiseMax(shape.vertices.row(v).transpose());
+    }
+    return shape.face_indices.empty() ? 0.0 : (upper - lower).norm();
+}
+
 Triangulation triangulate(const Shape& shape) {
     Triangulation result;
     const int faces = shape.face_count();

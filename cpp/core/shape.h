@@ -36,6 +36,10 @@ Shape make_shape(std::string name, const Eigen::Ref<const RowMatrixX3d>& vertice
 /// Replaces the part labels of `shape` by `labels` (#F, any integers, renumbered).
 void set_face_parts(Shape& shape, std::span<const std::int64_t> labels);
 
+/// Length of the diagonal of the bounding box of the vertices the polygons use (vertices no face
+/// uses are left out): the size that relative tolerances of the analysis refer to.
+double bounding_box_diagonal(const Shape& shape);
+
 /// Fan triangulation of the polygons: triangle t = (p0, pi, pi+1) of face `face[t]`.
 struct Triangulation {
     RowMatrixX3i triangles;  ///< #T×3 vertex indices

@@ -8,6 +8,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/timing.h"
+#include "morph/key_placement.h"
 #include "morph/vertex_correspondence.h"
 
 namespace shapeblend {
@@ -85,45 +86,29 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     progress.report(0.8, "write keys");
     t0 = Clock::now();
     const int N = source.vertex_count();
-    std::vector<int> part_uses(static_cast<std::size_t>(N), 0);
-    for (const Part& part : source_parts)
-        for (const int v : part.vertices) ++part_uses[v];
+    const std::vector<int> uses = part_uses(source_parts, N);
     MorphSequence& sequence = result.sequence;
     sequence.weights = options.weights;
     sequence.vertex_count = N;
     sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(N));
     RowMatrixX3d positions(N, 3), moved(N, 3);
-    const Placement& ps = report.alignment.source;
-    const Placement& pt = report.alignment.target;
     for (std::size_t k = 0; k < options.weights.size(); ++k) {
         const double w = options.weights[k];
         Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(N) * k, N, 3);
         key = source.vertices.cast<float>();  // w = 0, and vertices no face uses, stay as they are
         if (w > 0.0) {
-            positions = Vs;
-            for (const int p : report.blended_parts) {  // eq. 7, averaged over the parts sharing a vertex
-                const PartCorrespondence& c = correspondences[p];
-                for (std::size_t i = 0; i < c.vertices.size(); ++i) {
-                    const int v = c.vertices[i];
-                    const Eigen::RowVector3d value = (1.0 - w) * Vs.row(v) + w * c.average.row(static_cast<Eigen::Index>(i));
-                    positions.row(v) += (value - Vs.row(v)) / part_uses[v];
-                }
-            }
+            blend_vertices(Vs, blended, uses, w, positions);
             if (!report.relinking.connections.empty()) {
                 const std::vector<Vector3> t = relink_translations(report.relinking, positions, w, source.part_count());
                 moved = positions;
                 for (std::size_t p = 0; p < source_parts.size(); ++p)
                     if (!t[p].isZero())
-                        for (const int v : source_parts[p].vertices) moved.row(v) += t[p].transpose() / part_uses[v];
+                        for (const int v : source_parts[p].vertices) moved.row(v) += t[p].transpose() / uses[v];
                 positions.swap(moved);
             }
-            // Placement: the size interpolates; the centre stays the source's unless the target keeps
-            // its place in the world (then it travels to the target's).
-            const double scale = (1.0 - w) * ps.scale + w * pt.scale;
-            const Vector3 centre = report.alignment.mode == AlignmentMode::World ? Vector3((1.0 - w) * ps.centre + w * pt.centre)
-                                                                                 : ps.centre;
+            const KeyPlacement at = key_placement(report.alignment, w);
             for (Eigen::Index v = 0; v < N; ++v)
-                if (part_uses[v] > 0) key.row(v) = (positions.row(v) * scale + centre.transpose()).cast<float>();
+                if (uses[v] > 0) key.row(v) = (positions.row(v) * at.scale + at.centre.transpose()).cast<float>();
         }
         progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / options.weights.size(), "write keys");
     }

@@ -3,32 +3,32 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
+#include <memory>
 #include <string>
 #include <unordered_map>
 
+#include "core/disjoint_sets.h"
 #include "core/errors.h"
+#include "core/spatial.h"
 
 namespace shapeblend {
 namespace {
 
 void check_side(const ContactSide& side, const char* name) {
-    if (!side.contacts || !side.samples || !side.part_node || !side.nodes)
-        throw InvalidInput(std::string("build_contact_graph: the ") + name + " side lacks contacts, samples, part_node or nodes");
-    if (side.part_node->size() != side.samples->size())
-        throw InvalidInput(std::string("build_contact_graph: the ") + name + " has " + std::to_string(side.samples->size()) +
-                           " sampled parts but " + std::to_string(side.part_node->size()) + " part nodes");
-    const int n = static_cast<int>(side.nodes->size());
-    for (const int j : *side.part_node)
+    if (side.part_node.size() != side.samples.size())
+        throw InvalidInput(std::string("build_contact_graph: the ") + name + " has " + std::to_string(side.samples.size()) +
+                           " sampled parts but " + std::to_string(side.part_node.size()) + " part nodes");
+    const int n = static_cast<int>(side.nodes.size());
+    for (const int j : side.part_node)
         if (j < 0 || j >= n)
             throw InvalidInput(std::string("build_contact_graph: a part of the ") + name + " has node " + std::to_string(j) +
                                " of " + std::to_string(n));
-    const int P = static_cast<int>(side.samples->size());
-    for (const Contact& c : *side.contacts) {
+    const int P = static_cast<int>(side.samples.size());
+    for (const Contact& c : side.contacts) {
         if (c.part_a < 0 || c.part_b < 0 || c.part_a >= P || c.part_b >= P)
             throw InvalidInput(std::string("build_contact_graph: a contact of the ") + name + " names parts out of range");
         for (const int i : c.samples)
-            if (i < 0 || i >= (*side.samples)[static_cast<std::size_t>(c.part_a)].points.rows())
+            if (i < 0 || i >= side.samples[static_cast<std::size_t>(c.part_a)].points.rows())
                 throw InvalidInput(std::string("build_contact_graph: a contact of the ") + name + " names sample " +
                                    std::to_string(i) + " out of range");
     }
@@ -36,17 +36,17 @@ void check_side(const ContactSide& side, const char* name) {
 
 /// Node contacts of one shape (stand-ins filled in later).
 std::vector<NodeContact> node_contacts(const ContactSide& side) {
-    const auto n = static_cast<std::int64_t>(side.nodes->size());
+    const auto n = static_cast<std::int64_t>(side.nodes.size());
     struct Accumulator {
         Vector3 sum = Vector3::Zero();
         int count = 0;
     };
     std::unordered_map<std::int64_t, Accumulator> accumulated;
-    for (const Contact& c : *side.contacts) {
-        const int a = (*side.part_node)[static_cast<std::size_t>(c.part_a)], b = (*side.part_node)[static_cast<std::size_t>(c.part_b)];
+    for (const Contact& c : side.contacts) {
+        const int a = side.part_node[static_cast<std::size_t>(c.part_a)], b = side.part_node[static_cast<std::size_t>(c.part_b)];
         if (a == b || c.samples.empty()) continue;
         Accumulator& acc = accumulated[a * n + b];
-        const RowMatrixX3d& points = (*side.samples)[static_cast<std::size_t>(c.part_a)].points;
+        const RowMatrixX3d& points = side.samples[static_cast<std::size_t>(c.part_a)].points;
         for (const int i : c.samples) acc.sum += side.rotation * points.row(i).transpose() + side.translation;
         acc.count += static_cast<int>(c.samples.size());
     }
@@ -73,27 +73,28 @@ std::vector<NodeContact> node_contacts(const ContactSide& side) {
     return result;
 }
 
-/// Evenly strided samples of one node (rest configuration), at most `limit`.
-std::vector<Vector3> strided_samples(const ContactSide& side, int node, int limit) {
-    const MatchedNode& m = (*side.nodes)[static_cast<std::size_t>(node)];
+/// Evenly strided samples of one node (rest configuration), at most `limit`: #S×3.
+RowMatrixX3d strided_samples(const ContactSide& side, int node, int limit) {
+    const MatchedNode& m = side.nodes[static_cast<std::size_t>(node)];
     Eigen::Index total = 0;
-    for (const int p : m.parts) total += (*side.samples)[static_cast<std::size_t>(p)].points.rows();
+    for (const int p : m.parts) total += side.samples[static_cast<std::size_t>(p)].points.rows();
     const Eigen::Index stride = std::max<Eigen::Index>(1, (total + limit - 1) / std::max(1, limit));
-    std::vector<Vector3> result;
-    Eigen::Index index = 0;
+    RowMatrixX3d result((total + stride - 1) / stride, 3);
+    Eigen::Index index = 0, row = 0;
     for (const int p : m.parts) {
-        const RowMatrixX3d& points = (*side.samples)[static_cast<std::size_t>(p)].points;
+        const RowMatrixX3d& points = side.samples[static_cast<std::size_t>(p)].points;
         for (Eigen::Index i = 0; i < points.rows(); ++i, ++index)
-            if (index % stride == 0) result.push_back(side.rotation * points.row(i).transpose() + side.translation);
+            if (index % stride == 0)
+                result.row(row++) = (side.rotation * points.row(i).transpose() + side.translation).transpose();
     }
     return result;
 }
 
-int find_root(std::vector<int>& parent, int x) {
-    while (parent[static_cast<std::size_t>(x)] != x)
-        x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
-    return x;
-}
+/// A node's strided samples with a kd-tree over them, built on first use.
+struct NodeSamples {
+    RowMatrixX3d points;
+    std::unique_ptr<PointIndex> index;
+};
 
 }  // namespace
 
@@ -101,22 +102,22 @@ ContactGraph build_contact_graph(const ContactSide& source, const ContactSide& t
                                  const NodeContactOptions& options) {
     check_side(source, "source");
     check_side(target, "target");
-    if (source.nodes->size() != target.nodes->size())
-        throw InvalidInput("build_contact_graph: the source has " + std::to_string(source.nodes->size()) +
-                           " finest nodes but the target " + std::to_string(target.nodes->size()) + "; match them first");
+    if (source.nodes.size() != target.nodes.size())
+        throw InvalidInput("build_contact_graph: the source has " + std::to_string(source.nodes.size()) +
+                           " finest nodes but the target " + std::to_string(target.nodes.size()) + "; match them first");
     if (!(contact_distance >= 0.0) || !std::isfinite(contact_distance))
         throw InvalidInput("build_contact_graph: the contact distance must be finite and non-negative");
     ContactGraph g;
     g.contact_distance = contact_distance;
     const std::array<const ContactSide*, 2> sides = {&source, &target};
-    const int n = static_cast<int>(source.nodes->size());
+    const int n = static_cast<int>(source.nodes.size());
     for (int s = 0; s < 2; ++s) {
         g.contacts[static_cast<std::size_t>(s)] = node_contacts(*sides[static_cast<std::size_t>(s)]);
         g.of_node[static_cast<std::size_t>(s)].assign(static_cast<std::size_t>(n), {});
         for (std::size_t i = 0; i < g.contacts[static_cast<std::size_t>(s)].size(); ++i)
             g.of_node[static_cast<std::size_t>(s)][static_cast<std::size_t>(g.contacts[static_cast<std::size_t>(s)][i].node)]
                 .push_back(static_cast<int>(i));
-        for (const MatchedNode& node : *sides[static_cast<std::size_t>(s)]->nodes) {
+        for (const MatchedNode& node : sides[static_cast<std::size_t>(s)]->nodes) {
             g.centre[static_cast<std::size_t>(s)].push_back(node.frame.centre);
             g.area[static_cast<std::size_t>(s)].push_back(node.area);
         }
@@ -125,24 +126,20 @@ ContactGraph build_contact_graph(const ContactSide& source, const ContactSide& t
     for (int s = 0; s < 2; ++s) {
         const ContactSide& own = *sides[static_cast<std::size_t>(s)];
         const ContactSide& other = *sides[static_cast<std::size_t>(1 - s)];
-        std::vector<std::vector<Vector3>> cache(static_cast<std::size_t>(n));
-        std::vector<char> cached(static_cast<std::size_t>(n), 0);
+        std::vector<NodeSamples> stand_ins(static_cast<std::size_t>(n));
         for (NodeContact& c : g.contacts[static_cast<std::size_t>(s)]) {
             const Vector3 facing = c.reverse >= 0 ? g.contacts[static_cast<std::size_t>(s)][static_cast<std::size_t>(c.reverse)].point
                                                   : c.point;
-            const EigenTransform& from = (*own.nodes)[static_cast<std::size_t>(c.partner)].frame;
-            const EigenTransform& to = (*other.nodes)[static_cast<std::size_t>(c.partner)].frame;
+            const EigenTransform& from = own.nodes[static_cast<std::size_t>(c.partner)].frame;
+            const EigenTransform& to = other.nodes[static_cast<std::size_t>(c.partner)].frame;
             const Vector3 carried = to.inverse(from.apply(facing));
-            if (!cached[static_cast<std::size_t>(c.partner)]) {
-                cache[static_cast<std::size_t>(c.partner)] = strided_samples(other, c.partner, options.stand_in_samples);
-                cached[static_cast<std::size_t>(c.partner)] = 1;
+            NodeSamples& stand_in = stand_ins[static_cast<std::size_t>(c.partner)];
+            if (!stand_in.index) {
+                stand_in.points = strided_samples(other, c.partner, options.stand_in_samples);
+                stand_in.index = std::make_unique<PointIndex>(stand_in.points);
             }
-            c.stand_in = carried;
-            double best = std::numeric_limits<double>::infinity();
-            for (const Vector3& p : cache[static_cast<std::size_t>(c.partner)]) {
-                const double d = (p - carried).squaredNorm();
-                if (d < best) best = d, c.stand_in = p;
-            }
+            const PointIndex::Hit nearest = stand_in.index->nearest(carried);
+            c.stand_in = nearest.index >= 0 ? Vector3(stand_in.points.row(nearest.index).transpose()) : carried;
         }
     }
     return g;
@@ -196,18 +193,11 @@ ContactSolution enforce_contacts(const ContactGraph& g, const std::vector<char>&
                 }
             }
         }
-        std::vector<int> parent(static_cast<std::size_t>(2 * n));
-        std::iota(parent.begin(), parent.end(), 0);
-        const auto join = [&](int a, int b) {
-            const int ra = find_root(parent, a), rb = find_root(parent, b);
-            if (ra == rb) return false;
-            parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
-            return true;
-        };
-        for (const ContactSpring& e : out.springs) join(id(e.shape_a, e.node_a), id(e.shape_b, e.node_b));
+        DisjointSets linked(static_cast<std::size_t>(2 * n));
+        for (const ContactSpring& e : out.springs) linked.unite(id(e.shape_a, e.node_a), id(e.shape_b, e.node_b));
         std::stable_sort(wishes.begin(), wishes.end(), [](const ContactSpring& a, const ContactSpring& b) { return a.samples > b.samples; });
         for (const ContactSpring& e : wishes) {
-            if (join(id(e.shape_a, e.node_a), id(e.shape_b, e.node_b))) out.springs.push_back(e);
+            if (linked.unite(id(e.shape_a, e.node_a), id(e.shape_b, e.node_b))) out.springs.push_back(e);
             else out.conflicting.push_back(e);
         }
 
@@ -216,7 +206,7 @@ ContactSolution enforce_contacts(const ContactGraph& g, const std::vector<char>&
         for (int s = 0; s < 2; ++s)
             for (int j = 0; j < n; ++j) {
                 if (!present(s, j)) continue;
-                const int r = find_root(parent, id(s, j));
+                const int r = linked.find(id(s, j));
                 const int a = anchor[static_cast<std::size_t>(r)];
                 if (a < 0 || g.area[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)] >
                                  g.area[static_cast<std::size_t>(a / n)][static_cast<std::size_t>(a % n)])

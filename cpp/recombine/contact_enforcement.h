@@ -3,6 +3,7 @@
 /// nodes, solved Jacobi-style with successive over-relaxation [MHHR07]; nodes move rigidly by a
 /// translation each.
 #include <array>
+#include <span>
 #include <vector>
 
 #include "analysis/contacts.h"
@@ -40,10 +41,10 @@ struct ContactGraph {
 /// One shape's data for build_contact_graph. Samples are moved by x ↦ rotation·x + translation
 /// into the rest configuration (identity for the source, the placement for the target).
 struct ContactSide {
-    const std::vector<Contact>* contacts = nullptr;    ///< ShapeAnalysis::contacts (both directions)
-    const std::vector<PartSamples>* samples = nullptr; ///< #P
-    const std::vector<int>* part_node = nullptr;       ///< #P: finest matched node (slot) of each part
-    const std::vector<MatchedNode>* nodes = nullptr;   ///< the finest level of the matched hierarchy
+    std::span<const Contact> contacts;      ///< ShapeAnalysis::contacts (both directions)
+    std::span<const PartSamples> samples;   ///< #P
+    std::span<const int> part_node;         ///< #P: finest matched node (slot) of each part
+    std::span<const MatchedNode> nodes;     ///< the finest level of the matched hierarchy
     Matrix3 rotation = Matrix3::Identity();
     Vector3 translation = Vector3::Zero();
 };
@@ -53,7 +54,7 @@ struct NodeContactOptions {
 };
 
 /// Node contacts of both shapes from their part contacts. contact_distance: world units.
-/// \throws InvalidInput for null or mismatched arrays, or nodes that do not cover the slots.
+/// \throws InvalidInput for mismatched arrays, or nodes that do not cover the slots.
 ContactGraph build_contact_graph(const ContactSide& source, const ContactSide& target, double contact_distance,
                                  const NodeContactOptions& options = {});
 

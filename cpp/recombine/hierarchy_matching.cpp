@@ -13,18 +13,16 @@ namespace {
 using Levels = MatchedLevels;
 
 void check_side(const MatchingSide& side, const char* name) {
-    if (!side.moments || !side.areas || !side.adjacency)
-        throw InvalidInput(std::string("match_hierarchies: the ") + name + " side lacks moments, areas or adjacency");
-    const std::size_t P = side.moments->size();
-    if (side.areas->size() != P || side.adjacency->size() != P)
+    const std::size_t P = side.moments.size();
+    if (side.areas.size() != P || side.adjacency.size() != P)
         throw InvalidInput(std::string("match_hierarchies: the ") + name + " has " + std::to_string(P) +
-                           " parts with moments but " + std::to_string(side.areas->size()) + " areas and " +
-                           std::to_string(side.adjacency->size()) + " adjacency lists");
+                           " parts with moments but " + std::to_string(side.areas.size()) + " areas and " +
+                           std::to_string(side.adjacency.size()) + " adjacency lists");
     for (std::size_t p = 0; p < P; ++p) {
-        if (!((*side.moments)[p].count > 0.0))
+        if (!(side.moments[p].count > 0.0))
             throw InvalidInput(std::string("match_hierarchies: part ") + std::to_string(p) + " of the " + name +
                                " has no samples; re-run the analysis");
-        for (const int q : (*side.adjacency)[p])
+        for (const int q : side.adjacency[p])
             if (q < 0 || static_cast<std::size_t>(q) >= P)
                 throw InvalidInput(std::string("match_hierarchies: the ") + name + "'s adjacency names part " +
                                    std::to_string(q) + " of " + std::to_string(P));
@@ -35,14 +33,14 @@ class Matcher {
 public:
     Matcher(const Hierarchy& h, const MatchingSide& s, const MatchingSide& t, const HierarchyMatchingOptions& o)
         : h_(h), s_(s), t_(t), options_(o) {
-        for (std::size_t p = 0; p < t.moments->size(); ++p)
-            target_centre_.push_back(t.origin + (*t.moments)[p].sum / (*t.moments)[p].count);
-        target_label_.assign(t.moments->size(), -1);
+        for (std::size_t p = 0; p < t.moments.size(); ++p)
+            target_centre_.push_back(t.origin + t.moments[p].sum / t.moments[p].count);
+        target_label_.assign(t.moments.size(), -1);
     }
 
     HierarchyMatch run() {
         HierarchyMatch m;
-        const int Ps = static_cast<int>(s_.moments->size()), Pt = static_cast<int>(t_.moments->size());
+        const int Ps = static_cast<int>(s_.moments.size()), Pt = static_cast<int>(t_.moments.size());
         check_hierarchy(Ps);
         MatchedNode sroot, troot;
         sroot.parts.resize(static_cast<std::size_t>(Ps));
@@ -189,8 +187,8 @@ private:
         PointMoments m;
         node.area = 0.0;
         for (const int p : node.parts) {
-            m += (*side.moments)[static_cast<std::size_t>(p)];
-            node.area += (*side.areas)[static_cast<std::size_t>(p)];
+            m += side.moments[static_cast<std::size_t>(p)];
+            node.area += side.areas[static_cast<std::size_t>(p)];
         }
         node.frame = frame_from_moments(m, side.origin, options_.axes);
     }
@@ -198,8 +196,8 @@ private:
     /// Step 4 among the target children `live` of one parent (indices into `kids`).
     void enforce_connected(std::vector<MatchedNode>& kids, const std::vector<int>& live, HierarchyMatch& m) {
         if (live.size() < 2) return;
-        const auto& adjacency = *t_.adjacency;
-        const auto& areas = *t_.areas;
+        const auto& adjacency = t_.adjacency;
+        const auto& areas = t_.areas;
         for (const int c : live)
             for (const int p : kids[static_cast<std::size_t>(c)].parts) target_label_[static_cast<std::size_t>(p)] = c;
         struct Fragment {
@@ -301,7 +299,7 @@ HierarchyMatch match_hierarchies(const Hierarchy& source_hierarchy, const Matchi
                                  const MatchingSide& target, const HierarchyMatchingOptions& options) {
     check_side(source, "source");
     check_side(target, "target");
-    if (target.moments->empty()) throw InvalidInput("match_hierarchies: the target has no parts");
+    if (target.moments.empty()) throw InvalidInput("match_hierarchies: the target has no parts");
     return Matcher(source_hierarchy, source, target, options).run();
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 /// Shape matching of Jain et al. 2012 §3.2.1 (Algorithm 1): the target hierarchy is rebuilt level by
 /// level to follow the source's, so that both end with the same levels and one-to-one nodes.
+#include <span>
 #include <vector>
 
 #include "analysis/hierarchy.h"
@@ -11,10 +12,10 @@ namespace shapeblend {
 /// What Algorithm 1 needs of one shape, per part (all arrays #P of that shape). Positions are in
 /// the frame the shape is matched in (the target placed against the source, DESIGN.md Placement).
 struct MatchingSide {
-    const std::vector<PointMoments>* moments = nullptr;        ///< #P: moments of each part's samples about `origin`
+    std::span<const PointMoments> moments;         ///< #P: moments of each part's samples about `origin`
     Vector3 origin = Vector3::Zero();
-    const std::vector<double>* areas = nullptr;                ///< #P: surface areas
-    const std::vector<std::vector<int>>* adjacency = nullptr;  ///< #P: contact graph (ShapeAnalysis::adjacency)
+    std::span<const double> areas;                 ///< #P: surface areas
+    std::span<const std::vector<int>> adjacency;   ///< #P: contact graph (ShapeAnalysis::adjacency)
 };
 
 struct HierarchyMatchingOptions {
@@ -63,7 +64,7 @@ struct HierarchyMatch {
 ///    pieces). Keeping each node's largest set is what preserves the one-to-one correspondence.
 /// source_hierarchy: the source's analysis hierarchy (parts, children); its frames are recomputed
 /// from `source.moments` with options.axes, like the target's.
-/// \throws InvalidInput for null or mismatched arrays, a part without samples, a malformed hierarchy.
+/// \throws InvalidInput for mismatched arrays, a part without samples, a malformed hierarchy.
 HierarchyMatch match_hierarchies(const Hierarchy& source_hierarchy, const MatchingSide& source,
                                  const MatchingSide& target, const HierarchyMatchingOptions& options = {});
 

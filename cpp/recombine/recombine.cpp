@@ -160,8 +160,8 @@ RecombinePlan plan_impl(const Shape& source, const ShapeAnalysis& sa, const Rigi
     const Vector3 so_raw = sa.hierarchy.levels[0][0].frame.centre, to_raw = ta.hierarchy.levels[0][0].frame.centre;
     const std::vector<PointMoments> sm = placed_moments(sa, source_placement, so_raw);
     const std::vector<PointMoments> tm = placed_moments(ta, target_placement, to_raw);
-    const MatchingSide sside{&sm, source_placement.apply(so_raw), &sa.areas, &sa.adjacency};
-    const MatchingSide tside{&tm, target_placement.apply(to_raw), &ta.areas, &ta.adjacency};
+    const MatchingSide sside{sm, source_placement.apply(so_raw), sa.areas, sa.adjacency};
+    const MatchingSide tside{tm, target_placement.apply(to_raw), ta.areas, ta.adjacency};
     plan.match = match_hierarchies(sa.hierarchy, sside, tside, options.matching);
     plan.part_slot[0] = finest_node_of_parts(plan.match.source, sa.part_count());
     plan.part_slot[1] = finest_node_of_parts(plan.match.target, ta.part_count());
@@ -170,10 +170,10 @@ RecombinePlan plan_impl(const Shape& source, const ShapeAnalysis& sa, const Rigi
     // §3.2.3 node contacts; §3.2.2 sizes, symmetric slots and the schedule.
     progress.report(0.4, "node contacts");
     t0 = Clock::now();
-    ContactSide scs{&sa.contacts, &sa.samples, &plan.part_slot[0], &plan.match.source_finest(), source_placement.rotation,
-                    source_placement.translation};
-    ContactSide tcs{&ta.contacts, &ta.samples, &plan.part_slot[1], &plan.match.target_finest(), target_placement.rotation,
-                    target_placement.translation};
+    const ContactSide scs{sa.contacts, sa.samples, plan.part_slot[0], plan.match.source_finest(),
+                          source_placement.rotation, source_placement.translation};
+    const ContactSide tcs{ta.contacts, ta.samples, plan.part_slot[1], plan.match.target_finest(),
+                          target_placement.rotation, target_placement.translation};
     plan.contacts = build_contact_graph(scs, tcs, options.contact_distance * sa.diagonal, options.node_contacts);
     const int n = plan.slot_count();
     plan.switch_input.size.resize(static_cast<std::size_t>(n));

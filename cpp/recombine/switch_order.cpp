@@ -2,36 +2,26 @@
 
 #include <algorithm>
 #include <map>
-#include <numeric>
+#include <limits>
 #include <set>
 #include <string>
 
+#include "core/disjoint_sets.h"
 #include "core/errors.h"
 
 namespace shapeblend {
-namespace {
-
-int find_root(std::vector<int>& parent, int x) {
-    while (parent[static_cast<std::size_t>(x)] != x)
-        x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
-    return x;
-}
-
-}  // namespace
 
 std::vector<std::vector<int>> slot_groups(int slot_count, const std::vector<std::pair<int, int>>& pairs) {
-    std::vector<int> parent(static_cast<std::size_t>(slot_count));
-    std::iota(parent.begin(), parent.end(), 0);
+    DisjointSets sets(static_cast<std::size_t>(slot_count));
     for (const auto& [a, b] : pairs) {
         if (a < 0 || b < 0 || a >= slot_count || b >= slot_count)
             throw InvalidInput("slot_groups: pair (" + std::to_string(a) + ", " + std::to_string(b) + ") out of range");
-        const int ra = find_root(parent, a), rb = find_root(parent, b);
-        if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+        sets.unite(a, b);
     }
     std::vector<std::vector<int>> groups;
     std::vector<int> index(static_cast<std::size_t>(slot_count), -1);
     for (int s = 0; s < slot_count; ++s) {
-        const int r = find_root(parent, s);
+        const int r = sets.find(s);
         if (index[static_cast<std::size_t>(r)] < 0) index[static_cast<std::size_t>(r)] = static_cast<int>(groups.size()), groups.emplace_back();
         groups[static_cast<std::size_t>(index[static_cast<std::size_t>(r)])].push_back(s);
     }

@@ -8,15 +8,7 @@
 namespace shapeblend {
 
 RowMatrixX3d SharedSurface::positions_on(int key, const RowMatrixX3d& X, const RowMatrixX3i& T) const {
-    const std::vector<OverlayLocation>& at = located[static_cast<std::size_t>(key)];
-    RowMatrixX3d P(static_cast<Eigen::Index>(at.size()), 3);
-    for (std::size_t v = 0; v < at.size(); ++v) {
-        Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
-        for (int k = 0; k < 3; ++k)
-            if (at[v].bary[k] != 0.0) p += at[v].bary[k] * X.row(T(at[v].triangle, k));
-        P.row(static_cast<Eigen::Index>(v)) = p;
-    }
-    return P;
+    return location_points(located[static_cast<std::size_t>(key)], T, X);
 }
 
 namespace {
@@ -30,16 +22,8 @@ OverlayLocation compose(const SharedSurface& s, int key, int f, const std::array
     for (int i = 0; i < 3; ++i) {
         if (weights[i] == 0.0) continue;
         const OverlayLocation& corner = s.located[j][static_cast<std::size_t>(s.triangles(f, i))];
-        for (int a = 0; a < 3; ++a) {
-            if (corner.bary[a] == 0.0) continue;
-            const int vertex = T(corner.triangle, a);
-            int b = 0;
-            while (b < 3 && T(out.triangle, b) != vertex) ++b;
-            if (b == 3)  // a corner of f lies outside the key triangle holding f: the overlay is inconsistent
-                throw Error("shared surface: vertex " + std::to_string(vertex) + " of key " + std::to_string(key) +
-                            " is not a corner of the triangle holding the shared triangle " + std::to_string(f));
-            out.bary[b] += weights[i] * corner.bary[a];
-        }
+        const std::array<double, 3> on_triangle = weights_in_triangle(corner, T, out.triangle);
+        for (int b = 0; b < 3; ++b) out.bary[b] += weights[i] * on_triangle[b];
     }
     return out;
 }
@@ -53,7 +37,7 @@ SharedSurface share_surface(const std::vector<KeySphere>& keys, const OverlayOpt
     const std::size_t n = keys.size();
     s.located.resize(n), s.containing.resize(n);
     // key 0 alone: its own mesh
-    s.sphere = *keys[0].sphere, s.triangles = *keys[0].triangles;
+    s.sphere = keys[0].sphere, s.triangles = keys[0].triangles;
     const int v0 = static_cast<int>(s.sphere.rows());
     s.located[0].resize(static_cast<std::size_t>(v0));
     for (Eigen::Index t = 0; t < s.triangles.rows(); ++t)
@@ -73,7 +57,7 @@ SharedSurface share_surface(const std::vector<KeySphere>& keys, const OverlayOpt
             s.located[k] = s.located[keys[k].same_as], s.containing[k] = s.containing[keys[k].same_as];
             continue;
         }
-        const SphericalOverlay o = spherical_overlay(s.sphere, s.triangles, *keys[k].sphere, *keys[k].triangles, options);
+        const SphericalOverlay o = spherical_overlay(s.sphere, s.triangles, keys[k].sphere, keys[k].triangles, options);
         s.crossings += o.crossings;
         s.inverted_triangles += o.inverted_triangles;
         s.rotated = s.rotated || o.rotated;
@@ -83,7 +67,7 @@ SharedSurface share_surface(const std::vector<KeySphere>& keys, const OverlayOpt
         for (std::size_t j = 0; j < k; ++j) {
             next.located[j].resize(vc);
             for (std::size_t v = 0; v < vc; ++v)
-                next.located[j][v] = compose(s, static_cast<int>(j), o.in_a[v].triangle, o.in_a[v].bary, *keys[j].triangles);
+                next.located[j][v] = compose(s, static_cast<int>(j), o.in_a[v].triangle, o.in_a[v].bary, keys[j].triangles);
             next.containing[j].resize(tc);
             for (std::size_t t = 0; t < tc; ++t)
                 next.containing[j][t] = s.containing[j][static_cast<std::size_t>(o.triangle_in_a[t])];

@@ -13,8 +13,8 @@ namespace shapeblend {
 
 /// A key shape's spherical embedding, in the frame shared by all keys.
 struct KeySphere {
-    const RowMatrixX3d* sphere = nullptr;      ///< #v×3 unit vectors (fold-free, counter-clockwise)
-    const RowMatrixX3i* triangles = nullptr;   ///< #t×3
+    const RowMatrixX3d& sphere;                ///< #v×3 unit vectors (fold-free, counter-clockwise)
+    const RowMatrixX3i& triangles;             ///< #t×3
     int same_as = -1;                          ///< an earlier key with this very mesh (located like it, no overlay)
 };
 

@@ -271,7 +271,7 @@ void solve_block(Block& block, const SmoothBlendOptions& options, const Layers& 
     const int n = static_cast<int>(block.mesh.size());
     const std::vector<KeyMesh>& mesh = block.mesh;
     std::vector<KeySphere> spheres;
-    for (int k = 0; k < n; ++k) spheres.push_back({&mesh[k].part.sphere, &mesh[k].part.mesh.triangles, block.same_as[k]});
+    for (int k = 0; k < n; ++k) spheres.push_back({mesh[k].part.sphere, mesh[k].part.mesh.triangles, block.same_as[k]});
     block.surface = share_surface(spheres, options.overlay);
     const SharedSurface& surface = block.surface;
     report.ms_overlay += surface.overlay_ms;

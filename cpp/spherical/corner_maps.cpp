@@ -1,6 +1,7 @@
 #include "spherical/corner_maps.h"
 
 #include <algorithm>
+#include <array>
 
 namespace shapeblend {
 
@@ -30,13 +31,8 @@ void append_corners(CornerMap& map, const RowMatrixX3i& combined, const std::vec
             const OverlayLocation& at = located[static_cast<std::size_t>(combined(f, k))];
             *face_out = face;
             corner_out[0] = 0, corner_out[1] = j + 1, corner_out[2] = j + 2;
-            weight_out[0] = weight_out[1] = weight_out[2] = 0.0f;
-            for (int a = 0; a < 3; ++a) {
-                if (at.bary[a] == 0.0) continue;
-                const int v = T(at.triangle, a);
-                const int b = T(t, 0) == v ? 0 : T(t, 1) == v ? 1 : 2;
-                weight_out[b] += static_cast<float>(at.bary[a]);
-            }
+            const std::array<double, 3> w = weights_in_triangle(at, T, t);
+            for (int b = 0; b < 3; ++b) weight_out[b] = static_cast<float>(w[static_cast<std::size_t>(b)]);
         }
     }
 }

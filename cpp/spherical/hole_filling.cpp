@@ -9,12 +9,11 @@
 #include <array>
 #include <cstdint>
 #include <iterator>
-#include <numeric>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "core/errors.h"
+#include "core/mesh_topology.h"
 
 namespace shapeblend {
 namespace {
@@ -55,73 +54,29 @@ void check_values(const RowMatrixX3d& V, const RowMatrixX3i& T) {
     }
 }
 
-/// Directed edge a→b of the triangles, keyed a·#V + b, mapped to the corner (3f + k, T(f, k) = a) it leaves.
-using EdgeMap = std::unordered_map<std::int64_t, std::int64_t>;
-
-/// Throws Unsupported unless every undirected edge has at most two triangles, used once in each
-/// direction. Returns the directed edges.
-EdgeMap check_edges(const RowMatrixX3i& T, std::int64_t n, const char* what) {
-    EdgeMap directed;
-    std::unordered_map<std::int64_t, int> undirected;
-    directed.reserve(static_cast<std::size_t>(3 * T.rows()));
-    undirected.reserve(static_cast<std::size_t>(3 * T.rows()));
-    std::int64_t duplicate_a = -1, duplicate_b = -1, duplicate_f = -1;
-    for (Eigen::Index f = 0; f < T.rows(); ++f)
-        for (int k = 0; k < 3; ++k) {
-            const std::int64_t a = T(f, k), b = T(f, (k + 1) % 3);
-            const int uses = ++undirected[std::min(a, b) * n + std::max(a, b)];
-            if (uses > 2)
-                throw Unsupported(std::string(what) + " has a non-manifold " + edge_text(a, b) +
-                                  " shared by three or more triangles (the third: " + triangle_text(T, f) +
-                                  "); split the mesh there or delete the extra triangles before closing holes");
-            if (!directed.emplace(a * n + b, 3 * static_cast<std::int64_t>(f) + k).second && duplicate_f < 0)
-                duplicate_a = a, duplicate_b = b, duplicate_f = f;
-        }
-    if (duplicate_f >= 0)
-        throw Unsupported(std::string(what) + " is not consistently oriented: " + edge_text(duplicate_a, duplicate_b) +
-                          " is used twice in the same direction (the second time by " +
-                          triangle_text(T, static_cast<Eigen::Index>(duplicate_f)) +
-                          "); recalculate the normals (Blender: Mesh ▸ Normals ▸ Recalculate Outside) or delete "
-                          "duplicate triangles");
-    return directed;
-}
-
-std::int64_t find_root(std::vector<std::int64_t>& parent, std::int64_t c) {
-    while (parent[static_cast<std::size_t>(c)] != c) {
-        parent[static_cast<std::size_t>(c)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(c)])];
-        c = parent[static_cast<std::size_t>(c)];
-    }
-    return c;
-}
-
-/// Throws Unsupported if some vertex has two or more fans of triangles (connected through the
-/// edges at that vertex), e.g. two cones touching at their tips, open or closed.
-void check_vertex_fans(const RowMatrixX3i& T, std::int64_t n, const EdgeMap& directed) {
-    const std::int64_t corners = 3 * static_cast<std::int64_t>(T.rows());
-    std::vector<std::int64_t> parent(static_cast<std::size_t>(corners));
-    std::iota(parent.begin(), parent.end(), std::int64_t{0});
-    for (std::int64_t c = 0; c < corners; ++c) {
-        const Eigen::Index f = c / 3;
-        const int k = static_cast<int>(c % 3);
-        const std::int64_t v = T(f, k), w = T(f, (k + 1) % 3);
-        const auto it = directed.find(w * n + v);  // the triangle on the other side of v→w
-        if (it == directed.end()) continue;
-        const std::int64_t g = it->second / 3, j = it->second % 3;      // corner of g at w
-        const std::int64_t other = 3 * g + (j + 1) % 3;                 // corner of g at v
-        const std::int64_t a = find_root(parent, c), b = find_root(parent, other);
-        if (a != b) parent[static_cast<std::size_t>(a)] = b;
-    }
-    std::unordered_map<std::int64_t, std::int64_t> fan_of_vertex;  // vertex -> root of its first fan
-    for (std::int64_t c = 0; c < corners; ++c) {
-        const std::int64_t v = T(c / 3, static_cast<int>(c % 3));
-        const std::int64_t root = find_root(parent, c);
-        const auto [it, inserted] = fan_of_vertex.emplace(v, root);
-        if (!inserted && it->second != root)
-            throw Unsupported("vertex " + std::to_string(v) +
-                              " is non-manifold: two separate fans of triangles meet there (one of them has " +
-                              triangle_text(T, static_cast<Eigen::Index>(c / 3)) +
-                              "); split the vertex (Blender: Mesh ▸ Split ▸ Faces by Edges) or delete one fan "
-                              "before closing holes");
+/// Throws Unsupported unless the triangles are an oriented 2-manifold (with boundary unless `closed`);
+/// `what` names the mesh in the message.
+void check_manifold(const RowMatrixX3i& T, Eigen::Index vertex_count, bool closed, const char* what) {
+    const ManifoldDefect d = find_manifold_defect(T, static_cast<int>(vertex_count), closed);
+    switch (d.kind) {
+        case ManifoldDefect::Kind::None: return;
+        case ManifoldDefect::Kind::NonManifoldEdge:
+            throw Unsupported(std::string(what) + " has a non-manifold " + edge_text(d.a, d.b) + " shared by " +
+                              std::to_string(d.uses) + " triangles (one of them: " + triangle_text(T, d.triangle) +
+                              "); split the mesh there or delete the extra triangles before closing holes");
+        case ManifoldDefect::Kind::Misoriented:
+            throw Unsupported(std::string(what) + " is not consistently oriented: " + edge_text(d.a, d.b) +
+                              " is used twice in the same direction (the second time by " + triangle_text(T, d.triangle) +
+                              "); recalculate the normals (Blender: Mesh ▸ Normals ▸ Recalculate Outside) or delete "
+                              "duplicate triangles");
+        case ManifoldDefect::Kind::Boundary:
+            throw Unsupported(std::string(what) + ": " + edge_text(d.a, d.b) + " of " + triangle_text(T, d.triangle) +
+                              " has no triangle on its other side; repair the mesh around it before closing holes");
+        case ManifoldDefect::Kind::NonManifoldVertex:
+            throw Unsupported(std::string(what) + ": vertex " + std::to_string(d.a) + " is non-manifold: " +
+                              std::to_string(d.uses) + " separate fans of triangles meet there (one of them has " +
+                              triangle_text(T, d.triangle) + "); split the vertex (Blender: Mesh ▸ Split ▸ Faces by "
+                              "Edges) or delete one fan before closing holes");
     }
 }
 
@@ -166,9 +121,7 @@ std::array<int, 3> face_vertices(const Mesh& mesh, FaceIndex f) {
 
 ClosedMesh close_holes(const RowMatrixX3d& V, const RowMatrixX3i& T, const HoleFillingOptions& options) {
     check_values(V, T);
-    const std::int64_t n = V.rows();
-    const EdgeMap directed = check_edges(T, n, "the mesh");
-    check_vertex_fans(T, n, directed);
+    check_manifold(T, V.rows(), false, "the mesh");
 
     // Vertices and faces in input order: Surface_mesh indices are insertion indices while nothing is removed.
     Mesh mesh;
@@ -245,15 +198,7 @@ ClosedMesh close_holes(const RowMatrixX3d& V, const RowMatrixX3i& T, const HoleF
             out.triangles.row(f) << ids[0], ids[1], ids[2];
         }
     }
-    // The result must be closed: every edge in exactly two triangles, once in each direction.
-    const EdgeMap closed = check_edges(out.triangles, out.vertices.rows(), "the filled mesh");
-    for (const auto& [key, corner] : closed) {
-        const std::int64_t a = key / out.vertices.rows(), b = key % out.vertices.rows();
-        if (!closed.contains(b * out.vertices.rows() + a))
-            throw Unsupported("after filling, " + edge_text(a, b) + " of " +
-                              triangle_text(out.triangles, static_cast<Eigen::Index>(corner / 3)) +
-                              " has no triangle on its other side; repair the mesh around it before closing holes");
-    }
+    check_manifold(out.triangles, out.vertices.rows(), true, "after filling, the mesh");  // closed now
     return out;
 }
 

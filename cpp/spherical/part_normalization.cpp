@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "core/spatial.h"
 #include "matching/alignment.h"
 
@@ -68,7 +69,7 @@ Vector3 projection_centre(const RowMatrixX3d& V, const RowMatrixX3i& T, const Ve
     const SurfaceIndex surface(V, T, false);
     const Vector3 q = surface.closest_point(c);
     const Vector3 u = (q - c).normalized();  // the ray enters the mesh at q
-    const double size = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+    const double size = bounding_box_diagonal(V);
     const double step = 1e-7 * size;
     const double chord = surface.ray_distance(q + step * u, u);
     if (!std::isfinite(chord) || !u.allFinite()) return q;  // c on the surface, or a grazing ray: q itself
@@ -78,8 +79,7 @@ Vector3 projection_centre(const RowMatrixX3d& V, const RowMatrixX3i& T, const Ve
 Matrix3 sphere_rotation(const RowMatrixX3d& S, const RowMatrixX3d& V, const RowMatrixX3i& T, const Vector3& centre) {
     Eigen::VectorXd area = Eigen::VectorXd::Zero(V.rows());
     for (Eigen::Index t = 0; t < T.rows(); ++t) {
-        const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), d = V.row(T(t, 2));
-        const double third = (b - a).cross(d - a).norm() / 6.0;
+        const double third = triangle_area(V, T, t) / 3.0;
         for (int k = 0; k < 3; ++k) area[T(t, k)] += third;
     }
     Matrix3 H = Matrix3::Zero();  // Σ a_i d_i s_iᵀ: Q = argmax trace(Qᵀ H)

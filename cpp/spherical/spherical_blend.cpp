@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "core/spatial.h"
 #include "core/timing.h"
+#include "morph/key_placement.h"
 #include "morph/vertex_blend.h"
 #include "morph/vertex_correspondence.h"
 #include "spherical/corner_maps.h"
@@ -38,14 +39,6 @@ PartMesh part_mesh(const RowMatrixX3d& V, const Triangulation& triangulation, co
                 static_cast<int>(std::lower_bound(part.vertices.begin(), part.vertices.end(), v) - part.vertices.begin());
         }
     return m;
-}
-
-/// normalize(Σ bary · X) without the normalization: the point of an overlay location on the mesh X.
-Vector3 point_of(const OverlayLocation& at, const RowMatrixX3i& T, const RowMatrixX3d& X) {
-    Vector3 p = Vector3::Zero();
-    for (int k = 0; k < 3; ++k)
-        if (at.bary[k] != 0.0) p += at.bary[k] * X.row(T(at.triangle, k)).transpose();
-    return p;
 }
 
 /// The mean of the vertices of `ids` within (closest distance + tolerance) of the vertices
@@ -178,9 +171,9 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
                 a_world.row(v) = sa.mesh.vertices.row(v) * report.alignment.source.scale + report.alignment.source.centre.transpose();
             g.source_world.resize(nc, 3), g.source.resize(nc, 3), g.target.resize(nc, 3);
             for (int v = 0; v < nc; ++v) {
-                g.source_world.row(v) = point_of(o.in_a[v], sa.mesh.triangles, a_world).transpose();
-                g.source.row(v) = point_of(o.in_a[v], sa.mesh.triangles, sa.mesh.vertices).transpose();
-                g.target.row(v) = point_of(o.in_b[v], sb.mesh.triangles, sb.mesh.vertices).transpose();
+                g.source_world.row(v) = location_point(o.in_a[v], sa.mesh.triangles, a_world).transpose();
+                g.source.row(v) = location_point(o.in_a[v], sa.mesh.triangles, sa.mesh.vertices).transpose();
+                g.target.row(v) = location_point(o.in_b[v], sb.mesh.triangles, sb.mesh.vertices).transpose();
             }
             for (int v = 0; v < sa.mesh.input_vertices; ++v) g.source_world.row(v) = source.vertices.row(source_parts[p].vertices[v]);
             g.source_average = g.target.topRows(sa.mesh.input_vertices);
@@ -329,34 +322,22 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
     // Keys.
     progress.report(0.8, "write keys");
     t0 = Clock::now();
-    std::vector<int> part_uses(static_cast<std::size_t>(source.vertex_count()), 0);
-    for (const Part& part : source_parts)
-        for (const int v : part.vertices) ++part_uses[v];
+    const std::vector<int> uses = part_uses(source_parts, source.vertex_count());
     sequence.weights = options.weights;
     sequence.vertex_count = vertex_count;
     sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(vertex_count));
-    const Placement& ps = report.alignment.source;
-    const Placement& pt = report.alignment.target;
     RowMatrixX3d moved(Vs.rows(), 3), positions;
     for (std::size_t k = 0; k < options.weights.size(); ++k) {
         const double w = options.weights[k];
         Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(vertex_count) * k, vertex_count, 3);
         std::vector<Vector3> translation(source_parts.size(), Vector3::Zero());
         if (!report.relinking.connections.empty() && w > 0.0) {
-            // the source vertices at w, for the re-linking (a vertex shared by parts: the mean)
-            moved = Vs;
-            for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {
-                const Part& part = source_parts[report.blended_parts[i]];
-                for (std::size_t j = 0; j < part.vertices.size(); ++j) {
-                    const int v = part.vertices[j];
-                    moved.row(v) += w * (geometry[i].source_average.row(static_cast<Eigen::Index>(j)) - Vs.row(v)) / part_uses[v];
-                }
-            }
+            blend_vertices(Vs, blended, uses, w, moved);  // the source vertices at w, for the re-linking
             translation = relink_translations(report.relinking, moved, w, source.part_count());
         }
-        const double scale = (1.0 - w) * ps.scale + w * pt.scale;
-        const Vector3 centre = report.alignment.mode == AlignmentMode::World ? Vector3((1.0 - w) * ps.centre + w * pt.centre)
-                                                                             : ps.centre;
+        const KeyPlacement at = key_placement(report.alignment, w);
+        const double scale = at.scale;
+        const Vector3& centre = at.centre;
         for (const Block& block : blocks) {
             auto out = key.middleRows(block.first, block.count);
             const Part& part = block.kind == Block::TargetOnly ? target_parts[block.part] : source_parts[block.part];

@@ -1,7 +1,5 @@
 #include "spherical/spherical_overlay.h"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,36 +9,20 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/mesh_topology.h"
+#include "core/sphere_predicates.h"
 
 namespace shapeblend {
 namespace {
-
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
 
 /// A predicate met a coincidence: the caller rotates B and starts again.
 struct Degenerate {};
 
 Vector3 row(const RowMatrixX3d& X, int i) { return X.row(i).transpose(); }
 
-/// Sign of det[a,b,c], exactly. A static filter first: for coordinates of magnitude <= 1 + 1e-12
-/// the rounding error of the double determinant is far below 1e-13 (the rule of
-/// spherical_parameterization.cpp); otherwise CGAL's EPICK orientation with the origin.
-int orient(const Vector3& a, const Vector3& b, const Vector3& c) {
-    constexpr double filter = 1e-13, bound = 1.0 + 1e-12;
-    if (a.cwiseAbs().maxCoeff() <= bound && b.cwiseAbs().maxCoeff() <= bound && c.cwiseAbs().maxCoeff() <= bound) {
-        const double det = a.dot(b.cross(c));
-        if (det > filter) return 1;
-        if (det < -filter) return -1;
-    }
-    static const Point origin(0, 0, 0);
-    return static_cast<int>(
-        CGAL::orientation(origin, Point(a.x(), a.y(), a.z()), Point(b.x(), b.y(), b.z()), Point(c.x(), c.y(), c.z())));
-}
-
 /// Sign of det[a,b,c], never zero (zero: Degenerate).
 int side(const Vector3& a, const Vector3& b, const Vector3& c) {
-    const int s = orient(a, b, c);
+    const int s = sphere_orientation(a, b, c);
     if (s == 0) throw Degenerate{};
     return s;
 }
@@ -73,31 +55,31 @@ void build(Mesh& m, const RowMatrixX3d& V, const RowMatrixX3i& T, const char* na
             throw InvalidInput(who + ": vertex " + std::to_string(i) + " is not a unit vector");
     }
     const int nh = 3 * m.nt;
-    std::vector<std::pair<std::uint64_t, int>> keys(static_cast<std::size_t>(nh));
     for (int h = 0; h < nh; ++h) {
         const int a = m.org(h), b = m.dst(h);
         if (a < 0 || a >= m.nv || b < 0 || b >= m.nv || a == b)
             throw InvalidInput(who + ": triangle " + std::to_string(h / 3) + " has a bad vertex index");
-        keys[static_cast<std::size_t>(h)] = {(static_cast<std::uint64_t>(std::min(a, b)) << 32) |
-                                                 static_cast<std::uint64_t>(std::max(a, b)),
-                                             h};
     }
-    std::sort(keys.begin(), keys.end());
+    const DirectedEdges edges(T, m.nv);
+    const ManifoldDefect defect = find_manifold_defect(T, edges, true);
+    if (defect.kind == ManifoldDefect::Kind::Misoriented) throw InvalidInput(who + " is not consistently oriented");
+    if (defect.kind == ManifoldDefect::Kind::NonManifoldVertex)
+        throw InvalidInput(who + " has a non-manifold vertex (" + std::to_string(defect.a) + ")");
+    if (defect)
+        throw InvalidInput(who + " is not closed and edge-manifold (edge of triangle " + std::to_string(defect.triangle) + ")");
+    // Twins and edges; edge e numbered in ascending (min, max) vertex order, he0[e] its smaller half-edge.
     m.twin.assign(static_cast<std::size_t>(nh), -1);
     m.edge_of.assign(static_cast<std::size_t>(nh), -1);
-    for (std::size_t k = 0; k < keys.size();) {
-        if (k + 1 >= keys.size() || keys[k + 1].first != keys[k].first ||
-            (k + 2 < keys.size() && keys[k + 2].first == keys[k].first))
-            throw InvalidInput(who + " is not closed and edge-manifold (edge of triangle " +
-                               std::to_string(keys[k].second / 3) + ")");
-        const int h = keys[k].second, g = keys[k + 1].second;
-        if (m.org(h) != m.dst(g)) throw InvalidInput(who + " is not consistently oriented");
-        m.twin[static_cast<std::size_t>(h)] = g;
-        m.twin[static_cast<std::size_t>(g)] = h;
-        m.edge_of[static_cast<std::size_t>(h)] = m.edge_of[static_cast<std::size_t>(g)] = m.ne++;
-        m.he0.push_back(std::min(h, g));
-        k += 2;
-    }
+    for (int a = 0; a < m.nv; ++a)
+        for (int i = edges.begin(a); i < edges.begin(a + 1); ++i) {
+            const int b = edges.destination(i);
+            if (b < a) continue;
+            const int h = edges.corner_at(i), g = edges.corner(b, a);
+            m.twin[static_cast<std::size_t>(h)] = g;
+            m.twin[static_cast<std::size_t>(g)] = h;
+            m.edge_of[static_cast<std::size_t>(h)] = m.edge_of[static_cast<std::size_t>(g)] = m.ne++;
+            m.he0.push_back(std::min(h, g));
+        }
     m.corner.assign(static_cast<std::size_t>(m.nv), -1);
     for (int h = 0; h < nh; ++h) m.corner[static_cast<std::size_t>(m.org(h))] = h;
     for (int v = 0; v < m.nv; ++v)
@@ -120,7 +102,7 @@ void build(Mesh& m, const RowMatrixX3d& V, const RowMatrixX3i& T, const char* na
 
 void check_positive(const Mesh& m, const char* name) {
     for (int t = 0; t < m.nt; ++t)
-        if (orient(row(m.V, (*m.T)(t, 0)), row(m.V, (*m.T)(t, 1)), row(m.V, (*m.T)(t, 2))) <= 0)
+        if (sphere_orientation(row(m.V, (*m.T)(t, 0)), row(m.V, (*m.T)(t, 1)), row(m.V, (*m.T)(t, 2))) <= 0)
             throw InvalidInput(std::string("spherical_overlay: triangle ") + std::to_string(t) + " of mesh " + name +
                                " is not positively oriented (det[a,b,c] <= 0): the embedding must be fold-free");
 }
@@ -128,11 +110,11 @@ void check_positive(const Mesh& m, const char* name) {
 /// Triangle of M strictly containing x, by brute force.
 int locate_brute(const Mesh& M, const Vector3& x) {
     for (int t = 0; t < M.nt; ++t) {
-        const int s0 = orient(row(M.V, (*M.T)(t, 0)), row(M.V, (*M.T)(t, 1)), x);
+        const int s0 = sphere_orientation(row(M.V, (*M.T)(t, 0)), row(M.V, (*M.T)(t, 1)), x);
         if (s0 < 0) continue;
-        const int s1 = orient(row(M.V, (*M.T)(t, 1)), row(M.V, (*M.T)(t, 2)), x);
+        const int s1 = sphere_orientation(row(M.V, (*M.T)(t, 1)), row(M.V, (*M.T)(t, 2)), x);
         if (s1 < 0) continue;
-        const int s2 = orient(row(M.V, (*M.T)(t, 2)), row(M.V, (*M.T)(t, 0)), x);
+        const int s2 = sphere_orientation(row(M.V, (*M.T)(t, 2)), row(M.V, (*M.T)(t, 0)), x);
         if (s2 < 0) continue;
         if (s0 == 0 || s1 == 0 || s2 == 0) throw Degenerate{};
         return t;
@@ -449,6 +431,34 @@ std::uint64_t splitmix(std::uint64_t& s) {
 
 }  // namespace
 
+Vector3 location_point(const OverlayLocation& at, const RowMatrixX3i& T, const RowMatrixX3d& X) {
+    Vector3 p = Vector3::Zero();
+    for (int k = 0; k < 3; ++k)
+        if (at.bary[static_cast<std::size_t>(k)] != 0.0) p += at.bary[static_cast<std::size_t>(k)] * row(X, T(at.triangle, k));
+    return p;
+}
+
+RowMatrixX3d location_points(const std::vector<OverlayLocation>& at, const RowMatrixX3i& T, const RowMatrixX3d& X) {
+    RowMatrixX3d P(static_cast<Eigen::Index>(at.size()), 3);
+    for (std::size_t v = 0; v < at.size(); ++v) P.row(static_cast<Eigen::Index>(v)) = location_point(at[v], T, X).transpose();
+    return P;
+}
+
+std::array<double, 3> weights_in_triangle(const OverlayLocation& at, const RowMatrixX3i& T, int t) {
+    std::array<double, 3> weights{0, 0, 0};
+    for (int a = 0; a < 3; ++a) {
+        if (at.bary[static_cast<std::size_t>(a)] == 0.0) continue;
+        const int vertex = T(at.triangle, a);
+        int b = 0;
+        while (b < 3 && T(t, b) != vertex) ++b;
+        if (b == 3)
+            throw Error("overlay location: vertex " + std::to_string(vertex) + " is not a corner of triangle " +
+                        std::to_string(t) + " that should hold it (internal error)");
+        weights[static_cast<std::size_t>(b)] += at.bary[static_cast<std::size_t>(a)];
+    }
+    return weights;
+}
+
 SphericalOverlay spherical_overlay(const RowMatrixX3d& Va, const RowMatrixX3i& Ta, const RowMatrixX3d& Vb,
                                    const RowMatrixX3i& Tb, const OverlayOptions& options) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -464,7 +474,7 @@ SphericalOverlay spherical_overlay(const RowMatrixX3d& Va, const RowMatrixX3i& T
         try {
             if (attempt > 1) {  // the rotated B must still be fold-free (rounding of det ~1e-17 triangles)
                 for (int t = 0; t < B.nt; ++t)
-                    if (orient(row(B.V, Tb(t, 0)), row(B.V, Tb(t, 1)), row(B.V, Tb(t, 2))) <= 0) throw Degenerate{};
+                    if (sphere_orientation(row(B.V, Tb(t, 0)), row(B.V, Tb(t, 1)), row(B.V, Tb(t, 2))) <= 0) throw Degenerate{};
             }
             overlay_once(A, B, out);
             out.attempts = attempt;
@@ -486,7 +496,7 @@ SphericalOverlay spherical_overlay(const RowMatrixX3d& Va, const RowMatrixX3i& T
         for (int v = 0; v < B.nv; ++v) B.V.row(v).normalize();
     }
     for (Eigen::Index t = 0; t < out.triangles.rows(); ++t)
-        if (orient(out.positions.row(out.triangles(t, 0)).transpose(), out.positions.row(out.triangles(t, 1)).transpose(),
+        if (sphere_orientation(out.positions.row(out.triangles(t, 0)).transpose(), out.positions.row(out.triangles(t, 1)).transpose(),
                    out.positions.row(out.triangles(t, 2)).transpose()) <= 0)
             ++out.inverted_triangles;
     out.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -28,6 +28,15 @@ struct OverlayLocation {
     std::array<double, 3> bary{0, 0, 0};     ///< weights of T(triangle, 0..2); sum 1; zeros off the edge/vertex
 };
 
+/// Σ_k bary_k X_{T(triangle, k)}: the point of a location on the mesh with vertex positions X
+/// (#v×3) and triangles T (barycentric reconstruction; normalize it for the point on the sphere).
+Vector3 location_point(const OverlayLocation& at, const RowMatrixX3i& T, const RowMatrixX3d& X);
+/// location_point of every location: #locations×3.
+RowMatrixX3d location_points(const std::vector<OverlayLocation>& at, const RowMatrixX3i& T, const RowMatrixX3d& X);
+/// The location's weights on the corners of triangle t of T instead of its own triangle's: weights of
+/// T(t, 0..2). \throws Error if a vertex with a non-zero weight is no corner of t (an inconsistent overlay).
+std::array<double, 3> weights_in_triangle(const OverlayLocation& at, const RowMatrixX3i& T, int t);
+
 /// The combined mesh M_c.
 struct SphericalOverlay {
     RowMatrixX3d positions;                  ///< #Vc×3 unit vectors: A's vertices, then B's (rotated if `rotated`), then crossings

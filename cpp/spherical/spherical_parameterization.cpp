@@ -3,8 +3,6 @@
 #include "core/timing.h"
 #include "spherical/part_normalization.h"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include <Eigen/Sparse>
@@ -25,68 +23,26 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/geometry.h"
+#include "core/mesh_topology.h"
+#include "core/sphere_predicates.h"
 
 namespace shapeblend {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
 using Tri = std::array<int, 3>;
-/// A point in plain doubles: the inner loops stay fast in unoptimized (sanitizer) builds too.
-struct P3 {
-    double x, y, z;
-};
-P3 operator+(P3 a, P3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-P3 operator-(P3 a, P3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-P3 operator*(double s, P3 a) { return {s * a.x, s * a.y, s * a.z}; }
-double dot(P3 a, P3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-double det3(P3 a, P3 b, P3 c) {
-    return a.x * (b.y * c.z - b.z * c.y) + a.y * (b.z * c.x - b.x * c.z) + a.z * (b.x * c.y - b.y * c.x);
-}
-P3 cross(P3 a, P3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double norm(P3 a) { return std::sqrt(dot(a, a)); }
-P3 normalized(P3 a) {
-    const double n = norm(a);
-    return n > 0 ? (1.0 / n) * a : a;
-}
-P3 at(const RowMatrixX3d& X, int i) {
-    const double* p = X.data() + 3 * static_cast<std::ptrdiff_t>(i);
-    return {p[0], p[1], p[2]};
-}
-void put(RowMatrixX3d& X, int i, P3 q) {
-    double* p = X.data() + 3 * static_cast<std::ptrdiff_t>(i);
-    p[0] = q.x, p[1] = q.y, p[2] = q.z;
-}
 
-/// det[a,b,c] > 0, exactly. A static filter first: for coordinates of magnitude <= 1 + 1e-12 the
-/// rounding error of the double determinant is below 1e-14, so a larger |det| decides; otherwise
-/// CGAL's exact predicate (EPICK orientation with the origin) on the stored doubles.
-bool positive(P3 a, P3 b, P3 c) {
-    constexpr double filter = 1e-13, bound = 1.0 + 1e-12;
-    const double det = det3(a, b, c);
-    const double m = std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z), std::abs(b.x), std::abs(b.y),
-                               std::abs(b.z), std::abs(c.x), std::abs(c.y), std::abs(c.z)});
-    if (m <= bound) {
-        if (det > filter) return true;
-        if (det < -filter) return false;
-    }
-    static const Point origin(0, 0, 0);
-    return CGAL::orientation(origin, Point(a.x, a.y, a.z), Point(b.x, b.y, b.z), Point(c.x, c.y, c.z)) ==
-           CGAL::POSITIVE;
+/// v / |v|, a zero vector left as it is.
+Vector3 unit(const Vector3& v) {
+    const double n = v.norm();
+    return n > 0 ? Vector3((1.0 / n) * v) : v;
 }
-bool positive(const Vector3& a, const Vector3& b, const Vector3& c) {
-    return positive(P3{a.x(), a.y(), a.z()}, P3{b.x(), b.y(), b.z()}, P3{c.x(), c.y(), c.z()});
-}
+Vector3 row(const RowMatrixX3d& M, int i) { return M.row(i).transpose(); }
 
 /// Signed area of the spherical triangle abc (unit vectors), Van Oosterom–Strackee.
-double spherical_area(P3 a, P3 b, P3 c) {
-    return 2.0 * std::atan2(det3(a, b, c), 1.0 + dot(a, b) + dot(b, c) + dot(c, a));
-}
 double spherical_area(const Vector3& a, const Vector3& b, const Vector3& c) {
-    return spherical_area(P3{a.x(), a.y(), a.z()}, P3{b.x(), b.y(), b.z()}, P3{c.x(), c.y(), c.z()});
+    return 2.0 * std::atan2(a.dot(b.cross(c)), 1.0 + a.dot(b) + b.dot(c) + c.dot(a));
 }
-
-Vector3 row(const RowMatrixX3d& M, int i) { return M.row(i).transpose(); }
 
 /// Working state: positions on the sphere and, per vertex, its alive incident faces.
 struct SphereMesh {
@@ -96,29 +52,24 @@ struct SphereMesh {
     std::vector<std::vector<int>> vf;    // alive faces incident to each vertex
     std::vector<double> weight;          // target area of each alive face (area_step)
 
-    bool face_ok(int f, int v, P3 p) const {
+    bool face_ok(int f, int v, const Vector3& p) const {
         const Tri& t = tri[static_cast<std::size_t>(f)];
-        return positive(t[0] == v ? p : at(X, t[0]), t[1] == v ? p : at(X, t[1]), t[2] == v ? p : at(X, t[2]));
+        return positively_oriented(t[0] == v ? p : row(X, t[0]), t[1] == v ? p : row(X, t[1]), t[2] == v ? p : row(X, t[2]));
     }
     /// Non-positive triangles around v if v were at p; stops counting above `limit`.
-    int bad_faces(int v, P3 p, int limit = std::numeric_limits<int>::max()) const {
+    int bad_faces(int v, const Vector3& p, int limit = std::numeric_limits<int>::max()) const {
         int bad = 0;
         for (const int f : vf[static_cast<std::size_t>(v)])
             if (!face_ok(f, v, p) && ++bad > limit) break;
         return bad;
     }
-    int bad_faces(int v, const Vector3& p) const { return bad_faces(v, P3{p.x(), p.y(), p.z()}); }
     /// Uniform Laplacian target of eq. 8–9 (every neighbour appears in two incident faces).
-    P3 laplacian_target(int v) const {
-        P3 s{0, 0, 0};
+    Vector3 laplacian_target(int v) const {
+        Vector3 s = Vector3::Zero();
         for (const int f : vf[static_cast<std::size_t>(v)])
             for (const int u : tri[static_cast<std::size_t>(f)])
-                if (u != v) s = s + at(X, u);
-        return norm(s) > 0 ? normalized(s) : at(X, v);
-    }
-    Vector3 laplacian_target_vec(int v) const {
-        const P3 q = laplacian_target(v);
-        return {q.x, q.y, q.z};
+                if (u != v) s += row(X, u);
+        return s.norm() > 0 ? unit(s) : row(X, v);
     }
     /// Area-equalizing move of v (the final position, or x when no move helps). With the one-ring
     /// fixed, det_f(v) = v·(a_f × b_f) is linear in v, so on the tangent plane at x the barrier
@@ -127,10 +78,10 @@ struct SphereMesh {
     /// det being nearly fixed), i.e. spherical areas proportional to the target areas. A damped
     /// Newton step, each det kept above half its value, E never increased; normalizing v scales every
     /// det alike. Dets are formed from the small differences a − x, b − x (accurate for tiny triangles).
-    P3 area_step(int v) const {
-        const P3 x = at(X, v);
-        const P3 helper = std::abs(x.x) < 0.6 ? P3{1, 0, 0} : P3{0, 1, 0};
-        const P3 e1 = normalized(cross(helper, x)), e2 = cross(x, e1);
+    Vector3 area_step(int v) const {
+        const Vector3 x = row(X, v);
+        const Vector3 helper = std::abs(x.x()) < 0.6 ? Vector3::UnitX() : Vector3::UnitY();
+        const Vector3 e1 = unit(helper.cross(x)), e2 = x.cross(e1);
         struct Term {
             double d, g0, g1, c;
         };
@@ -140,14 +91,15 @@ struct SphereMesh {
         for (const int f : vf[static_cast<std::size_t>(v)]) {
             const Tri& t = tri[static_cast<std::size_t>(f)];
             const int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
-            const P3 al = at(X, t[static_cast<std::size_t>((k + 1) % 3)]) - x, be = at(X, t[static_cast<std::size_t>((k + 2) % 3)]) - x;
-            const P3 ab = cross(al, be);
-            const P3 n = ab + cross(x, be - al);  // a × b
+            const Vector3 al = row(X, t[static_cast<std::size_t>((k + 1) % 3)]) - x,
+                          be = row(X, t[static_cast<std::size_t>((k + 2) % 3)]) - x;
+            const Vector3 ab = al.cross(be);
+            const Vector3 n = ab + x.cross(be - al);  // a × b
             // det[x, a, b]; the caller checked it positive exactly, so a double value rounded to <= 0
             // is a positive det below the rounding error: a strong barrier term
-            const double d = std::max(dot(x, ab), 1e-30);
+            const double d = std::max(x.dot(ab), 1e-30);
             const double c = weight[static_cast<std::size_t>(f)] * weight[static_cast<std::size_t>(f)];
-            const double g0 = dot(e1, n), g1 = dot(e2, n);
+            const double g0 = e1.dot(n), g1 = e2.dot(n);
             const double id = 1.0 / d, s1 = c * id * id, s2 = 2.0 * s1 * id;
             gr0 -= s1 * g0, gr1 -= s1 * g1;
             h00 += s2 * g0 * g0, h01 += s2 * g0 * g1, h11 += s2 * g1 * g1;
@@ -180,11 +132,11 @@ struct SphereMesh {
                 if (!(e2 < e)) break;
                 step *= 2, e = e2;
             }
-            return normalized(x + (step * u0) * e1 + (step * u1) * e2);
+            return unit(x + (step * u0) * e1 + (step * u1) * e2);
         }
         for (int attempt = 0; attempt < 8; ++attempt) {
             step *= 0.5;
-            if (energy(step) < e0) return normalized(x + (step * u0) * e1 + (step * u1) * e2);
+            if (energy(step) < e0) return unit(x + (step * u0) * e1 + (step * u1) * e2);
         }
         return x;
     }
@@ -193,14 +145,14 @@ struct SphereMesh {
     void area_sweeps(const std::vector<int>& vertices, int sweeps) {
         for (int s = 0; s < sweeps; ++s)
             for (const int v : vertices) {
-                const P3 x = at(X, v);
-                const P3 target = area_step(v);
-                if (target.x == x.x && target.y == x.y && target.z == x.z) continue;
+                const Vector3 x = row(X, v);
+                const Vector3 target = area_step(v);
+                if (target == x) continue;
                 double t = 1.0;  // (a ring that is not valid yet may only become valid: no check of x needed)
                 for (int attempt = 0; attempt < 5; ++attempt, t *= 0.5) {
-                    const P3 p = attempt == 0 ? target : normalized(x + t * (target - x));
+                    const Vector3 p = attempt == 0 ? target : unit(x + t * (target - x));
                     if (bad_faces(v, p, 0) == 0) {
-                        put(X, v, p);
+                        X.row(v) = p.transpose();
                         break;
                     }
                 }
@@ -214,8 +166,7 @@ struct SphereMesh {
         int count = 0;
         for (std::size_t f = 0; f < tri.size(); ++f) {
             if (!alive[f]) continue;
-            const P3 a = at(V, tri[f][0]), b = at(V, tri[f][1]), c = at(V, tri[f][2]);
-            weight[f] = 0.5 * norm(cross(b - a, c - a));
+            weight[f] = triangle_area(row(V, tri[f][0]), row(V, tri[f][1]), row(V, tri[f][2]));
             total += weight[f];
             ++count;
         }
@@ -229,20 +180,20 @@ struct SphereMesh {
     int safe_sweep(const std::vector<int>& vertices) {
         int moved = 0;
         for (const int v : vertices) {
-            const P3 x = at(X, v);
-            P3 target = laplacian_target(v);
-            if (dot(x, target) < 0.5) {  // keep the chord well-conditioned: at most 60° along the geodesic
-                const P3 d = target - dot(x, target) * x;
-                if (!(norm(d) > 1e-12)) continue;
-                target = normalized(0.5 * x + (std::sqrt(3.0) / 2) * normalized(d));
+            const Vector3 x = row(X, v);
+            Vector3 target = laplacian_target(v);
+            if (x.dot(target) < 0.5) {  // keep the chord well-conditioned: at most 60° along the geodesic
+                const Vector3 d = target - x.dot(target) * x;
+                if (!(d.norm() > 1e-12)) continue;
+                target = unit(0.5 * x + (std::sqrt(3.0) / 2) * unit(d));
             }
             const int before = bad_faces(v, x);
             const int limit = std::max(before - 1, 0);
             double t = 1.0;
             for (int attempt = 0; attempt < 5; ++attempt, t *= 0.5) {
-                const P3 p = normalized(x + t * (target - x));
+                const Vector3 p = unit(x + t * (target - x));
                 if (bad_faces(v, p, limit) <= limit) {
-                    put(X, v, p);
+                    X.row(v) = p.transpose();
                     ++moved;
                     break;
                 }
@@ -258,7 +209,7 @@ SphericalCheck check(const RowMatrixX3d& S, const std::vector<Tri>& tri, const s
     for (std::size_t f = 0; f < tri.size(); ++f) {
         if (alive && !(*alive)[f]) continue;
         const Vector3 a = row(S, tri[f][0]), b = row(S, tri[f][1]), d = row(S, tri[f][2]);
-        if (!positive(a, b, d)) ++c.inverted_triangles;
+        if (!positively_oriented(a, b, d)) ++c.inverted_triangles;
         c.min_orientation = std::min(c.min_orientation, a.dot(b.cross(d)));
         c.total_area += spherical_area(a, b, d);
     }
@@ -276,11 +227,11 @@ bool valid(const SphericalCheck& c) {
 }
 
 /// Mirror the sphere (x -> -x) when most triangles are negative: an inward-oriented input.
-void orient_positive(RowMatrixX3d& X, const std::vector<Tri>& tri, const std::vector<char>* alive) {
+void orient_positively_oriented(RowMatrixX3d& X, const std::vector<Tri>& tri, const std::vector<char>* alive) {
     int pos = 0, neg = 0;
     for (std::size_t f = 0; f < tri.size(); ++f) {
         if (alive && !(*alive)[f]) continue;
-        (positive(row(X, tri[f][0]), row(X, tri[f][1]), row(X, tri[f][2])) ? pos : neg)++;
+        (positively_oriented(row(X, tri[f][0]), row(X, tri[f][1]), row(X, tri[f][2])) ? pos : neg)++;
     }
     if (neg > pos) X.col(0) = -X.col(0);
 }
@@ -424,77 +375,24 @@ void check_closed_genus0(const RowMatrixX3d& V, const RowMatrixX3i& T) {
         if (!used[static_cast<std::size_t>(i)])
             throw Unsupported("vertex " + std::to_string(i) +
                               " belongs to no triangle; remove unreferenced vertices before the spherical method");
-    // directed edges a->b grouped by a (counting sort): each exactly once, each with its twin
-    // (closed, edge-manifold, oriented)
-    std::vector<int> first(static_cast<std::size_t>(n) + 1, 0), to(static_cast<std::size_t>(3 * m)),
-        corner_of(static_cast<std::size_t>(3 * m));
-    for (int f = 0; f < m; ++f)
-        for (int k = 0; k < 3; ++k) ++first[static_cast<std::size_t>(T(f, k)) + 1];
-    for (int i = 0; i < n; ++i) first[static_cast<std::size_t>(i) + 1] += first[static_cast<std::size_t>(i)];
-    {
-        std::vector<int> cursor(first.begin(), first.end() - 1);
-        for (int f = 0; f < m; ++f)
-            for (int k = 0; k < 3; ++k) {
-                const int slot = cursor[static_cast<std::size_t>(T(f, k))]++;
-                to[static_cast<std::size_t>(slot)] = T(f, (k + 1) % 3);
-                corner_of[static_cast<std::size_t>(slot)] = 3 * f + k;  // directed edge a->b -> 3 f + (corner of a)
-            }
-    }
-    const auto corner = [&](int a, int b) {  // the corner of a whose edge runs a->b, or -1
-        for (int i = first[static_cast<std::size_t>(a)]; i < first[static_cast<std::size_t>(a) + 1]; ++i)
-            if (to[static_cast<std::size_t>(i)] == b) return corner_of[static_cast<std::size_t>(i)];
-        return -1;
-    };
-    for (int a = 0; a < n; ++a)
-        for (int i = first[static_cast<std::size_t>(a)]; i < first[static_cast<std::size_t>(a) + 1]; ++i)
-            for (int j = first[static_cast<std::size_t>(a)]; j < i; ++j)
-                if (to[static_cast<std::size_t>(i)] == to[static_cast<std::size_t>(j)])
-                    throw Unsupported("edge (" + std::to_string(a) + ", " + std::to_string(to[static_cast<std::size_t>(i)]) +
-                                      ") is used twice in the same direction: the mesh is non-manifold or not "
-                                      "consistently oriented; the spherical method needs a closed manifold genus-0 mesh");
-    int boundary = 0;
-    for (int a = 0; a < n; ++a)
-        for (int i = first[static_cast<std::size_t>(a)]; i < first[static_cast<std::size_t>(a) + 1]; ++i)
-            if (corner(to[static_cast<std::size_t>(i)], a) < 0) ++boundary;
-    if (boundary > 0)
-        throw Unsupported("the mesh is not closed: " + std::to_string(boundary) +
-                          " boundary edges; fill its holes before the spherical method");
-    // vertex-manifold: the corners around each vertex form one cycle
-    std::vector<char> seen(static_cast<std::size_t>(3 * m), 0);
-    std::vector<int> fans(static_cast<std::size_t>(n), 0);
-    for (int c0 = 0; c0 < 3 * m; ++c0) {
-        if (seen[static_cast<std::size_t>(c0)]) continue;
-        const int v = T(c0 / 3, c0 % 3);
-        ++fans[static_cast<std::size_t>(v)];
-        for (int c = c0; !seen[static_cast<std::size_t>(c)];) {
-            seen[static_cast<std::size_t>(c)] = 1;
-            const int f = c / 3, k = c % 3;
-            const int b = T(f, (k + 1) % 3);
-            const int g = corner(b, v) / 3;  // face across edge v-b holds b->v
-            int kv = 0;
-            while (T(g, kv) != v) ++kv;
-            c = 3 * g + kv;
-        }
-    }
-    for (int i = 0; i < n; ++i)
-        if (fans[static_cast<std::size_t>(i)] != 1)
-            throw Unsupported("vertex " + std::to_string(i) + " is non-manifold (" +
-                              std::to_string(fans[static_cast<std::size_t>(i)]) +
+    const ManifoldDefect defect = find_manifold_defect(T, n, true);
+    const std::string edge = "edge (" + std::to_string(defect.a) + ", " + std::to_string(defect.b) + ")";
+    switch (defect.kind) {
+        case ManifoldDefect::Kind::NonManifoldEdge:
+            throw Unsupported(edge + " is shared by " + std::to_string(defect.uses) +
+                              " triangles: the mesh is non-manifold; the spherical method needs a closed manifold genus-0 mesh");
+        case ManifoldDefect::Kind::Misoriented:
+            throw Unsupported(edge + " is used twice in the same direction: the mesh is not consistently oriented; the "
+                              "spherical method needs a closed manifold genus-0 mesh");
+        case ManifoldDefect::Kind::Boundary:
+            throw Unsupported("the mesh is not closed: " + std::to_string(defect.count) +
+                              " boundary edges; fill its holes before the spherical method");
+        case ManifoldDefect::Kind::NonManifoldVertex:
+            throw Unsupported("vertex " + std::to_string(defect.a) + " is non-manifold (" + std::to_string(defect.uses) +
                               " separate fans of triangles); the spherical method needs a closed manifold genus-0 mesh");
-    // connected
-    std::vector<int> parent(static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = i;
-    const auto find = [&](int x) {
-        while (parent[static_cast<std::size_t>(x)] != x)
-            x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
-        return x;
-    };
-    int components = n;
-    for (int f = 0; f < m; ++f)
-        for (int k = 0; k < 2; ++k) {
-            const int a = find(T(f, k)), b = find(T(f, k + 1));
-            if (a != b) parent[static_cast<std::size_t>(a)] = b, --components;
-        }
+        case ManifoldDefect::Kind::None: break;
+    }
+    const int components = connected_pieces(T, n);
     if (components != 1)
         throw Unsupported("the mesh has " + std::to_string(components) +
                           " connected pieces; parameterize each closed genus-0 piece separately");
@@ -540,7 +438,7 @@ SphericalEmbedding spherical_parameterization(const RowMatrixX3d& V, const RowMa
                                               : Vector3(V.colwise().mean().transpose());
         if ((options.centre || std::abs(winding_number(V, T, centre)) >= 0.5) &&
             paper_embedding(V, input, centre, options.relaxation_sweeps, X)) {
-            orient_positive(X, input, nullptr);
+            orient_positively_oriented(X, input, nullptr);
             const bool ok = valid(check(X, input, nullptr));
             out.timings.paper_ms = ms_since(t0);
             if (ok) {
@@ -696,7 +594,7 @@ SphericalEmbedding spherical_parameterization(const RowMatrixX3d& V, const RowMa
                 const std::array<Vector3, 4> p = {Vector3(1, 1, 1).normalized(), Vector3(1, -1, -1).normalized(),
                                                   Vector3(-1, 1, -1).normalized(), Vector3(-1, -1, 1).normalized()};
                 for (int k = 0; k < 4; ++k) sm.X.row(alive_list[static_cast<std::size_t>(k)]) = p[static_cast<std::size_t>(k)].transpose();
-                orient_positive(sm.X, sm.tri, &sm.alive);
+                orient_positively_oriented(sm.X, sm.tri, &sm.alive);
             } else {
                 tutte_embedding(sm, alive_list, n);  // simplification stalled: best effort, reported below
             }
@@ -737,7 +635,7 @@ SphericalEmbedding spherical_parameterization(const RowMatrixX3d& V, const RowMa
             ++alive_vertices;
             const Vector3 xw = row(sm.X, w);
             sm.X.row(u) = xw.transpose();  // so that laplacian_target sees only the one-ring
-            const Vector3 mean = sm.laplacian_target_vec(u);
+            const Vector3 mean = sm.laplacian_target(u);
             bool placed = false;
             if (sm.bad_faces(u, mean) == 0) {
                 sm.X.row(u) = mean.transpose();

@@ -6,6 +6,7 @@ include(GoogleTest)
 add_executable(shapeblend_tests
   test_shape.cpp
   test_geometry.cpp
+  test_mesh_topology.cpp
   test_spatial.cpp
   test_components.cpp
   test_normalization.cpp

@@ -44,8 +44,7 @@ struct Prepared {
     HierarchyInput input() const {
         std::vector<int> all(parts.size());
         std::iota(all.begin(), all.end(), 0);
-        return {&samples, &frames, &areas, &adjacency, diagonal,
-                dominant_symmetry({&frames, &samples, all, diagonal})};
+        return {samples, frames, areas, adjacency, diagonal, dominant_symmetry({frames, samples, all, diagonal})};
     }
     Hierarchy build(const HierarchyOptions& options = {}) const { return build_hierarchy(input(), {}, options); }
 };
@@ -147,7 +146,7 @@ TEST(Hierarchy, IsDeterministicAndValidatesItsInput) {
     for (std::size_t k = 0; k < a.levels.size(); ++k)
         for (std::size_t j = 0; j < a.levels[k].size(); ++j) EXPECT_EQ(a.levels[k][j].parts, b.levels[k][j].parts);
     HierarchyInput bad = table.input();
-    bad.areas = nullptr;
+    bad.areas = {};  // no areas for the parts
     EXPECT_THROW(build_hierarchy(bad), InvalidInput);
     EXPECT_THROW(table.build({.size_exception = 0.0}), InvalidInput);
 }

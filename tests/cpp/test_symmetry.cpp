@@ -93,7 +93,7 @@ struct PartSet {
         samples.push_back({std::move(points), {}});
     }
     SymmetryInput input() const { return input(all()); }
-    SymmetryInput input(std::vector<int> parts) const { return {&frames, &samples, std::move(parts), diagonal}; }
+    SymmetryInput input(std::vector<int> parts) const { return {frames, samples, std::move(parts), diagonal}; }
     std::vector<int> all() const { return test::all_ids(static_cast<Eigen::Index>(samples.size())); }
 };
 
@@ -388,7 +388,7 @@ TEST(SymmetryDominant, PlanesOfTheSharedDataAreMirrorSymmetric) {
         std::vector<EigenTransform> frames;
         for (const PartSamples& s : samples) frames.push_back(eigen_transform(s.points));
         const Vector3 lo = shape.vertices.colwise().minCoeff(), hi = shape.vertices.colwise().maxCoeff();
-        const SymmetryInput input{&frames, &samples, test::all_ids(static_cast<Eigen::Index>(samples.size())),
+        const SymmetryInput input{frames, samples, test::all_ids(static_cast<Eigen::Index>(samples.size())),
                                   (hi - lo).norm()};
         const Symmetry s = dominant_symmetry(input);
         ASSERT_EQ(s.kind, SymmetryKind::Reflection) << file.stem() << ": support " << detect_reflection(input).support;
@@ -486,7 +486,7 @@ TEST(SymmetryBadInput, EmptyAndSinglePartSubsetsHaveNoSymmetry) {
 TEST(SymmetryBadInput, MalformedInputThrowsInvalidInput) {
     PartSet set = mirrored_pair();
     SymmetryInput bad = set.input();
-    bad.frames = nullptr;
+    bad.frames = {};  // no frames for the parts
     EXPECT_THROW(dominant_symmetry(bad), InvalidInput);
     EXPECT_THROW(dominant_symmetry(set.input({0, 2})), InvalidInput);   // no part 2
     EXPECT_THROW(dominant_symmetry(set.input({0, -1})), InvalidInput);  // negative id
