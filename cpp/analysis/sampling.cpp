@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 
 #include "core/errors.h"
 #include "core/geometry.h"
+#include "core/random.h"
 #include "core/spatial.h"
 
 namespace shapeblend {
@@ -78,14 +78,14 @@ PartSamples blue_noise_samples(const RowMatrixX3d& V, const RowMatrixX3i& T, con
     // 1. Area-weighted random oversampling (5 candidates per sample, Yuksel 2015 §4).
     const int candidate_count = 5 * count;
     std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    const auto uniform = [&rng] { return uniform_real(rng); };  // the same on every standard library
     RowMatrixX3d candidates(candidate_count, 3);
     std::vector<int> candidate_triangles(static_cast<std::size_t>(candidate_count));
     for (int i = 0; i < candidate_count; ++i) {
-        const auto it = std::lower_bound(cumulative.begin(), cumulative.end(), uniform(rng) * area);
+        const auto it = std::lower_bound(cumulative.begin(), cumulative.end(), uniform() * area);
         const int t = part.triangles[static_cast<std::size_t>(std::min<std::ptrdiff_t>(
             it - cumulative.begin(), static_cast<std::ptrdiff_t>(cumulative.size()) - 1))];
-        double u = uniform(rng), v = uniform(rng);
+        double u = uniform(), v = uniform();
         if (u + v > 1.0) u = 1.0 - u, v = 1.0 - v;
         const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
         candidates.row(i) = a + u * (b - a) + v * (c - a);

@@ -4,12 +4,12 @@
 #include <array>
 #include <cmath>
 #include <memory>
-#include <random>
 #include <string>
 #include <tuple>
 #include <utility>
 
 #include "core/errors.h"
+#include "core/random.h"
 #include "core/spatial.h"
 
 namespace shapeblend {
@@ -298,17 +298,11 @@ Vector3 canonical_sign(const Vector3& v) {
     return v(k) < 0.0 ? Vector3(-v) : v;
 }
 
-/// splitmix64: independent streams per kind from one user seed.
-std::uint64_t mix(std::uint64_t x) {
-    x += 0x9E3779B97F4A7C15ull;
-    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-    return x ^ (x >> 31);
+/// Independent streams per kind from one user seed: the first splitmix64 output of seed ^ kind.
+std::uint64_t stream_seed(std::uint64_t seed, unsigned kind) {
+    std::uint64_t state = seed ^ kind;
+    return splitmix64(state);
 }
-
-/// Uniform in [0, n) (modulo; the bias is irrelevant here, and unlike std::uniform_int_distribution
-/// the sequence is the same with every standard library).
-int draw(std::mt19937_64& rng, std::size_t n) { return static_cast<int>(rng() % n); }
 
 /// Candidate sources: pairs / triples of distinct, similar parts with samples ("two random parts",
 /// restricted to parts that could map onto each other: a symmetry maps a part onto a similar one,
@@ -340,7 +334,7 @@ public:
             return;
         }
         for (int t = 0; t < trials; ++t) {
-            const int j = matched_[static_cast<std::size_t>(draw(rng_, matched_.size()))];
+            const int j = matched_[static_cast<std::size_t>(uniform_index(rng_, matched_.size()))];
             const int k = pick(j, -1);
             if (k >= 0) f(j, k);
         }
@@ -364,7 +358,7 @@ public:
             }
         }
         for (int t = 0; t < trials; ++t) {
-            const int j = matched_[static_cast<std::size_t>(draw(rng_, matched_.size()))];
+            const int j = matched_[static_cast<std::size_t>(uniform_index(rng_, matched_.size()))];
             const int k = pick(j, -1);
             const int l = k >= 0 ? pick(j, k) : -1;
             if (l >= 0) f(j, k, l);
@@ -378,7 +372,7 @@ private:
         int chosen = -1, seen = 0;
         for (const int l : ctx_.eligible()) {
             if (l == j || l == k || !ctx_.similar(j, l) || (k >= 0 && !ctx_.similar(k, l))) continue;
-            if (draw(rng_, static_cast<std::size_t>(++seen)) == 0) chosen = l;
+            if (uniform_index(rng_, static_cast<std::size_t>(++seen)) == 0) chosen = l;
         }
         return chosen;
     }
@@ -425,7 +419,7 @@ private:
 Symmetry reflection(Context& ctx) {
     if (ctx.size() < 2) return none_for(ctx);
     Best best(ctx);
-    CandidateSource source(ctx, mix(ctx.options().seed ^ 1u));
+    CandidateSource source(ctx, stream_seed(ctx.options().seed, 1u));
     source.pairs([&](int j, int k) {
         const Vector3 d = ctx.centre(k) - ctx.centre(j);
         if (!(d.norm() > ctx.position_tolerance()) || !(d.norm() > 0.0)) return;  // coincident centres
@@ -442,7 +436,7 @@ Symmetry reflection(Context& ctx) {
 Symmetry translation(Context& ctx) {
     if (ctx.size() < 2) return none_for(ctx);
     Best best(ctx);
-    CandidateSource source(ctx, mix(ctx.options().seed ^ 2u));
+    CandidateSource source(ctx, stream_seed(ctx.options().seed, 2u));
     source.pairs([&](int j, int k) {
         const Vector3 d = ctx.centre(k) - ctx.centre(j);
         // An offset within the position tolerance would let every part be its own partner.
@@ -459,7 +453,7 @@ Symmetry translation(Context& ctx) {
 Symmetry rotation(Context& ctx) {
     if (ctx.size() < 3) return none_for(ctx);
     Best best(ctx);
-    CandidateSource source(ctx, mix(ctx.options().seed ^ 3u));
+    CandidateSource source(ctx, stream_seed(ctx.options().seed, 3u));
     source.triples([&](int j, int k, int l) {
         const Vector3 cj = ctx.centre(j), ck = ctx.centre(k), cl = ctx.centre(l);
         const Vector3 a = ck - cj, b = cl - cj, n = a.cross(b);

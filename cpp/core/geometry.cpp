@@ -1,8 +1,10 @@
 #include "core/geometry.h"
 
+#include "core/random.h"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <random>
+#include <limits>
 #include <vector>
 
 namespace shapeblend {
@@ -45,9 +47,27 @@ SurfaceMoments surface_moments(const RowMatrixX3d& V, const RowMatrixX3i& T, std
     return m;
 }
 
+namespace {
+
+/// The closed-form eigenvectors are kept while they reproduce the covariance to this (relative to
+/// its largest entry); Eigen's computeDirect loses about 1e-16 / (relative gap of two variances),
+/// i.e. more than this for gaps below ~1e-4 (measured on 10⁵ random covariances: 1.6e-13 at most
+/// for unrelated variances, 2e-12 for a gap of 1e-4, 2e-10 for 1e-6).
+constexpr double kDirectAccuracy = 1e-12;
+
+}  // namespace
+
 PrincipalAxes principal_axes(const Matrix3& covariance) {
+    // Eigen's closed form first (fast, and where variances tie exactly its basis is deterministic);
+    // where it loses accuracy, near repeated variances (1, 1 + 1e-8, 3: ‖A Λ Aᵀ − C‖ ≈ 7e-9), the
+    // iterative solver (Householder tridiagonalization and QR iterations), accurate to rounding.
     Eigen::SelfAdjointEigenSolver<Matrix3> solver;
     solver.computeDirect(covariance);  // eigenvalues ascending
+    const double scale = std::max(covariance.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+    const Matrix3& E = solver.eigenvectors();
+    const double error = std::max((covariance * E - E * solver.eigenvalues().asDiagonal()).norm(),
+                                  (E.transpose() * E - Matrix3::Identity()).norm() * scale);
+    if (!(error <= kDirectAccuracy * scale)) solver.compute(covariance);
     PrincipalAxes result;
     for (int i = 0; i < 3; ++i) {
         result.axes.col(i) = solver.eigenvectors().col(2 - i);
@@ -64,7 +84,7 @@ RowMatrixX3d sample_surface(const RowMatrixX3d& V, const RowMatrixX3i& T, std::s
     double total = 0.0;
     for (const int t : subset) cumulative.push_back(total += triangle_area(V, T, t));
     std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    const auto uniform = [&rng] { return uniform_real(rng); };  // the same on every standard library
     if (!(total > 0.0) || count <= 0) {  // degenerate: the corners themselves
         RowMatrixX3d corners(static_cast<Eigen::Index>(subset.size()) * 3, 3);
         Eigen::Index r = 0;
@@ -73,13 +93,13 @@ RowMatrixX3d sample_surface(const RowMatrixX3d& V, const RowMatrixX3i& T, std::s
         return corners;
     }
     RowMatrixX3d samples(count, 3);
-    const double step = total / count, offset = uniform(rng) * step;
+    const double step = total / count, offset = uniform() * step;
     std::size_t i = 0;
     for (int s = 0; s < count; ++s) {
         const double target = offset + step * s;
         while (i + 1 < cumulative.size() && cumulative[i] < target) ++i;
         const int t = subset[i];
-        double u = uniform(rng), v = uniform(rng);
+        double u = uniform(), v = uniform();
         if (u + v > 1.0) u = 1.0 - u, v = 1.0 - v;
         const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
         samples.row(s) = a + u * (b - a) + v * (c - a);

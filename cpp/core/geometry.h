@@ -31,8 +31,13 @@ struct SurfaceMoments {
 SurfaceMoments surface_moments(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles,
                                std::span<const int> subset);
 
-/// Principal axes of a covariance (PCA, seed 000 §5.1.1): axes.col(i) is the i-th principal
-/// component, variances descending; a right-handed frame (det = +1).
+/// Principal axes of a covariance (PCA, seed 000 §5.1.1, Jain et al. 2012 §3.1): axes.col(i) is
+/// the i-th principal component, variances descending (negative round-off clamped to 0); a
+/// right-handed frame (det = +1: the third axis is the cross product of the first two). Eigen's
+/// closed-form solver (computeDirect) where its axes reproduce the covariance to 1e-12 of its largest
+/// entry, else, near repeated variances where the closed form loses accuracy, the iterative solver
+/// (compute): accurate to rounding either way.
+/// The one PCA of the engine: eigen_transform, frame_from_moments, shape frames and part normalization.
 struct PrincipalAxes {
     Matrix3 axes = Matrix3::Identity();
     Vector3 variances = Vector3::Zero();

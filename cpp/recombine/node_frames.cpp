@@ -1,11 +1,11 @@
 #include "recombine/node_frames.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
 
 #include "core/errors.h"
+#include "core/geometry.h"
 
 namespace shapeblend {
 
@@ -27,14 +27,7 @@ EigenTransform frame_from_moments(const PointMoments& moments, const Vector3& or
     t.centre = origin + mean;
     Matrix3 covariance = moments.outer / moments.count - mean * mean.transpose();
     covariance = 0.5 * (covariance + covariance.transpose());
-    Eigen::SelfAdjointEigenSolver<Matrix3> solver;
-    solver.computeDirect(covariance);  // ascending
-    std::array<Vector3, 3> direction;
-    std::array<double, 3> extent{};
-    for (int i = 0; i < 3; ++i) {
-        direction[static_cast<std::size_t>(i)] = solver.eigenvectors().col(2 - i);
-        extent[static_cast<std::size_t>(i)] = std::sqrt(std::max(0.0, solver.eigenvalues()(2 - i)));
-    }
+    const PrincipalAxes pca = principal_axes(covariance);
     if (axes == FrameAxes::World) {
         // Greedy assignment on |R_ij|: the largest entry fixes one (axis, world axis) pair, then the
         // largest among the remaining rows and columns, and so on.
@@ -46,27 +39,35 @@ EigenTransform frame_from_moments(const PointMoments& moments, const Vector3& or
             for (int i = 0; i < 3; ++i)
                 for (int j = 0; j < 3; ++j)
                     if (!row_used[static_cast<std::size_t>(i)] && !col_used[static_cast<std::size_t>(j)] &&
-                        std::abs(direction[static_cast<std::size_t>(i)](j)) > best)
-                        best = std::abs(direction[static_cast<std::size_t>(i)](j)), bi = i, bj = j;
+                        std::abs(pca.axes(j, i)) > best)
+                        best = std::abs(pca.axes(j, i)), bi = i, bj = j;
             row_used[static_cast<std::size_t>(bi)] = col_used[static_cast<std::size_t>(bj)] = true;
             world_of[static_cast<std::size_t>(bi)] = bj;
         }
         for (int i = 0; i < 3; ++i) {
             const int j = world_of[static_cast<std::size_t>(i)];
-            Vector3 d = direction[static_cast<std::size_t>(i)];
+            Vector3 d = pca.axes.col(i);
             if (d(j) < 0.0) d = -d;
             t.rotation.row(j) = d.transpose();
-            t.singular_values(j) = extent[static_cast<std::size_t>(i)];
+            t.singular_values(j) = std::sqrt(pca.variances(i));
+        }
+        // Right-handed: should the signs give a reflection, the row least aligned with its world axis
+        // (whose sign says least) turns round.
+        if (t.rotation.determinant() < 0.0) {
+            Eigen::Index weakest = 0;
+            t.rotation.diagonal().minCoeff(&weakest);
+            t.rotation.row(weakest) *= -1.0;
         }
     } else {
-        for (int i = 0; i < 3; ++i) {
-            Vector3 d = direction[static_cast<std::size_t>(i)];
+        for (int i = 0; i < 2; ++i) {
+            Vector3 d = pca.axes.col(i);
             Eigen::Index largest = 0;
             d.cwiseAbs().maxCoeff(&largest);
             if (d(largest) < 0.0) d = -d;
             t.rotation.row(i) = d.transpose();
-            t.singular_values(i) = extent[static_cast<std::size_t>(i)];
         }
+        t.rotation.row(2) = t.rotation.row(0).cross(t.rotation.row(1));  // right-handed
+        t.singular_values = pca.variances.cwiseSqrt();
     }
     const double floor = std::max(1e-12, EigenTransform::kSingularValueFloor * t.singular_values.maxCoeff());
     t.singular_values = t.singular_values.cwiseMax(floor);

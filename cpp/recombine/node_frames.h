@@ -35,15 +35,17 @@ enum class FrameAxes {
     /// Each principal axis is assigned to the world axis it is most aligned with (rows x, y, z of
     /// the rotation follow world x, y, z) and signed to point along it. Relies on the paper's
     /// prerequisite of consistently aligned inputs (§3.1: "a consistent upright orientation"), and
-    /// keeps the comparison stable when two extents are nearly equal. Default.
+    /// keeps the comparison stable when two extents are nearly equal. Should the signs make a
+    /// reflection, the row least aligned with its world axis is turned round. Default.
     World,
-    /// Descending extent (as in the analysis's EigenTransform), each axis signed so that its
-    /// largest-magnitude world coordinate is positive.
+    /// Descending extent (as in the analysis's EigenTransform), the first two axes signed so that
+    /// their largest-magnitude world coordinate is positive, the third their cross product.
     Extent,
 };
 
 /// T = S R (p − c) of the points whose moments about `origin` are `moments` (count ≥ 1): c their
-/// mean, R the principal directions as rows (ordered and signed by `axes`), s the standard
+/// mean, R the principal directions as rows (principal_axes; ordered and signed by `axes`, always
+/// right-handed, det R = +1), s the standard
 /// deviations along them, floored like eigen_transform (EigenTransform::kSingularValueFloor).
 EigenTransform frame_from_moments(const PointMoments& moments, const Vector3& origin, FrameAxes axes = FrameAxes::World);
 

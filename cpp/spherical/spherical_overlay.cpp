@@ -10,6 +10,7 @@
 
 #include "core/errors.h"
 #include "core/mesh_topology.h"
+#include "core/random.h"
 #include "core/sphere_predicates.h"
 
 namespace shapeblend {
@@ -422,13 +423,6 @@ void overlay_once(const Mesh& A, const Mesh& B, SphericalOverlay& out) {
     out.overlay_edges = SA + SB;
 }
 
-std::uint64_t splitmix(std::uint64_t& s) {
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
 }  // namespace
 
 Vector3 location_point(const OverlayLocation& at, const RowMatrixX3i& T, const RowMatrixX3d& X) {
@@ -487,7 +481,7 @@ SphericalOverlay spherical_overlay(const RowMatrixX3d& Va, const RowMatrixX3i& T
         Vector3 axis;
         do {
             for (int k = 0; k < 3; ++k)
-                axis[k] = static_cast<double>(splitmix(state) >> 11) * 0x1.0p-53 * 2.0 - 1.0;
+                axis[k] = unit_real(splitmix64(state)) * 2.0 - 1.0;
         } while (axis.norm() < 0.1 || axis.norm() > 1.0);
         out.rotation = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
         out.rotated = true;

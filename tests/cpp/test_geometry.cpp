@@ -166,6 +166,19 @@ TEST(PrincipalAxes, RandomCovariancesAreDiagonalizedRightHanded) {
     }
 }
 
+TEST(PrincipalAxes, NearlyRepeatedVariancesAreResolvedToRounding) {
+    // Variances 1, 1 + 1e-8 and 3 about turned axes: Eigen's closed-form 3×3 solver (computeDirect)
+    // reconstructs this covariance only to ≈ 7e-9 and its axes are orthogonal only to ≈ 7e-9; the
+    // iterative solver to rounding. Frames are compared exactly where extents nearly coincide.
+    const Matrix3 Q = Eigen::AngleAxisd(0.7, Vector3(1, 2, 3).normalized()).toRotationMatrix();
+    const Matrix3 C = Q * Vector3(1.0, 1.0 + 1e-8, 3.0).asDiagonal() * Q.transpose();
+    const PrincipalAxes pa = principal_axes(C);
+    EXPECT_LT((pa.axes * pa.variances.asDiagonal() * pa.axes.transpose() - C).norm(), 1e-13);
+    EXPECT_LT((pa.axes.transpose() * pa.axes - Matrix3::Identity()).norm(), 1e-13);
+    EXPECT_NEAR(std::abs(pa.axes.col(0).dot(Q.col(2))), 1.0, 1e-14);  // the distinct axis
+    EXPECT_NEAR(pa.axes.determinant(), 1.0, 1e-13);
+}
+
 TEST(PrincipalAxes, DiagonalCovarianceGivesSortedCoordinateAxes) {
     const PrincipalAxes pa = principal_axes(Vector3(1.0, 9.0, 4.0).asDiagonal());
     EXPECT_NEAR((pa.variances - Vector3(9, 4, 1)).norm(), 0.0, 1e-12);
@@ -224,6 +237,25 @@ TEST(SampleSurface, DeterministicPerSeed) {
     const RowMatrixX3d c = sample_surface(box.vertices, t.triangles, ids, 300, 43);
     EXPECT_EQ(a, b);
     EXPECT_GT((a - c).norm(), 1e-3);
+}
+
+TEST(SampleSurface, UniformRealsComeFromTheRawEngineOutputOnEveryStandardLibrary) {
+    // One sample on one triangle: the offset, then u and v, each (x >> 11) · 2⁻⁵³ of a draw of
+    // std::mt19937_64 (whose output the standard fixes), so the point is the same with every standard
+    // library (std::uniform_real_distribution is not: libstdc++ and libc++ round differently).
+    RowMatrixX3d V(3, 3);
+    V << 0, 0, 0, 2, 0, 0, 0, 3, 0;
+    RowMatrixX3i T(1, 3);
+    T << 0, 1, 2;
+    for (const std::uint64_t seed : {0ull, 7ull, 123456789ull}) {
+        std::mt19937_64 engine(seed);
+        engine();  // the systematic offset
+        double u = static_cast<double>(engine() >> 11) * 0x1.0p-53, v = static_cast<double>(engine() >> 11) * 0x1.0p-53;
+        if (u + v > 1.0) u = 1.0 - u, v = 1.0 - v;
+        const Vector3 expected = u * Vector3(2, 0, 0) + v * Vector3(0, 3, 0);
+        const RowMatrixX3d S = sample_surface(V, T, std::vector<int>{0}, 1, seed);
+        EXPECT_EQ(Vector3(S.row(0).transpose()), expected) << "seed " << seed;  // bit for bit
+    }
 }
 
 TEST(SampleSurface, SamplesLieOnTheBoxSurface) {

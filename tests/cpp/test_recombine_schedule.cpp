@@ -147,5 +147,37 @@ TEST(RecombineFrames, MomentFramesAgreeWithTheAnalysisAndFollowTheWorldAxes) {
     EXPECT_THROW(frame_from_moments(PointMoments{}, origin), InvalidInput);
 }
 
+TEST(RecombineFrames, MomentFramesAreRightHandedAndAccurateForNearlyEqualExtents) {
+    // Six points ±sqrt(3 λ) q for variances λ along axes q turned about (1, 2, 3).
+    const auto cloud = [](double angle, const Vector3& variance) {
+        const Matrix3 Q = Eigen::AngleAxisd(angle, Vector3(1, 2, 3).normalized()).toRotationMatrix();
+        RowMatrixX3d P(6, 3);
+        for (int i = 0; i < 3; ++i) {
+            P.row(2 * i) = (std::sqrt(3.0 * variance(i)) * Q.col(i)).transpose();
+            P.row(2 * i + 1) = -P.row(2 * i);
+        }
+        return std::pair{P, Matrix3(Q * variance.asDiagonal() * Q.transpose())};
+    };
+    // Each extent axis signed by its largest coordinate makes a reflection for every one of these turns
+    // (measured: 1000 of 1000 angles in [0, 1)): the third axis must complete a right-handed frame.
+    for (const double angle : {0.05, 0.3, 0.7}) {
+        const auto [P, C] = cloud(angle, Vector3(1, 2, 3));
+        for (const FrameAxes axes : {FrameAxes::World, FrameAxes::Extent}) {
+            const EigenTransform f = frame_from_moments(point_moments(P, Vector3::Zero()), Vector3::Zero(), axes);
+            EXPECT_NEAR(f.rotation.determinant(), 1.0, 1e-12) << "angle " << angle;
+            const Matrix3 back = f.rotation.transpose() * f.singular_values.cwiseAbs2().asDiagonal() * f.rotation;
+            EXPECT_LT((back - C).norm(), 1e-12) << "angle " << angle;
+        }
+    }
+    // Variances 1, 1 + 1e-8, 3: the closed-form 3×3 solver gives axes orthogonal only to ≈ 7e-9.
+    const auto [P, C] = cloud(0.7, Vector3(1.0, 1.0 + 1e-8, 3.0));
+    for (const FrameAxes axes : {FrameAxes::World, FrameAxes::Extent}) {
+        const EigenTransform f = frame_from_moments(point_moments(P, Vector3::Zero()), Vector3::Zero(), axes);
+        EXPECT_LT((f.rotation * f.rotation.transpose() - Matrix3::Identity()).norm(), 1e-13);
+        const Matrix3 back = f.rotation.transpose() * f.singular_values.cwiseAbs2().asDiagonal() * f.rotation;
+        EXPECT_LT((back - C).norm(), 1e-13);
+    }
+}
+
 }  // namespace
 }  // namespace shapeblend

@@ -1,7 +1,9 @@
 // Blue-noise part sampling (Jain et al. 2012 §3.1) and eigen-transformations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include "analysis/eigen_transform.h"
 #include "analysis/sampling.h"
@@ -93,6 +95,58 @@ TEST(SampleParts, APartOfNoAreaYieldsItsCorners) {
     ASSERT_EQ(s[1].points.rows(), 3);
     EXPECT_EQ(s[1].spacing, 0.0);
     EXPECT_EQ(Vector3(s[1].points.row(2)), Vector3(7, 5, 5));
+}
+
+TEST(BlueNoise, CandidatesComeFromTheRawEngineOutputOnEveryStandardLibrary) {
+    // The samples are a subset of the area-weighted candidates: per candidate a triangle at
+    // (x >> 11) · 2⁻⁵³ of the area, then barycentric u and v the same way, from std::mt19937_64 (whose
+    // output the standard fixes), so the samples are the same with every standard library.
+    const Sampled box(test::make_box({0, 0, 0}, {2, 1, 1}));
+    const RowMatrixX3d& V = box.shape.vertices;
+    const RowMatrixX3i& T = box.triangulation.triangles;
+    const Part& part = box.parts[0];
+    constexpr int kCount = 40;
+    std::vector<double> cumulative;
+    double area = 0.0;
+    for (const int t : part.triangles) {
+        const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
+        cumulative.push_back(area += 0.5 * (b - a).cross(c - a).norm());
+    }
+    std::mt19937_64 engine(11);
+    const auto uniform = [&] { return static_cast<double>(engine() >> 11) * 0x1.0p-53; };
+    std::vector<Vector3> candidates;
+    for (int i = 0; i < 5 * kCount; ++i) {
+        const auto at = std::lower_bound(cumulative.begin(), cumulative.end(), uniform() * area) - cumulative.begin();
+        const int t = part.triangles[static_cast<std::size_t>(std::min<std::ptrdiff_t>(at, std::ssize(cumulative) - 1))];
+        double u = uniform(), v = uniform();
+        if (u + v > 1.0) u = 1.0 - u, v = 1.0 - v;
+        const Vector3 a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
+        candidates.push_back(a + u * (b - a) + v * (c - a));
+    }
+    const PartSamples s = blue_noise_samples(V, T, part, kCount, 11);
+    ASSERT_EQ(s.points.rows(), kCount);
+    for (Eigen::Index i = 0; i < s.points.rows(); ++i)
+        EXPECT_NE(std::find(candidates.begin(), candidates.end(), Vector3(s.points.row(i).transpose())), candidates.end())
+            << "sample " << i << " is none of the candidates (bit for bit)";
+}
+
+TEST(EigenTransform, NearlyRepeatedExtentsAreResolvedToRounding) {
+    // Six points ±sqrt(3 λ) q about the centre for variances λ = 1, 1 + 1e-8, 3 along turned axes q:
+    // the transform's rows and singular values give back their covariance to rounding (Eigen's
+    // closed-form 3×3 solver only to ≈ 7e-9).
+    const Matrix3 Q = Eigen::AngleAxisd(0.7, Vector3(1, 2, 3).normalized()).toRotationMatrix();
+    const Vector3 variance(1.0, 1.0 + 1e-8, 3.0);
+    RowMatrixX3d P(6, 3);
+    for (int i = 0; i < 3; ++i) {
+        P.row(2 * i) = (std::sqrt(3.0 * variance(i)) * Q.col(i)).transpose();
+        P.row(2 * i + 1) = -P.row(2 * i);
+    }
+    const EigenTransform t = eigen_transform(P);
+    const Matrix3 C = Q * variance.asDiagonal() * Q.transpose();
+    const Matrix3 back = t.rotation.transpose() * t.singular_values.cwiseAbs2().asDiagonal() * t.rotation;
+    EXPECT_LT((back - C).norm(), 1e-13);
+    EXPECT_LT((t.rotation * t.rotation.transpose() - Matrix3::Identity()).norm(), 1e-13);
+    EXPECT_NEAR(t.rotation.determinant(), 1.0, 1e-13);
 }
 
 TEST(EigenTransform, GridRecoversAxesAndStandardDeviations) {

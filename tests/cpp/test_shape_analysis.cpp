@@ -485,7 +485,7 @@ TEST(Serialization, HeaderAndChecksumAreAsDocumented) {
     const std::string bytes = to_bytes(small_analysis(), small_options());
     ASSERT_GT(bytes.size(), 24u);
     EXPECT_EQ(bytes.substr(0, 4), "SBAN");
-    EXPECT_EQ(read_le(bytes, 4, 4), 1u);                              // version
+    EXPECT_EQ(read_le(bytes, 4, 4), 2u);                              // version
     EXPECT_EQ(read_le(bytes, 8, 8), small_analysis().mesh_hash);      // mesh hash
     EXPECT_EQ(read_le(bytes, bytes.size() - 8, 8), fnv1a(bytes, bytes.size() - 8));
 }
@@ -524,10 +524,10 @@ TEST(Serialization, WrongMagicOrVersionIsInvalidInput) {
     EXPECT_TRUE(contains(invalid_input_message([&] { from_bytes("", hash); }), "not a shapeblend analysis"));
     EXPECT_TRUE(contains(invalid_input_message([&] { from_bytes("{\"json\": 1}", hash); }), "not a shapeblend analysis"));
     std::string version = bytes;
-    version[4] = 2;
+    version[4] = 1;  // an analysis of the previous format
     reseal(version);
     const std::string message = invalid_input_message([&] { from_bytes(version, hash); });
-    EXPECT_TRUE(contains(message, "format version 2; this shapeblend reads version 1")) << message;
+    EXPECT_TRUE(contains(message, "format version 1; this shapeblend reads version 2")) << message;
 }
 
 TEST(Serialization, EveryBitFlipIsInvalidInput) {

@@ -203,7 +203,7 @@ def test_progress_reports_the_stages_and_cancels(table):
 
 def test_round_trip_equals_field_by_field(table, table_analysis):
     data = table_analysis.to_bytes()
-    assert isinstance(data, bytes) and data[:4] == b"SBAN" and int.from_bytes(data[4:8], "little") == 1
+    assert isinstance(data, bytes) and data[:4] == b"SBAN" and int.from_bytes(data[4:8], "little") == 2
     assert int.from_bytes(data[8:16], "little") == table_analysis.mesh_hash
     loaded = shapeblend.load_analysis(data, table)
     assert_same(loaded, table_analysis)
@@ -233,8 +233,8 @@ def test_a_changed_mesh_refuses_the_cache(table, small):
     (b"", "not a shapeblend analysis"),
     (b"SBA", "not a shapeblend analysis"),
     (b"PK\x03\x04" + bytes(100), "not a shapeblend analysis"),
-    (b"SBAN\x01\x00\x00\x00", "truncated"),
-    (b"SBAN\x02\x00\x00\x00" + bytes(100), "format version 2; this shapeblend reads version 1"),
+    (b"SBAN\x02\x00\x00\x00", "truncated"),
+    (b"SBAN\x01\x00\x00\x00" + bytes(100), "format version 1; this shapeblend reads version 2"),
 ])
 def test_foreign_and_other_version_bytes_are_refused(table, data, message):
     with pytest.raises(shapeblend.InvalidInputError, match=message):
@@ -267,7 +267,7 @@ def _reseal(data: bytes) -> bytes:
 @fuzz(60)
 @given(st.binary(max_size=512))
 def test_random_bytes_are_invalid_input(table, junk):
-    for data in (junk, b"SBAN" + junk, b"SBAN\x01\x00\x00\x00" + junk):
+    for data in (junk, b"SBAN" + junk, b"SBAN\x02\x00\x00\x00" + junk):
         with pytest.raises(shapeblend.InvalidInputError):
             shapeblend.load_analysis(data, table)
 
