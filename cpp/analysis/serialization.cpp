@@ -290,7 +290,10 @@ std::string to_bytes(const ShapeAnalysis& a, const AnalysisOptions& options) {
     return std::move(w.bytes);
 }
 
-ShapeAnalysis from_bytes(const std::string& bytes, std::uint64_t expected_hash, AnalysisOptions* options_out) {
+namespace {
+
+/// Magic, version, checksum and mesh hash, in this order; the mesh hash stored.
+std::uint64_t check_header(const std::string& bytes, std::uint64_t expected_hash) {
     if (bytes.size() < 4 || std::memcmp(bytes.data(), kMagic, 4) != 0)
         throw InvalidInput("the data is not a shapeblend analysis (" + std::to_string(bytes.size()) +
                            " bytes that do not start with \"SBAN\")" + kAgain);
@@ -311,11 +314,12 @@ ShapeAnalysis from_bytes(const std::string& bytes, std::uint64_t expected_hash, 
     if (stored_hash != expected_hash)
         throw InvalidInput("the cached analysis was made for another mesh (mesh hash " + std::to_string(stored_hash) +
                            ", this mesh has " + std::to_string(expected_hash) + "); analyse again");
+    return stored_hash;
+}
 
-    Reader r(bytes.data() + kHeaderSize, body - kHeaderSize);
-    const AnalysisOptions options = read_options(r);
-    ShapeAnalysis a;
-    a.mesh_hash = stored_hash;
+/// sizes and parts: faces, triangles and parts, each face's part (every part used), ascending labels,
+/// the diagonal and the areas.
+void read_parts(Reader& r, ShapeAnalysis& a) {
     const std::size_t F = r.count(4, "faces");
     const std::uint32_t T = r.u32();
     if (T > static_cast<std::uint32_t>(std::numeric_limits<std::int32_t>::max()) || T < F)
@@ -323,7 +327,6 @@ ShapeAnalysis from_bytes(const std::string& bytes, std::uint64_t expected_hash, 
     a.triangle_count = static_cast<int>(T);
     const std::size_t P = r.count(8 + 8 + 8 + 4 + 8 * 15 + 4, "parts");  // per part: label, area, samples, frame, adjacency
     if (P == 0 || P > F) Reader::fail("it lists " + std::to_string(P) + " parts for " + std::to_string(F) + " faces");
-
     a.face_parts.resize(F);
     std::vector<char> used(P, 0);
     for (int& p : a.face_parts) used[static_cast<std::size_t>(p = r.index(0, P, "face part"))] = 1;
@@ -338,7 +341,11 @@ ShapeAnalysis from_bytes(const std::string& bytes, std::uint64_t expected_hash, 
     a.areas.resize(P);
     for (double& area : a.areas)
         if (!((area = r.finite("an area")) >= 0.0)) Reader::fail("an area is negative");
+}
 
+/// samples, frames, contacts, adjacency and the dominant symmetry of the P parts.
+void read_part_data(Reader& r, ShapeAnalysis& a) {
+    const std::size_t P = a.part_labels.size();
     a.samples.resize(P);
     for (PartSamples& s : a.samples) {
         const std::size_t S = r.count(3 * 8 + 4, "samples");
@@ -349,11 +356,10 @@ ShapeAnalysis from_bytes(const std::string& bytes, std::uint64_t expected_hash, 
         for (std::size_t i = 0; i < S; ++i)
             for (int c = 0; c < 3; ++c) s.points(static_cast<Eigen::Index>(i), c) = r.finite("a sample");
         s.triangles.resize(S);
-        for (int& t : s.triangles) t = r.index(-1, T, "sample triangle");
+        for (int& t : s.triangles) t = r.index(-1, static_cast<std::size_t>(a.triangle_count), "sample triangle");
     }
     a.frames.resize(P);
     for (EigenTransform& t : a.frames) t = r.frame();
-
     a.contacts.resize(r.count(12, "contacts"));
     for (Contact& c : a.contacts) {
         c.part_a = r.index(0, P, "contact part");
@@ -369,12 +375,15 @@ ShapeAnalysis from_bytes(const std::string& bytes, std::uint64_t expected_hash, 
             Reader::fail("part " + std::to_string(p) + " is listed as adjacent to itself");
     }
     a.symmetry = r.symmetry(P, P);
+}
 
-    a.hierarchy.levels.resize(r.count(4, "hierarchy levels"));
-    if (a.hierarchy.levels.empty()) Reader::fail("the hierarchy has no levels");
+/// hierarchy: its levels, each holding every part exactly once.
+void read_hierarchy(Reader& r, std::size_t P, Hierarchy& hierarchy) {
+    hierarchy.levels.resize(r.count(4, "hierarchy levels"));
+    if (hierarchy.levels.empty()) Reader::fail("the hierarchy has no levels");
     std::vector<int> level_of_part(P);
-    for (std::size_t k = 0; k < a.hierarchy.levels.size(); ++k) {
-        auto& level = a.hierarchy.levels[k];
+    for (std::size_t k = 0; k < hierarchy.levels.size(); ++k) {
+        auto& level = hierarchy.levels[k];
         level.resize(r.count(4 + 4 + 4 + 8 * 15 + 1 + 8 * 17 + 4 + 8, "hierarchy nodes"));
         if (level.empty() || (k == 0 && level.size() != 1))
             Reader::fail("hierarchy level " + std::to_string(k) + " has " + std::to_string(level.size()) + " nodes");
@@ -385,7 +394,7 @@ ShapeAnalysis from_bytes(const std::string& bytes, std::uint64_t expected_hash, 
                 if (i > 0 && node.parts[i] <= node.parts[i - 1]) Reader::fail("a hierarchy node's parts are not ascending");
                 ++level_of_part[static_cast<std::size_t>(node.parts[i])];
             }
-            const std::size_t previous = k == 0 ? 0 : a.hierarchy.levels[k - 1].size();
+            const std::size_t previous = k == 0 ? 0 : hierarchy.levels[k - 1].size();
             node.parent = r.index(k == 0 ? -1 : 0, previous, "hierarchy parent");
             node.children = r.indices(std::numeric_limits<std::int32_t>::max(), "hierarchy children");
             node.frame = r.frame();
@@ -396,24 +405,39 @@ ShapeAnalysis from_bytes(const std::string& bytes, std::uint64_t expected_hash, 
         if (std::any_of(level_of_part.begin(), level_of_part.end(), [](int n) { return n != 1; }))
             Reader::fail("hierarchy level " + std::to_string(k) + " does not hold every part exactly once");
     }
-    // Parent and children links must agree (children are checked once the next level is known).
-    for (std::size_t k = 0; k < a.hierarchy.levels.size(); ++k)
-        for (std::size_t i = 0; i < a.hierarchy.levels[k].size(); ++i) {
-            const HierarchyNode& node = a.hierarchy.levels[k][i];
-            const auto* next = k + 1 < a.hierarchy.levels.size() ? &a.hierarchy.levels[k + 1] : nullptr;
+}
+
+/// Parent and children links must agree (children are checked once the next level is known).
+void check_hierarchy_links(const Hierarchy& hierarchy) {
+    for (std::size_t k = 0; k < hierarchy.levels.size(); ++k)
+        for (std::size_t i = 0; i < hierarchy.levels[k].size(); ++i) {
+            const HierarchyNode& node = hierarchy.levels[k][i];
+            const auto* next = k + 1 < hierarchy.levels.size() ? &hierarchy.levels[k + 1] : nullptr;
             for (const int c : node.children)
                 if (!next || static_cast<std::size_t>(c) >= next->size() ||
                     (*next)[static_cast<std::size_t>(c)].parent != static_cast<int>(i))
                     Reader::fail("hierarchy node " + std::to_string(i) + " of level " + std::to_string(k) +
                                  " lists a child " + std::to_string(c) + " that is not its child");
             if (k > 0) {
-                const auto& siblings = a.hierarchy.levels[k - 1][static_cast<std::size_t>(node.parent)].children;
+                const auto& siblings = hierarchy.levels[k - 1][static_cast<std::size_t>(node.parent)].children;
                 if (std::find(siblings.begin(), siblings.end(), static_cast<int>(i)) == siblings.end())
                     Reader::fail("hierarchy node " + std::to_string(i) + " of level " + std::to_string(k) +
                                  " is not among its parent's children");
             }
         }
+}
 
+}  // namespace
+
+ShapeAnalysis from_bytes(const std::string& bytes, std::uint64_t expected_hash, AnalysisOptions* options_out) {
+    ShapeAnalysis a;
+    a.mesh_hash = check_header(bytes, expected_hash);
+    Reader r(bytes.data() + kHeaderSize, bytes.size() - kChecksumSize - kHeaderSize);
+    const AnalysisOptions options = read_options(r);
+    read_parts(r, a);
+    read_part_data(r, a);
+    read_hierarchy(r, a.part_labels.size(), a.hierarchy);
+    check_hierarchy_links(a.hierarchy);
     for (double* ms : {&a.ms_segmentation, &a.ms_sampling, &a.ms_contacts, &a.ms_symmetry, &a.ms_hierarchy, &a.ms_total})
         if (!((*ms = r.finite("a timing")) >= 0.0)) Reader::fail("a timing is negative");
     if (r.left() != 0) Reader::fail(std::to_string(r.left()) + " unexpected bytes follow the analysis");

@@ -145,112 +145,126 @@ ContactGraph build_contact_graph(const ContactSide& source, const ContactSide& t
     return g;
 }
 
-ContactSolution enforce_contacts(const ContactGraph& g, const std::vector<char>& from_target,
-                                 const ContactEnforcementOptions& options) {
-    const int n = g.slot_count();
-    if (static_cast<int>(from_target.size()) != n)
-        throw InvalidInput("enforce_contacts: " + std::to_string(from_target.size()) + " slot choices for " +
-                           std::to_string(n) + " slots");
-    if (!(options.omega > 0.0 && options.omega < 2.0))
-        throw InvalidInput("enforce_contacts: omega is " + std::to_string(options.omega) + "; it must lie in (0, 2)");
-    const auto present = [&](int s, int j) { return (from_target[static_cast<std::size_t>(j)] != 0) == (s == 1); };
-    const auto id = [n](int s, int j) { return s * n + j; };
-    ContactSolution out;
-    out.from_target = from_target;
+namespace {
+
+/// Whether shape s's node at slot j is present, for a choice of slots (1: the target's node).
+struct Presence {
+    const std::vector<char>& from_target;
+    bool operator()(int s, int j) const { return (from_target[static_cast<std::size_t>(j)] != 0) == (s == 1); }
+};
+
+/// §3.2.3's wishes of every present node: bidirectional springs into `springs`, unidirectional wishes
+/// (a node's contact point to its stand-in point on the other shape's node) returned.
+std::vector<ContactSpring> collect_springs(const ContactGraph& g, const Presence& present, std::vector<ContactSpring>& springs) {
+    std::vector<ContactSpring> wishes;
     for (int s = 0; s < 2; ++s) {
-        out.translation[static_cast<std::size_t>(s)].assign(static_cast<std::size_t>(n), Vector3::Zero());
-        out.collapse[static_cast<std::size_t>(s)].assign(static_cast<std::size_t>(n), Vector3::Zero());
+        const auto& contacts = g.contacts[static_cast<std::size_t>(s)];
+        const auto& other = g.contacts[static_cast<std::size_t>(1 - s)];
+        for (const NodeContact& c : contacts) {
+            if (!present(s, c.node)) continue;
+            if (present(s, c.partner)) {
+                if (c.reverse >= 0 && c.node < c.partner) {
+                    const NodeContact& r = contacts[static_cast<std::size_t>(c.reverse)];
+                    springs.push_back({s, c.node, s, c.partner, c.point, r.point, r.point - c.point, true, c.samples});
+                } else if (c.reverse < 0) {
+                    // The partner has no samples in this contact (a coarse sampling of a large part):
+                    // tie the node's contact point to the same point of the partner.
+                    springs.push_back({s, c.node, s, c.partner, c.point, c.point, Vector3::Zero(), true, c.samples});
+                }
+                continue;
+            }
+            // The partner is absent: the stand-in is the other shape's node at its slot. Does it
+            // want this node back (its own partner at this slot being absent too)?
+            int back = -1;
+            for (const int i : g.of_node[static_cast<std::size_t>(1 - s)][static_cast<std::size_t>(c.partner)])
+                if (other[static_cast<std::size_t>(i)].partner == c.node) back = i;
+            if (back >= 0) {
+                if (s == 0)
+                    springs.push_back({0, c.node, 1, c.partner, c.point, other[static_cast<std::size_t>(back)].point,
+                                       Vector3::Zero(), true, c.samples + other[static_cast<std::size_t>(back)].samples});
+            } else {
+                wishes.push_back({s, c.node, 1 - s, c.partner, c.point, c.stand_in, Vector3::Zero(), false, c.samples});
+            }
+        }
     }
-    std::vector<ContactSpring> wishes;  // unidirectional
-    if (options.enabled) {
-        for (int s = 0; s < 2; ++s) {
-            const auto& contacts = g.contacts[static_cast<std::size_t>(s)];
-            const auto& other = g.contacts[static_cast<std::size_t>(1 - s)];
-            for (const NodeContact& c : contacts) {
-                if (!present(s, c.node)) continue;
-                if (present(s, c.partner)) {
-                    if (c.reverse >= 0 && c.node < c.partner) {
-                        const NodeContact& r = contacts[static_cast<std::size_t>(c.reverse)];
-                        out.springs.push_back({s, c.node, s, c.partner, c.point, r.point, r.point - c.point, true, c.samples});
-                    } else if (c.reverse < 0) {
-                        // The partner has no samples in this contact (a coarse sampling of a large part):
-                        // tie the node's contact point to the same point of the partner.
-                        out.springs.push_back({s, c.node, s, c.partner, c.point, c.point, Vector3::Zero(), true, c.samples});
-                    }
-                    continue;
-                }
-                // The partner is absent: the stand-in is the other shape's node at its slot. Does it
-                // want this node back (its own partner at this slot being absent too)?
-                int back = -1;
-                for (const int i : g.of_node[static_cast<std::size_t>(1 - s)][static_cast<std::size_t>(c.partner)])
-                    if (other[static_cast<std::size_t>(i)].partner == c.node) back = i;
-                if (back >= 0) {
-                    if (s == 0)
-                        out.springs.push_back({0, c.node, 1, c.partner, c.point, other[static_cast<std::size_t>(back)].point,
-                                               Vector3::Zero(), true, c.samples + other[static_cast<std::size_t>(back)].samples});
-                } else {
-                    wishes.push_back({s, c.node, 1 - s, c.partner, c.point, c.stand_in, Vector3::Zero(), false, c.samples});
-                }
-            }
-        }
-        DisjointSets linked(static_cast<std::size_t>(2 * n));
-        for (const ContactSpring& e : out.springs) linked.unite(id(e.shape_a, e.node_a), id(e.shape_b, e.node_b));
-        std::stable_sort(wishes.begin(), wishes.end(), [](const ContactSpring& a, const ContactSpring& b) { return a.samples > b.samples; });
-        for (const ContactSpring& e : wishes) {
-            if (linked.unite(id(e.shape_a, e.node_a), id(e.shape_b, e.node_b))) out.springs.push_back(e);
-            else out.conflicting.push_back(e);
-        }
+    return wishes;
+}
 
-        // Pin the largest node of every connected set.
-        std::vector<int> anchor(static_cast<std::size_t>(2 * n), -1);
-        for (int s = 0; s < 2; ++s)
-            for (int j = 0; j < n; ++j) {
-                if (!present(s, j)) continue;
-                const int r = linked.find(id(s, j));
-                const int a = anchor[static_cast<std::size_t>(r)];
-                if (a < 0 || g.area[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)] >
-                                 g.area[static_cast<std::size_t>(a / n)][static_cast<std::size_t>(a % n)])
-                    anchor[static_cast<std::size_t>(r)] = id(s, j);
-            }
-        std::vector<char> pinned(static_cast<std::size_t>(2 * n), 0);
-        for (const int a : anchor)
-            if (a >= 0) pinned[static_cast<std::size_t>(a)] = 1;
-
-        // Jacobi with successive over-relaxation.
-        std::vector<Vector3> t(static_cast<std::size_t>(2 * n), Vector3::Zero()), correction(t.size());
-        std::vector<int> count(t.size());
-        const double tolerance = options.relative_tolerance * g.contact_distance;
-        for (out.iterations = 0;; ++out.iterations) {
-            std::fill(correction.begin(), correction.end(), Vector3::Zero());
-            std::fill(count.begin(), count.end(), 0);
-            double worst = 0.0;
-            for (const ContactSpring& e : out.springs) {
-                const int a = id(e.shape_a, e.node_a), b = id(e.shape_b, e.node_b);
-                const Vector3 d = (e.point_b + t[static_cast<std::size_t>(b)]) - (e.point_a + t[static_cast<std::size_t>(a)]) - e.rest;
-                worst = std::max(worst, d.norm());
-                const double wa = pinned[static_cast<std::size_t>(a)] ? 0.0 : 1.0, wb = pinned[static_cast<std::size_t>(b)] ? 0.0 : 1.0;
-                if (wa + wb == 0.0) continue;
-                correction[static_cast<std::size_t>(a)] += d * (wa / (wa + wb));
-                correction[static_cast<std::size_t>(b)] -= d * (wb / (wa + wb));
-                ++count[static_cast<std::size_t>(a)], ++count[static_cast<std::size_t>(b)];
-            }
-            out.residual = worst;
-            if (worst <= tolerance || out.iterations >= options.max_iterations) break;
-            double moved = 0.0;
-            for (std::size_t i = 0; i < t.size(); ++i)
-                if (count[i] > 0 && !pinned[i]) {
-                    const Vector3 step = options.omega * correction[i] / count[i];
-                    t[i] += step;
-                    moved = std::max(moved, step.norm());
-                }
-            if (moved <= tolerance) break;  // converged to the least-squares compromise of conflicting springs
-        }
-        for (int s = 0; s < 2; ++s)
-            for (int j = 0; j < n; ++j)
-                if (present(s, j)) out.translation[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)] = t[static_cast<std::size_t>(id(s, j))];
+/// The unidirectional wishes that link two nodes not yet linked (by bidirectional springs or wishes
+/// accepted before, largest contact first) become springs, the others conflict. `linked` (#2·slots,
+/// node s·n + j) holds the linked sets.
+void accept_wishes(std::vector<ContactSpring> wishes, int n, DisjointSets& linked, ContactSolution& out) {
+    const auto id = [n](int s, int j) { return s * n + j; };
+    for (const ContactSpring& e : out.springs) linked.unite(id(e.shape_a, e.node_a), id(e.shape_b, e.node_b));
+    std::stable_sort(wishes.begin(), wishes.end(), [](const ContactSpring& a, const ContactSpring& b) { return a.samples > b.samples; });
+    for (const ContactSpring& e : wishes) {
+        if (linked.unite(id(e.shape_a, e.node_a), id(e.shape_b, e.node_b))) out.springs.push_back(e);
+        else out.conflicting.push_back(e);
     }
+}
 
-    // Collapse points of the absent nodes.
+/// The present node of largest area of every linked set stays fixed (#2·slots flags).
+std::vector<char> pin_largest(const ContactGraph& g, const Presence& present, DisjointSets& linked) {
+    const int n = g.slot_count();
+    std::vector<int> anchor(static_cast<std::size_t>(2 * n), -1);
+    for (int s = 0; s < 2; ++s)
+        for (int j = 0; j < n; ++j) {
+            if (!present(s, j)) continue;
+            const int r = linked.find(s * n + j);
+            const int a = anchor[static_cast<std::size_t>(r)];
+            if (a < 0 || g.area[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)] >
+                             g.area[static_cast<std::size_t>(a / n)][static_cast<std::size_t>(a % n)])
+                anchor[static_cast<std::size_t>(r)] = s * n + j;
+        }
+    std::vector<char> pinned(static_cast<std::size_t>(2 * n), 0);
+    for (const int a : anchor)
+        if (a >= 0) pinned[static_cast<std::size_t>(a)] = 1;
+    return pinned;
+}
+
+/// Jacobi iterations with successive over-relaxation: each spring's violation split between its two
+/// ends (all to the free one next to a pinned node), each node moved by ω times the mean of its
+/// corrections, until every spring is within tolerance or nothing moves. Translations per node (#2·slots).
+std::vector<Vector3> relax_springs(const ContactGraph& g, const std::vector<char>& pinned,
+                                   const ContactEnforcementOptions& options, ContactSolution& out) {
+    const int n = g.slot_count();
+    const auto id = [n](int s, int j) { return s * n + j; };
+    std::vector<Vector3> t(static_cast<std::size_t>(2 * n), Vector3::Zero()), correction(t.size());
+    std::vector<int> count(t.size());
+    const double tolerance = options.relative_tolerance * g.contact_distance;
+    for (out.iterations = 0;; ++out.iterations) {
+        std::fill(correction.begin(), correction.end(), Vector3::Zero());
+        std::fill(count.begin(), count.end(), 0);
+        double worst = 0.0;
+        for (const ContactSpring& e : out.springs) {
+            const int a = id(e.shape_a, e.node_a), b = id(e.shape_b, e.node_b);
+            const Vector3 d = (e.point_b + t[static_cast<std::size_t>(b)]) - (e.point_a + t[static_cast<std::size_t>(a)]) - e.rest;
+            worst = std::max(worst, d.norm());
+            const double wa = pinned[static_cast<std::size_t>(a)] ? 0.0 : 1.0, wb = pinned[static_cast<std::size_t>(b)] ? 0.0 : 1.0;
+            if (wa + wb == 0.0) continue;
+            correction[static_cast<std::size_t>(a)] += d * (wa / (wa + wb));
+            correction[static_cast<std::size_t>(b)] -= d * (wb / (wa + wb));
+            ++count[static_cast<std::size_t>(a)], ++count[static_cast<std::size_t>(b)];
+        }
+        out.residual = worst;
+        if (worst <= tolerance || out.iterations >= options.max_iterations) break;
+        double moved = 0.0;
+        for (std::size_t i = 0; i < t.size(); ++i)
+            if (count[i] > 0 && !pinned[i]) {
+                const Vector3 step = options.omega * correction[i] / count[i];
+                t[i] += step;
+                moved = std::max(moved, step.norm());
+            }
+        if (moved <= tolerance) break;  // converged to the least-squares compromise of conflicting springs
+    }
+    return t;
+}
+
+/// Where each absent node collapses: its largest contact's attachment (the partner's contact point
+/// facing it when the partner is present, else the stand-in point), moved with that node; a node
+/// without contacts collapses to its centre moved with its counterpart.
+void collapse_points(const ContactGraph& g, const Presence& present, ContactSolution& out) {
+    const int n = g.slot_count();
     for (int s = 0; s < 2; ++s) {
         const auto& contacts = g.contacts[static_cast<std::size_t>(s)];
         for (int j = 0; j < n; ++j) {
@@ -270,6 +284,37 @@ ContactSolution enforce_contacts(const ContactGraph& g, const std::vector<char>&
             }
         }
     }
+}
+
+}  // namespace
+
+ContactSolution enforce_contacts(const ContactGraph& g, const std::vector<char>& from_target,
+                                 const ContactEnforcementOptions& options) {
+    const int n = g.slot_count();
+    if (static_cast<int>(from_target.size()) != n)
+        throw InvalidInput("enforce_contacts: " + std::to_string(from_target.size()) + " slot choices for " +
+                           std::to_string(n) + " slots");
+    if (!(options.omega > 0.0 && options.omega < 2.0))
+        throw InvalidInput("enforce_contacts: omega is " + std::to_string(options.omega) + "; it must lie in (0, 2)");
+    const Presence present{from_target};
+    ContactSolution out;
+    out.from_target = from_target;
+    for (int s = 0; s < 2; ++s) {
+        out.translation[static_cast<std::size_t>(s)].assign(static_cast<std::size_t>(n), Vector3::Zero());
+        out.collapse[static_cast<std::size_t>(s)].assign(static_cast<std::size_t>(n), Vector3::Zero());
+    }
+    if (options.enabled) {
+        // The springs: bidirectional wishes all, unidirectional ones as a forest over them.
+        std::vector<ContactSpring> wishes = collect_springs(g, present, out.springs);
+        DisjointSets linked(static_cast<std::size_t>(2 * n));
+        accept_wishes(std::move(wishes), n, linked, out);
+        // Solve with the largest node of every linked set pinned.
+        const std::vector<Vector3> t = relax_springs(g, pin_largest(g, present, linked), options, out);
+        for (int s = 0; s < 2; ++s)
+            for (int j = 0; j < n; ++j)
+                if (present(s, j)) out.translation[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)] = t[static_cast<std::size_t>(s * n + j)];
+    }
+    collapse_points(g, present, out);
     return out;
 }
 

@@ -53,110 +53,142 @@ public:
         m.target.push_back({std::move(troot)});
         // The original children (indices into the analysis's next level) of each current source node.
         std::vector<std::vector<int>> original_children = {h_.levels[0][0].children};
-
         for (std::size_t k = 1; k < h_.levels.size(); ++k) {
-            std::vector<MatchedNode>& sparents = m.source.back();
-            std::vector<MatchedNode>& tparents = m.target.back();
-            std::vector<MatchedNode> skids, tkids;
-            std::vector<std::vector<int>> next_original;
-            // Step 1: copy the child structure.
-            for (std::size_t j = 0; j < sparents.size(); ++j) {
-                std::vector<int> originals = original_children[j];
-                std::sort(originals.begin(), originals.end());
-                for (const int c : originals) {
-                    MatchedNode node;
-                    node.parts = h_.levels[k][static_cast<std::size_t>(c)].parts;
-                    node.parent = static_cast<int>(j);
-                    sparents[j].children.push_back(static_cast<int>(skids.size()));
-                    tparents[j].children.push_back(static_cast<int>(skids.size()));
-                    next_original.push_back(h_.levels[k][static_cast<std::size_t>(c)].children);
-                    skids.push_back(std::move(node));
-                    MatchedNode empty;
-                    empty.parent = static_cast<int>(j);
-                    tkids.push_back(std::move(empty));
-                }
-            }
-            for (MatchedNode& node : skids) finish(node, s_);
-            std::vector<char> dead(skids.size(), 0);
-            for (std::size_t j = 0; j < sparents.size(); ++j) {
-                const std::vector<int>& kids = sparents[j].children;
+            Level next = copy_children(k, m.source.back(), m.target.back(), original_children);  // step 1
+            for (MatchedNode& node : next.source) finish(node, s_);
+            for (std::size_t j = 0; j < m.source.back().size(); ++j) {
+                const std::vector<int>& kids = m.source.back()[j].children;
                 if (kids.empty())
                     throw InvalidInput("match_hierarchies: node " + std::to_string(j) + " of level " + std::to_string(k - 1) +
                                        " of the source hierarchy has no children; re-run the analysis");
-                // Step 2: nearest neighbour in the parents' local frames.
-                std::vector<Vector3> local(kids.size());
-                for (std::size_t i = 0; i < kids.size(); ++i)
-                    local[i] = sparents[j].frame.apply(skids[static_cast<std::size_t>(kids[i])].frame.centre);
-                for (const int p : tparents[j].parts) {
-                    const Vector3 q = tparents[j].frame.apply(target_centre_[static_cast<std::size_t>(p)]);
-                    std::size_t best = 0;
-                    double best_d = std::numeric_limits<double>::infinity();
-                    for (std::size_t i = 0; i < kids.size(); ++i) {
-                        const double d = (local[i] - q).squaredNorm();
-                        if (d < best_d) best_d = d, best = i;
-                    }
-                    tkids[static_cast<std::size_t>(kids[best])].parts.push_back(p);
-                }
-                // Step 3: empty target children; their source nodes merge into the nearest sibling
-                // whose target node has parts.
-                std::vector<std::size_t> filled;
-                for (std::size_t i = 0; i < kids.size(); ++i)
-                    if (!tkids[static_cast<std::size_t>(kids[i])].parts.empty()) filled.push_back(i);
-                for (std::size_t i = 0; i < kids.size(); ++i) {
-                    const auto e = static_cast<std::size_t>(kids[i]);
-                    if (!tkids[e].parts.empty()) continue;
-                    std::size_t best = filled.front();
-                    double best_d = std::numeric_limits<double>::infinity();
-                    for (const std::size_t f : filled) {
-                        const double d = (local[f] - local[i]).squaredNorm();
-                        if (d < best_d) best_d = d, best = f;
-                    }
-                    const auto survivor = static_cast<std::size_t>(kids[best]);
-                    MatchedNode& into = skids[survivor];
-                    into.parts.insert(into.parts.end(), skids[e].parts.begin(), skids[e].parts.end());
-                    std::sort(into.parts.begin(), into.parts.end());
-                    next_original[survivor].insert(next_original[survivor].end(), next_original[e].begin(),
-                                                   next_original[e].end());
-                    dead[e] = 1;
-                    ++m.source_merges;
-                }
-                // Step 4: nodes without disconnected parts (fixed node count).
-                std::vector<int> live;
+                const std::vector<Vector3> local = local_centres(m.source.back()[j], next.source, kids);
+                assign_to_nearest_child(m.target.back()[j], kids, local, next.target);  // step 2
+                merge_empty_children(kids, local, next, m);                             // step 3
+                std::vector<int> live;                                                  // step 4
                 for (const int c : kids)
-                    if (!dead[static_cast<std::size_t>(c)]) live.push_back(c);
-                enforce_connected(tkids, live, m);
+                    if (!next.dead[static_cast<std::size_t>(c)]) live.push_back(c);
+                enforce_connected(next.target, live, m);
             }
-            // Compact: drop merged nodes, renumber the links.
-            std::vector<int> new_index(skids.size(), -1);
-            std::vector<MatchedNode> sl, tl;
-            std::vector<std::vector<int>> nl;
-            for (std::size_t i = 0; i < skids.size(); ++i) {
-                if (dead[i]) continue;
-                new_index[i] = static_cast<int>(sl.size());
-                sl.push_back(std::move(skids[i]));
-                tl.push_back(std::move(tkids[i]));
-                nl.push_back(std::move(next_original[i]));
-            }
-            for (std::size_t j = 0; j < sparents.size(); ++j) {
-                std::vector<int> children;
-                for (const int c : sparents[j].children)
-                    if (new_index[static_cast<std::size_t>(c)] >= 0) children.push_back(new_index[static_cast<std::size_t>(c)]);
-                sparents[j].children = children;
-                tparents[j].children = std::move(children);
-            }
-            for (MatchedNode& node : sl) finish(node, s_);
-            for (MatchedNode& node : tl) {
+            compact(next, m.source.back(), m.target.back());
+            for (MatchedNode& node : next.source) finish(node, s_);
+            for (MatchedNode& node : next.target) {
                 std::sort(node.parts.begin(), node.parts.end());
                 finish(node, t_);
             }
-            m.source.push_back(std::move(sl));
-            m.target.push_back(std::move(tl));
-            original_children = std::move(nl);
+            m.source.push_back(std::move(next.source));
+            m.target.push_back(std::move(next.target));
+            original_children = std::move(next.original_children);
         }
         return m;
     }
 
 private:
+    /// The level being built: both shapes' children of the current nodes and, per source child, its
+    /// children in the analysis (what the next level copies) and whether step 3 merged it away.
+    struct Level {
+        std::vector<MatchedNode> source, target;
+        std::vector<std::vector<int>> original_children;
+        std::vector<char> dead;
+    };
+
+    /// Step 1: the children of every source node copied into the target (empty, same indices, same links).
+    Level copy_children(std::size_t k, std::vector<MatchedNode>& sparents, std::vector<MatchedNode>& tparents,
+                        const std::vector<std::vector<int>>& original_children) const {
+        Level next;
+        for (std::size_t j = 0; j < sparents.size(); ++j) {
+            std::vector<int> originals = original_children[j];
+            std::sort(originals.begin(), originals.end());
+            for (const int c : originals) {
+                MatchedNode node;
+                node.parts = h_.levels[k][static_cast<std::size_t>(c)].parts;
+                node.parent = static_cast<int>(j);
+                sparents[j].children.push_back(static_cast<int>(next.source.size()));
+                tparents[j].children.push_back(static_cast<int>(next.source.size()));
+                next.original_children.push_back(h_.levels[k][static_cast<std::size_t>(c)].children);
+                next.source.push_back(std::move(node));
+                MatchedNode empty;
+                empty.parent = static_cast<int>(j);
+                next.target.push_back(std::move(empty));
+            }
+        }
+        next.dead.assign(next.source.size(), 0);
+        return next;
+    }
+
+    /// c'_{1,m} = T_{1,p(m),k−1}(c_{1,m}): the source children's centres in their parent's local frame.
+    static std::vector<Vector3> local_centres(const MatchedNode& parent, const std::vector<MatchedNode>& children,
+                                              const std::vector<int>& kids) {
+        std::vector<Vector3> local(kids.size());
+        for (std::size_t i = 0; i < kids.size(); ++i)
+            local[i] = parent.frame.apply(children[static_cast<std::size_t>(kids[i])].frame.centre);
+        return local;
+    }
+
+    /// Step 2: every part of a target parent goes to the child whose source counterpart's local centre
+    /// lies nearest to the part's centre in the target parent's frame, c'_{2,j} = T_{2,p(j),k−1}(c_{2,j}).
+    void assign_to_nearest_child(const MatchedNode& tparent, const std::vector<int>& kids, const std::vector<Vector3>& local,
+                                 std::vector<MatchedNode>& tkids) const {
+        for (const int p : tparent.parts) {
+            const Vector3 q = tparent.frame.apply(target_centre_[static_cast<std::size_t>(p)]);
+            std::size_t best = 0;
+            double best_d = std::numeric_limits<double>::infinity();
+            for (std::size_t i = 0; i < kids.size(); ++i) {
+                const double d = (local[i] - q).squaredNorm();
+                if (d < best_d) best_d = d, best = i;
+            }
+            tkids[static_cast<std::size_t>(kids[best])].parts.push_back(p);
+        }
+    }
+
+    /// Step 3: an empty target child is removed and its source counterpart merged into the sibling
+    /// nearest to it (in the source parent's frame) whose target node has parts.
+    static void merge_empty_children(const std::vector<int>& kids, const std::vector<Vector3>& local, Level& next,
+                                     HierarchyMatch& m) {
+        std::vector<std::size_t> filled;
+        for (std::size_t i = 0; i < kids.size(); ++i)
+            if (!next.target[static_cast<std::size_t>(kids[i])].parts.empty()) filled.push_back(i);
+        for (std::size_t i = 0; i < kids.size(); ++i) {
+            const auto e = static_cast<std::size_t>(kids[i]);
+            if (!next.target[e].parts.empty()) continue;
+            std::size_t best = filled.front();
+            double best_d = std::numeric_limits<double>::infinity();
+            for (const std::size_t f : filled) {
+                const double d = (local[f] - local[i]).squaredNorm();
+                if (d < best_d) best_d = d, best = f;
+            }
+            const auto survivor = static_cast<std::size_t>(kids[best]);
+            MatchedNode& into = next.source[survivor];
+            into.parts.insert(into.parts.end(), next.source[e].parts.begin(), next.source[e].parts.end());
+            std::sort(into.parts.begin(), into.parts.end());
+            next.original_children[survivor].insert(next.original_children[survivor].end(),
+                                                    next.original_children[e].begin(), next.original_children[e].end());
+            next.dead[e] = 1;
+            ++m.source_merges;
+        }
+    }
+
+    /// Drops the merged nodes of the level and renumbers the parents' links.
+    static void compact(Level& next, std::vector<MatchedNode>& sparents, std::vector<MatchedNode>& tparents) {
+        std::vector<int> new_index(next.source.size(), -1);
+        Level kept;
+        for (std::size_t i = 0; i < next.source.size(); ++i) {
+            if (next.dead[i]) continue;
+            new_index[i] = static_cast<int>(kept.source.size());
+            kept.source.push_back(std::move(next.source[i]));
+            kept.target.push_back(std::move(next.target[i]));
+            kept.original_children.push_back(std::move(next.original_children[i]));
+        }
+        for (std::size_t j = 0; j < sparents.size(); ++j) {
+            std::vector<int> children;
+            for (const int c : sparents[j].children)
+                if (new_index[static_cast<std::size_t>(c)] >= 0) children.push_back(new_index[static_cast<std::size_t>(c)]);
+            sparents[j].children = children;
+            tparents[j].children = std::move(children);
+        }
+        kept.dead.assign(kept.source.size(), 0);
+        next = std::move(kept);
+    }
+
     void check_hierarchy(int part_count) const {
         if (h_.levels.empty() || h_.levels[0].size() != 1)
             throw InvalidInput("match_hierarchies: the source hierarchy must start with one root node; re-run the analysis");

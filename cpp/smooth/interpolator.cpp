@@ -198,6 +198,106 @@ void check_interpolator_options(const InterpolatorOptions& options) {
         throw InvalidInput("the I-mesh solve needs a positive tolerance and at least one iteration");
 }
 
+namespace {
+
+/// The blending-axis energy Σ q_l |D2_l x|² of §2.3 (non-uniform three-point second differences at the
+/// interior layers, q_l their quadrature weights) over the free layers, diagonalized: M_ff Q = D Q Λ
+/// with Qᵀ D Q = I, D the surface term's quadrature weights, so the modes (Λ_j + λK) y_j = (Qᵀ b)_j
+/// decouple.
+struct TModes {
+    Eigen::MatrixXd M;               ///< L×L: the energy over all layers
+    std::vector<int> free_layers;    ///< the layers without a key
+    std::vector<int> free_of;        ///< #L: index among free_layers, −1 for a key's layer
+    Eigen::MatrixXd Q;               ///< F×F modes
+    Eigen::VectorXd Lambda;          ///< F eigenvalues
+    int count() const { return static_cast<int>(free_layers.size()); }
+};
+
+TModes t_modes(const Layers& layers, const std::vector<int>& free_layers, const std::vector<int>& free_of) {
+    const int L = static_cast<int>(layers.t.size());
+    const std::vector<double>& t = layers.t;
+    TModes modes;
+    modes.free_layers = free_layers, modes.free_of = free_of;
+    const int F = modes.count();
+    modes.M = Eigen::MatrixXd::Zero(L, L);
+    for (int l = 1; l + 1 < L; ++l) {
+        const double h0 = t[l] - t[l - 1], h1 = t[l + 1] - t[l], q = 0.5 * (h0 + h1);
+        const Eigen::Vector3d d(2.0 / (h0 * (h0 + h1)), -2.0 / (h0 * h1), 2.0 / (h1 * (h0 + h1)));
+        modes.M.block<3, 3>(l - 1, l - 1) += q * d * d.transpose();
+    }
+    Eigen::MatrixXd Mff(F, F);
+    Eigen::VectorXd quadrature(F);
+    for (int i = 0; i < F; ++i) {
+        const int l = free_layers[i];
+        for (int j = 0; j < F; ++j) Mff(i, j) = modes.M(l, free_layers[j]);
+        quadrature(i) = 0.5 * (t[std::min(l + 1, L - 1)] - t[std::max(l - 1, 0)]);
+    }
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(Mff, quadrature.asDiagonal().toDenseMatrix());
+    modes.Q = solver.eigenvectors();
+    modes.Lambda = solver.eigenvalues();
+    return modes;
+}
+
+/// The constraints' measure rows C and force rows G (#V×m each, one column per constraint) and the
+/// free layer of each. \throws InvalidInput for constraints on a key's layer or out of range.
+void constraint_rows(const std::vector<LayerConstraint>& constraints, const TModes& modes, Eigen::Index V,
+                     SparseMatrix& C, SparseMatrix& G, std::vector<int>& constraint_free) {
+    const int m = static_cast<int>(constraints.size());
+    const int L = static_cast<int>(modes.free_of.size());
+    C.resize(V, m), G.resize(V, m);
+    constraint_free.resize(static_cast<std::size_t>(m));
+    std::vector<Eigen::Triplet<double>> measure, force;
+    for (int i = 0; i < m; ++i) {
+        const LayerConstraint& c = constraints[i];
+        if (c.layer < 0 || c.layer >= L || modes.free_of[c.layer] < 0)
+            throw InvalidInput("a control constraint is on layer " + std::to_string(c.layer) +
+                               ", which is a key shape's or out of range; constraints go between the keys");
+        if (c.weights.size() != c.vertices.size() || c.force_weights.size() != c.force_vertices.size() || c.vertices.empty())
+            throw InvalidInput("a control constraint needs vertices and one weight per vertex");
+        for (const std::vector<int>* ids : {&c.vertices, &c.force_vertices})
+            for (const int v : *ids)
+                if (v < 0 || v >= V)
+                    throw InvalidInput("a control constraint names vertex " + std::to_string(v) + " of a surface with " +
+                                       std::to_string(V));
+        constraint_free[i] = modes.free_of[c.layer];
+        for (std::size_t e = 0; e < c.vertices.size(); ++e) measure.emplace_back(c.vertices[e], i, c.weights[e]);
+        const bool own = c.force_vertices.empty();
+        const std::vector<int>& fv = own ? c.vertices : c.force_vertices;
+        const std::vector<double>& fw = own ? c.weights : c.force_weights;
+        for (std::size_t e = 0; e < fv.size(); ++e) force.emplace_back(fv[e], i, fw[e]);
+    }
+    C.setFromTriplets(measure.begin(), measure.end());
+    G.setFromTriplets(force.begin(), force.end());
+}
+
+/// X = X0 + A⁻¹ Gᵀ α with C X = target: the constraints' residuals on the unconstrained solution
+/// (Xfree, 3V × F), the multipliers α from the m×m system S α = residual, their effect added.
+void apply_constraints(const std::vector<LayerConstraint>& constraints, const std::vector<int>& constraint_free,
+                       const SparseMatrix& lambda_k, const SparseMatrix& G, const TModes& modes, const Eigen::MatrixXd& S,
+                       const InterpolatorOptions& options, int threads, Eigen::Index V, Eigen::MatrixXd& Ymodes,
+                       Eigen::MatrixXd& Xfree, InterpolatorReport& r) {
+    const int m = static_cast<int>(constraints.size());
+    Eigen::MatrixXd residual(m, 3);
+    for (int i = 0; i < m; ++i) {
+        const LayerConstraint& c = constraints[i];
+        const Eigen::Map<const RowMatrixX3d> X0(Xfree.col(constraint_free[i]).data(), V, 3);
+        Vector3 value = Vector3::Zero();
+        for (std::size_t e = 0; e < c.vertices.size() && !c.displacement; ++e)
+            value += c.weights[e] * X0.row(c.vertices[e]).transpose();
+        residual.row(i) = (c.target - value).transpose();
+    }
+    const Eigen::MatrixXd alpha = S.fullPivLu().solve(residual);
+    r.iterations += for_each_mode(lambda_k, options, modes.Lambda, threads, [&](ShiftedSolver& solver, int j, int& iterations, int) {
+        Eigen::MatrixXd scaled = alpha;
+        for (int i = 0; i < m; ++i) scaled.row(i) *= modes.Q(constraint_free[i], j);
+        const Eigen::MatrixXd W = solver.solve(Eigen::MatrixXd(G * scaled), iterations);
+        Eigen::Map<RowMatrixX3d>(Ymodes.col(j).data(), V, 3) = W;
+    });
+    Xfree.noalias() += Ymodes * modes.Q.transpose();
+}
+
+}  // namespace
+
 IMesh solve_imesh(const SparseMatrix& U, const Layers& layers, const std::vector<RowMatrixX3d>& keys,
                   const std::vector<LayerConstraint>& constraints, const InterpolatorOptions& options,
                   InterpolatorReport* report) {
@@ -207,7 +307,6 @@ IMesh solve_imesh(const SparseMatrix& U, const Layers& layers, const std::vector
     auto t0 = Clock::now();
     const int L = static_cast<int>(layers.t.size());
     const Eigen::Index V = U.rows();
-    const std::vector<double>& t = layers.t;
     IMesh mesh;
     mesh.layers = layers;
     mesh.X.assign(static_cast<std::size_t>(L), RowMatrixX3d());
@@ -219,25 +318,9 @@ IMesh solve_imesh(const SparseMatrix& U, const Layers& layers, const std::vector
     r.free_layers = F;
     if (F == 0) return mesh;
 
-    // The blending-axis energy Σ q_l |D2_l x|² (non-uniform three-point second differences at the
-    // interior layers, q_l their quadrature weights) and the surface term's quadrature weights q'_l.
-    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(L, L);
-    for (int l = 1; l + 1 < L; ++l) {
-        const double h0 = t[l] - t[l - 1], h1 = t[l + 1] - t[l], q = 0.5 * (h0 + h1);
-        const Eigen::Vector3d d(2.0 / (h0 * (h0 + h1)), -2.0 / (h0 * h1), 2.0 / (h1 * (h0 + h1)));
-        M.block<3, 3>(l - 1, l - 1) += q * d * d.transpose();
-    }
-    Eigen::MatrixXd Mff(F, F);
-    Eigen::VectorXd quadrature(F);
-    for (int i = 0; i < F; ++i) {
-        const int l = free_layers[i];
-        for (int j = 0; j < F; ++j) Mff(i, j) = M(l, free_layers[j]);
-        quadrature(i) = 0.5 * (t[std::min(l + 1, L - 1)] - t[std::max(l - 1, 0)]);
-    }
-    // M_ff Q = D Q Λ with Qᵀ D Q = I: the modes (Λ_j + λK) y_j = (Qᵀ b)_j decouple.
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> modes(Mff, quadrature.asDiagonal().toDenseMatrix());
-    const Eigen::MatrixXd& Q = modes.eigenvectors();
-    const Eigen::VectorXd& Lambda = modes.eigenvalues();
+    // The t-modes, and the surface term λK = λ UᵀU.
+    const TModes modes = t_modes(layers, free_layers, free_of);
+    const Eigen::MatrixXd& Q = modes.Q;
     const SparseMatrix lambda_k = options.surface_smoothness > 0.0
                                       ? SparseMatrix(options.surface_smoothness * SparseMatrix(U.transpose() * U))
                                       : SparseMatrix(V, V);
@@ -250,75 +333,35 @@ IMesh solve_imesh(const SparseMatrix& U, const Layers& layers, const std::vector
     Eigen::MatrixXd key_columns(3 * V, n), Mfc(F, n);
     for (int k = 0; k < n; ++k) {
         key_columns.col(k) = flat(keys[k]);
-        for (int i = 0; i < F; ++i) Mfc(i, k) = M(free_layers[i], layers.key_layer[k]);
+        for (int i = 0; i < F; ++i) Mfc(i, k) = modes.M(free_layers[i], layers.key_layer[k]);
     }
     const Eigen::MatrixXd B = -(key_columns * (Mfc.transpose() * Q));
-    Eigen::MatrixXd Ymodes(3 * V, F);
-    // the constraints' measure rows C and force rows G (#V×m each)
     const int m = static_cast<int>(constraints.size());
     r.constraints = m;
-    SparseMatrix C(V, std::max(m, 0)), G(V, std::max(m, 0));
-    std::vector<int> constraint_free(static_cast<std::size_t>(m));
-    {
-        std::vector<Eigen::Triplet<double>> measure, force;
-        for (int i = 0; i < m; ++i) {
-            const LayerConstraint& c = constraints[i];
-            if (c.layer < 0 || c.layer >= L || free_of[c.layer] < 0)
-                throw InvalidInput("a control constraint is on layer " + std::to_string(c.layer) +
-                                   ", which is a key shape's or out of range; constraints go between the keys");
-            if (c.weights.size() != c.vertices.size() || c.force_weights.size() != c.force_vertices.size() ||
-                c.vertices.empty())
-                throw InvalidInput("a control constraint needs vertices and one weight per vertex");
-            for (const std::vector<int>* ids : {&c.vertices, &c.force_vertices})
-                for (const int v : *ids)
-                    if (v < 0 || v >= V) throw InvalidInput("a control constraint names vertex " + std::to_string(v) +
-                                                            " of a surface with " + std::to_string(V));
-            constraint_free[i] = free_of[c.layer];
-            for (std::size_t e = 0; e < c.vertices.size(); ++e) measure.emplace_back(c.vertices[e], i, c.weights[e]);
-            const bool own = c.force_vertices.empty();
-            const std::vector<int>& fv = own ? c.vertices : c.force_vertices;
-            const std::vector<double>& fw = own ? c.weights : c.force_weights;
-            for (std::size_t e = 0; e < fv.size(); ++e) force.emplace_back(fv[e], i, fw[e]);
-        }
-        C.setFromTriplets(measure.begin(), measure.end());
-        G.setFromTriplets(force.begin(), force.end());
-    }
+    SparseMatrix C, G;
+    std::vector<int> constraint_free;
+    constraint_rows(constraints, modes, V, C, G, constraint_free);
+    // Every mode: its unconstrained solution, and the constraints' response C A⁻¹ Gᵀ summed over the modes.
     const int threads = F > 1 && lambda_k.nonZeros() > 0 && std::thread::hardware_concurrency() > 1 ? 2 : 1;
-    std::vector<Eigen::MatrixXd> S_of(static_cast<std::size_t>(threads), Eigen::MatrixXd::Zero(m, m));  // C A⁻¹ Gᵀ
-    r.iterations += for_each_mode(lambda_k, options, Lambda, threads, [&](ShiftedSolver& solver, int j, int& iterations, int t) {
+    Eigen::MatrixXd Ymodes(3 * V, F);
+    std::vector<Eigen::MatrixXd> S_of(static_cast<std::size_t>(threads), Eigen::MatrixXd::Zero(m, m));
+    r.iterations += for_each_mode(lambda_k, options, modes.Lambda, threads, [&](ShiftedSolver& solver, int j, int& iterations, int t) {
         const Eigen::MatrixXd Y = solver.solve(columns(B.col(j).data(), V), iterations);
         Eigen::Map<RowMatrixX3d>(Ymodes.col(j).data(), V, 3) = Y;
         if (m == 0) return;
         const Eigen::MatrixXd Z = solver.solve(Eigen::MatrixXd(G), iterations);
         const Eigen::MatrixXd CtZ = Eigen::MatrixXd(C.transpose() * Z);
         for (int a = 0; a < m; ++a)
-            for (int b = 0; b < m; ++b)
-                S_of[t](a, b) += Q(constraint_free[a], j) * Q(constraint_free[b], j) * CtZ(a, b);
+            for (int b = 0; b < m; ++b) S_of[t](a, b) += Q(constraint_free[a], j) * Q(constraint_free[b], j) * CtZ(a, b);
     });
     Eigen::MatrixXd S = S_of[0];
     for (int t = 1; t < threads; ++t) S += S_of[t];
     Eigen::MatrixXd Xfree = Ymodes * Q.transpose();  // 3V × F
     r.ms_solve = ms_since(t0);
 
-    if (m > 0) {  // X = X0 + A⁻¹ Gᵀ α with C X = target
+    if (m > 0) {
         t0 = Clock::now();
-        Eigen::MatrixXd residual(m, 3);
-        for (int i = 0; i < m; ++i) {
-            const LayerConstraint& c = constraints[i];
-            const Eigen::Map<const RowMatrixX3d> X0(Xfree.col(constraint_free[i]).data(), V, 3);
-            Vector3 value = Vector3::Zero();
-            for (std::size_t e = 0; e < c.vertices.size() && !c.displacement; ++e)
-                value += c.weights[e] * X0.row(c.vertices[e]).transpose();
-            residual.row(i) = (c.target - value).transpose();
-        }
-        const Eigen::MatrixXd alpha = S.fullPivLu().solve(residual);
-        r.iterations += for_each_mode(lambda_k, options, Lambda, threads, [&](ShiftedSolver& solver, int j, int& iterations, int) {
-            Eigen::MatrixXd scaled = alpha;
-            for (int i = 0; i < m; ++i) scaled.row(i) *= Q(constraint_free[i], j);
-            const Eigen::MatrixXd W = solver.solve(Eigen::MatrixXd(G * scaled), iterations);
-            Eigen::Map<RowMatrixX3d>(Ymodes.col(j).data(), V, 3) = W;
-        });
-        Xfree.noalias() += Ymodes * Q.transpose();
+        apply_constraints(constraints, constraint_free, lambda_k, G, modes, S, options, threads, V, Ymodes, Xfree, r);
         r.ms_constraints = ms_since(t0);
     }
     for (int i = 0; i < F; ++i) mesh.X[free_layers[i]] = Eigen::Map<const RowMatrixX3d>(Xfree.col(i).data(), V, 3);

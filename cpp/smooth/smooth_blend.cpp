@@ -263,143 +263,170 @@ void embed_block(Block& block, const std::vector<const Shape*>& keys, const Smoo
     }
 }
 
-/// The shared surface (the TS-meshes' role, §2.2), sharpness (§2.4.2), detail bases (beyond the
-/// paper), the controls (§2.4.1, §2.4.3) and the I-mesh (§2.3). Counts, per landmark and pull,
-/// the blocks that took it.
-void solve_block(Block& block, const SmoothBlendOptions& options, const Layers& layers, SmoothBlendReport& report,
-                 std::vector<int>& landmark_uses, std::vector<int>& pull_uses) {
+/// The shared surface of a block (the TS-meshes' role, §2.2): the chained overlay of its keys'
+/// spheres, and every shared vertex's position on each key (output coordinates).
+void share_block_surface(Block& block, const SmoothBlendOptions& options, SmoothBlendReport& report) {
     const int n = static_cast<int>(block.mesh.size());
-    const std::vector<KeyMesh>& mesh = block.mesh;
     std::vector<KeySphere> spheres;
-    for (int k = 0; k < n; ++k) spheres.push_back({mesh[k].part.sphere, mesh[k].part.mesh.triangles, block.same_as[k]});
+    for (int k = 0; k < n; ++k)
+        spheres.push_back({block.mesh[k].part.sphere, block.mesh[k].part.mesh.triangles, block.same_as[k]});
     block.surface = share_surface(spheres, options.overlay);
     const SharedSurface& surface = block.surface;
     report.ms_overlay += surface.overlay_ms;
-    const int V = static_cast<int>(surface.sphere.rows());
-    report.shared_vertices += V;
+    report.shared_vertices += static_cast<int>(surface.sphere.rows());
     report.shared_triangles += static_cast<int>(surface.triangles.rows());
     report.crossings += surface.crossings;
     report.shared_inverted += surface.inverted_triangles;
     report.overlay_rotated = report.overlay_rotated || surface.rotated;
-    std::vector<RowMatrixX3d>& P = block.P;
-    P.resize(static_cast<std::size_t>(n));
-    for (int k = 0; k < n; ++k) P[k] = surface.positions_on(k, mesh[k].output, mesh[k].part.mesh.triangles);
-    std::vector<std::vector<int>> shared_of(static_cast<std::size_t>(n));  // [key][closed-mesh vertex] → shared vertex
-    for (int k = 0; k < n; ++k) shared_of[k].assign(static_cast<std::size_t>(mesh[k].part.mesh.vertices.rows()), -1);
-    for (int v = 0; v < V; ++v)
-        if (surface.origin_key[v] >= 0) shared_of[surface.origin_key[v]][surface.origin_vertex[v]] = v;
-    const auto shared_vertex = [&](int key, int shape_vertex) {  // −1: not in this block
-        const int local = mesh[key].local(shape_vertex);
-        return local < 0 ? -1 : shared_of[key][static_cast<std::size_t>(local)];
-    };
+    block.P.resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k)
+        block.P[k] = surface.positions_on(k, block.mesh[k].output, block.mesh[k].part.mesh.triangles);
+}
 
-    // §2.4.2: shared edges lying on a key's sharp edge.
+/// The shared vertex that a key's shape vertex became (−1: not in this block).
+class SharedVertices {
+public:
+    explicit SharedVertices(const Block& block) : block_(block), of_(block.mesh.size()) {
+        const SharedSurface& surface = block.surface;
+        for (std::size_t k = 0; k < of_.size(); ++k)
+            of_[k].assign(static_cast<std::size_t>(block.mesh[k].part.mesh.vertices.rows()), -1);
+        for (Eigen::Index v = 0; v < surface.sphere.rows(); ++v)
+            if (surface.origin_key[v] >= 0) of_[surface.origin_key[v]][surface.origin_vertex[v]] = static_cast<int>(v);
+    }
+    int operator()(int key, int shape_vertex) const {
+        const int local = block_.mesh[key].local(shape_vertex);
+        return local < 0 ? -1 : of_[static_cast<std::size_t>(key)][static_cast<std::size_t>(local)];
+    }
+
+private:
+    const Block& block_;
+    std::vector<std::vector<int>> of_;  ///< [key][closed-mesh vertex] → shared vertex
+};
+
+/// §2.4.2: the shared edges lying on a key's sharp edge (both ends carried by that edge's two vertices).
+std::vector<std::array<int, 2>> sharp_shared_edges(const Block& block, const SmoothBlendOptions& options) {
     std::vector<std::array<int, 2>> sharp;
-    if (!options.sharp_edges.empty()) {
-        std::vector<std::set<std::pair<int, int>>> key_sharp(static_cast<std::size_t>(n));
-        for (int k = 0; k < n; ++k)
-            for (const auto& e : options.sharp_edges[k]) {
-                const int a = mesh[k].local(e[0]), b = mesh[k].local(e[1]);
-                if (a >= 0 && b >= 0) key_sharp[k].insert({std::min(a, b), std::max(a, b)});
-            }
-        std::set<std::pair<int, int>> seen;
-        for (Eigen::Index t = 0; t < surface.triangles.rows(); ++t)
-            for (int c = 0; c < 3; ++c) {
-                const int u = surface.triangles(t, c), w = surface.triangles(t, (c + 1) % 3);
-                if (!seen.insert({std::min(u, w), std::max(u, w)}).second) continue;
-                for (int k = 0; k < n; ++k) {
-                    if (key_sharp[k].empty()) continue;
-                    std::set<int> support;  // the key vertices carrying u and w
-                    for (const int x : {u, w}) {
-                        const OverlayLocation& at = surface.located[k][x];
-                        for (int a = 0; a < 3; ++a)
-                            if (at.bary[a] != 0.0) support.insert(mesh[k].part.mesh.triangles(at.triangle, a));
-                    }
-                    if (support.size() == 2 && key_sharp[k].count({*support.begin(), *support.rbegin()})) {
-                        sharp.push_back({u, w});
-                        break;
-                    }
+    if (options.sharp_edges.empty()) return sharp;
+    const int n = static_cast<int>(block.mesh.size());
+    const SharedSurface& surface = block.surface;
+    std::vector<std::set<std::pair<int, int>>> key_sharp(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k)
+        for (const auto& e : options.sharp_edges[k]) {
+            const int a = block.mesh[k].local(e[0]), b = block.mesh[k].local(e[1]);
+            if (a >= 0 && b >= 0) key_sharp[k].insert({std::min(a, b), std::max(a, b)});
+        }
+    std::set<std::pair<int, int>> seen;
+    for (Eigen::Index t = 0; t < surface.triangles.rows(); ++t)
+        for (int c = 0; c < 3; ++c) {
+            const int u = surface.triangles(t, c), w = surface.triangles(t, (c + 1) % 3);
+            if (!seen.insert({std::min(u, w), std::max(u, w)}).second) continue;
+            for (int k = 0; k < n; ++k) {
+                if (key_sharp[k].empty()) continue;
+                std::set<int> support;  // the key vertices carrying u and w
+                for (const int x : {u, w}) {
+                    const OverlayLocation& at = surface.located[k][x];
+                    for (int a = 0; a < 3; ++a)
+                        if (at.bary[a] != 0.0) support.insert(block.mesh[k].part.mesh.triangles(at.triangle, a));
                 }
-            }
-    }
-    report.sharp_edges += static_cast<int>(sharp.size());
-    const SparseMatrix U = umbrella_operator(V, surface.triangles, sharp);
-
-    // Beyond the paper: smooth bases for the I-mesh, details to add back.
-    auto t0 = Clock::now();
-    block.frames.emplace(surface.triangles, V);
-    std::vector<RowMatrixX3d> bases = P, details;
-    if (options.detail_transfer) {
-        details.resize(static_cast<std::size_t>(n));
-        const auto split = [&](int k) {
-            bases[k] = smooth_base(U, P[k], report.detail_smoothing, options.interpolation);
-            details[k] = detail_coefficients(*block.frames, P[k], bases[k]);
-        };
-        auto odd = std::async(std::launch::async, [&] {  // the keys are independent: every other one on a second thread
-            for (int k = 1; k < n; k += 2) split(k);
-        });
-        for (int k = 0; k < n; k += 2) split(k);
-        odd.get();
-    }
-    report.ms_detail += ms_since(t0);
-
-    // §2.4.1/§2.4.3 controls as layer constraints.
-    std::vector<LayerConstraint> constraints;
-    if (!options.landmarks.empty() || !options.pulls.empty()) {
-        const SphereLocator locator(surface);
-        for (std::size_t i = 0; i < options.landmarks.size(); ++i) {
-            const SmoothLandmark& l = options.landmarks[i];
-            for (int k = 0; k + 1 < n; ++k) {
-                if (l.vertices[k] < 0 || l.vertices[k + 1] < 0) continue;
-                const int a = shared_vertex(k, l.vertices[k]), b = shared_vertex(k + 1, l.vertices[k + 1]);
-                if (a < 0 || b < 0) continue;
-                ++landmark_uses[i];
-                const Vector3 sa = surface.sphere.row(a), sb = surface.sphere.row(b);
-                const Vector3 pa = P[k].row(a), pb = P[k + 1].row(b);
-                const Vector3 bulge = l.bulge.empty() ? Vector3::Zero() : l.bulge[k];
-                const int first = layers.key_layer[k], last = layers.key_layer[k + 1], inside = last - first - 1;
-                const int samples = std::min(options.landmark_samples, inside);
-                for (int s = 1; s <= samples; ++s) {
-                    const int layer = first + static_cast<int>(std::lround(static_cast<double>(s) * (inside + 1) / (samples + 1)));
-                    const double u = (layers.t[layer] - layers.t[first]) / (layers.t[last] - layers.t[first]);
-                    const Vector3 d = slerp(sa, sb, u);
-                    LayerConstraint c;
-                    c.layer = layer;
-                    locator.point(d, c.vertices, c.weights);
-                    locator.kernel(d, l.level, c.force_vertices, c.force_weights);
-                    c.target = (1 - u) * pa + u * pb + 4 * u * (1 - u) * bulge;  // eq. 6's L(t)
-                    if (options.detail_transfer)  // the base carries the line; the point's detail rides on it
-                        for (std::size_t e = 0; e < c.vertices.size(); ++e) {
-                            const int v = c.vertices[e];
-                            c.target -= c.weights[e] * ((1 - u) * (P[k].row(v) - bases[k].row(v)) +
-                                                        u * (P[k + 1].row(v) - bases[k + 1].row(v))).transpose();
-                        }
-                    constraints.push_back(std::move(c));
-                    ++report.landmark_constraints;
+                if (support.size() == 2 && key_sharp[k].count({*support.begin(), *support.rbegin()})) {
+                    sharp.push_back({u, w});
+                    break;
                 }
             }
         }
-        for (std::size_t i = 0; i < options.pulls.size(); ++i) {
-            const SmoothPull& p = options.pulls[i];
-            const int v = shared_vertex(p.key, p.vertex);
-            if (v < 0) continue;
-            ++pull_uses[i];
-            const int layer = static_cast<int>(std::upper_bound(layers.t.begin(), layers.t.end(), p.t) - layers.t.begin());
-            const int nearest = layer > 0 && p.t - layers.t[layer - 1] < layers.t[layer] - p.t ? layer - 1 : layer;
-            if (std::find(layers.key_layer.begin(), layers.key_layer.end(), nearest) != layers.key_layer.end())
-                throw InvalidInput("a pull at t = " + std::to_string(p.t) + " falls on a key shape's layer; pull between the keys");
-            LayerConstraint c;
-            c.layer = nearest;
-            c.vertices = {v}, c.weights = {1.0};
-            locator.kernel(surface.sphere.row(v).transpose(), p.level, c.force_vertices, c.force_weights);
-            c.target = p.offset, c.displacement = true;
-            constraints.push_back(std::move(c));
-            ++report.pull_constraints;
+    return sharp;
+}
+
+/// Beyond the paper: per key a smooth base for the I-mesh and the detail to add back (both the
+/// key's own positions without detail transfer).
+void detail_bases(const Block& block, const SparseMatrix& U, const SmoothBlendOptions& options, double mu,
+                  std::vector<RowMatrixX3d>& bases, std::vector<RowMatrixX3d>& details) {
+    const int n = static_cast<int>(block.mesh.size());
+    bases = block.P;
+    if (!options.detail_transfer) return;
+    details.resize(static_cast<std::size_t>(n));
+    const auto split = [&](int k) {
+        bases[k] = smooth_base(U, block.P[k], mu, options.interpolation);
+        details[k] = detail_coefficients(*block.frames, block.P[k], bases[k]);
+    };
+    auto odd = std::async(std::launch::async, [&] {  // the keys are independent: every other one on a second thread
+        for (int k = 1; k < n; k += 2) split(k);
+    });
+    for (int k = 0; k < n; k += 2) split(k);
+    odd.get();
+}
+
+/// §2.4.1 feature correspondence: each landmark's line (eq. 6–7, bent by its bulge) between two
+/// consecutive keys that have it, sampled at up to landmark_samples layers.
+void landmark_constraints(const Block& block, const SharedVertices& shared, const SphereLocator& locator,
+                          const SmoothBlendOptions& options, const Layers& layers, const std::vector<RowMatrixX3d>& bases,
+                          std::vector<LayerConstraint>& constraints, SmoothBlendReport& report,
+                          std::vector<int>& landmark_uses) {
+    const int n = static_cast<int>(block.mesh.size());
+    const SharedSurface& surface = block.surface;
+    const std::vector<RowMatrixX3d>& P = block.P;
+    for (std::size_t i = 0; i < options.landmarks.size(); ++i) {
+        const SmoothLandmark& l = options.landmarks[i];
+        for (int k = 0; k + 1 < n; ++k) {
+            if (l.vertices[k] < 0 || l.vertices[k + 1] < 0) continue;
+            const int a = shared(k, l.vertices[k]), b = shared(k + 1, l.vertices[k + 1]);
+            if (a < 0 || b < 0) continue;
+            ++landmark_uses[i];
+            const Vector3 sa = surface.sphere.row(a), sb = surface.sphere.row(b);
+            const Vector3 pa = P[k].row(a), pb = P[k + 1].row(b);
+            const Vector3 bulge = l.bulge.empty() ? Vector3::Zero() : l.bulge[k];
+            const int first = layers.key_layer[k], last = layers.key_layer[k + 1], inside = last - first - 1;
+            const int samples = std::min(options.landmark_samples, inside);
+            for (int s = 1; s <= samples; ++s) {
+                const int layer = first + static_cast<int>(std::lround(static_cast<double>(s) * (inside + 1) / (samples + 1)));
+                const double u = (layers.t[layer] - layers.t[first]) / (layers.t[last] - layers.t[first]);
+                const Vector3 d = slerp(sa, sb, u);
+                LayerConstraint c;
+                c.layer = layer;
+                locator.point(d, c.vertices, c.weights);
+                locator.kernel(d, l.level, c.force_vertices, c.force_weights);
+                c.target = (1 - u) * pa + u * pb + 4 * u * (1 - u) * bulge;  // eq. 6's L(t)
+                if (options.detail_transfer)  // the base carries the line; the point's detail rides on it
+                    for (std::size_t e = 0; e < c.vertices.size(); ++e) {
+                        const int v = c.vertices[e];
+                        c.target -= c.weights[e] * ((1 - u) * (P[k].row(v) - bases[k].row(v)) +
+                                                    u * (P[k + 1].row(v) - bases[k + 1].row(v))).transpose();
+                    }
+                constraints.push_back(std::move(c));
+                ++report.landmark_constraints;
+            }
         }
     }
+}
 
-    // §2.3: the I-mesh (and the details' own interpolation along t, without surface smoothing).
-    t0 = Clock::now();
+/// §2.4.3 exaggeration: each pull as a displacement of its vertex at the layer nearest its t.
+void pull_constraints(const Block& block, const SharedVertices& shared, const SphereLocator& locator,
+                      const SmoothBlendOptions& options, const Layers& layers, std::vector<LayerConstraint>& constraints,
+                      SmoothBlendReport& report, std::vector<int>& pull_uses) {
+    for (std::size_t i = 0; i < options.pulls.size(); ++i) {
+        const SmoothPull& p = options.pulls[i];
+        const int v = shared(p.key, p.vertex);
+        if (v < 0) continue;
+        ++pull_uses[i];
+        const int layer = static_cast<int>(std::upper_bound(layers.t.begin(), layers.t.end(), p.t) - layers.t.begin());
+        const int nearest = layer > 0 && p.t - layers.t[layer - 1] < layers.t[layer] - p.t ? layer - 1 : layer;
+        if (std::find(layers.key_layer.begin(), layers.key_layer.end(), nearest) != layers.key_layer.end())
+            throw InvalidInput("a pull at t = " + std::to_string(p.t) + " falls on a key shape's layer; pull between the keys");
+        LayerConstraint c;
+        c.layer = nearest;
+        c.vertices = {v}, c.weights = {1.0};
+        locator.kernel(block.surface.sphere.row(v).transpose(), p.level, c.force_vertices, c.force_weights);
+        c.target = p.offset, c.displacement = true;
+        constraints.push_back(std::move(c));
+        ++report.pull_constraints;
+    }
+}
+
+/// §2.3: the I-mesh through the key bases with the controls (and the details' own interpolation
+/// along t, without surface smoothing).
+void solve_imeshes(Block& block, const SparseMatrix& U, const Layers& layers, const std::vector<RowMatrixX3d>& bases,
+                   const std::vector<RowMatrixX3d>& details, const std::vector<LayerConstraint>& constraints,
+                   const SmoothBlendOptions& options, SmoothBlendReport& report) {
     InterpolatorReport r;
     block.imesh = solve_imesh(U, layers, bases, constraints, options.interpolation, &r);
     report.interpolation.free_layers = r.free_layers;
@@ -412,6 +439,36 @@ void solve_block(Block& block, const SmoothBlendOptions& options, const Layers& 
         along_t.surface_smoothness = 0.0;
         block.detail_mesh = solve_imesh(U, layers, details, {}, along_t);
     }
+}
+
+/// One block through §2.2–§2.4: the shared surface, sharpness (§2.4.2), detail bases (beyond the
+/// paper), the controls (§2.4.1, §2.4.3) and the I-mesh (§2.3). Counts, per landmark and pull, the
+/// blocks that took it.
+void solve_block(Block& block, const SmoothBlendOptions& options, const Layers& layers, SmoothBlendReport& report,
+                 std::vector<int>& landmark_uses, std::vector<int>& pull_uses) {
+    share_block_surface(block, options, report);
+    const SharedSurface& surface = block.surface;
+    const int V = static_cast<int>(surface.sphere.rows());
+    const std::vector<std::array<int, 2>> sharp = sharp_shared_edges(block, options);
+    report.sharp_edges += static_cast<int>(sharp.size());
+    const SparseMatrix U = umbrella_operator(V, surface.triangles, sharp);
+
+    auto t0 = Clock::now();
+    block.frames.emplace(surface.triangles, V);
+    std::vector<RowMatrixX3d> bases, details;
+    detail_bases(block, U, options, report.detail_smoothing, bases, details);
+    report.ms_detail += ms_since(t0);
+
+    std::vector<LayerConstraint> constraints;
+    if (!options.landmarks.empty() || !options.pulls.empty()) {
+        const SphereLocator locator(surface);
+        const SharedVertices shared(block);
+        landmark_constraints(block, shared, locator, options, layers, bases, constraints, report, landmark_uses);
+        pull_constraints(block, shared, locator, options, layers, constraints, report, pull_uses);
+    }
+
+    t0 = Clock::now();
+    solve_imeshes(block, U, layers, bases, details, constraints, options, report);
     report.ms_solve += ms_since(t0);
 }
 
@@ -454,111 +511,112 @@ void find_carrier(LoosePart& l, const std::vector<Block>& blocks) {
     }
 }
 
-}  // namespace
-
-SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
-                               const Progress& progress) {
-    const auto start = Clock::now();
-    check_options(keys, options);
-    const int n = static_cast<int>(keys.size());
-    SmoothBlendResult result;
-    SmoothBlendReport& report = result.report;
-    report.key_times = options.key_times;
-    if (report.key_times.empty())
-        for (int k = 0; k < n; ++k) report.key_times.push_back(static_cast<double>(k) / (n - 1));
-    const Layers layers = make_layers(report.key_times, options.layers);
-    report.layer_times = layers.t;
-    report.keys.resize(static_cast<std::size_t>(n));
-    report.detail_smoothing = !options.detail_transfer ? 0.0
-                              : options.detail_smoothing >= 0.0
-                                  ? options.detail_smoothing
-                                  : 2.0 * options.interpolation.surface_smoothness / std::pow(std::numbers::pi, 4);
-    for (int k = 0; k < n; ++k) report.keys[k].vertices = keys[k]->vertex_count();
-
-    // Placement against key 0 (seed 000 §3), and the blocks: the whole shapes, or with two keys of
-    // several parts each matched part pair (§4), the unmatched parts kept as §7 shows.
-    progress.report(0.0, "preprocess");
-    auto t0 = Clock::now();
-    std::vector<ShapeMesh> shapes(static_cast<std::size_t>(n));
+/// The blocks and loose parts of a smooth blend, what its stages hand on.
+struct SmoothPlan {
+    std::vector<ShapeMesh> shapes;   ///< per key (the key meshes point into it)
     std::vector<Block> blocks;
     std::vector<LoosePart> loose;
-    report.by_parts = n == 2 && (keys[0]->part_count() > 1 || keys[1]->part_count() > 1);
-    if (!report.by_parts) {
-        std::vector<ShapeFrame> frames(static_cast<std::size_t>(n));
-        for (int k = 0; k < n; ++k) {
-            shapes[k].triangulation = triangulate(*keys[k]);
-            shapes[k].first = first_triangles(shapes[k].triangulation, keys[k]->face_count());
-            frames[k] = shape_frame(*keys[k], shapes[k].triangulation);
-            if (k > 0)
-                report.keys[k].alignment = align_pair(*keys[0], shapes[0].triangulation, frames[0], *keys[k],
-                                                      shapes[k].triangulation, frames[k], options.alignment);
-        }
-        report.keys[0].alignment.source = report.keys[0].alignment.target = report.keys[1].alignment.source;
-        report.keys[0].alignment.candidate = "identity";
-        Block block;
-        block.same_as.assign(static_cast<std::size_t>(n), -1);  // a chain back to a shape: that shape's data
-        for (int k = 0; k < n; ++k) {
-            const Placement& placement = report.keys[k].alignment.target;
-            std::vector<int> all(static_cast<std::size_t>(shapes[k].triangulation.triangles.rows()));
-            std::iota(all.begin(), all.end(), 0);
-            block.mesh.push_back(key_mesh(shapes[k], all, placement.apply(keys[k]->vertices)));
-            block.mesh.back().who = "key shape '" + keys[k]->name + "'";
-            for (int j = 0; j < k && block.same_as[k] < 0; ++j)
-                if (keys[j] == keys[k]) block.same_as[k] = j;
-        }
-        blocks.push_back(std::move(block));
-    } else {
-        PairOptions pair_options;
-        pair_options.alignment = options.alignment;
-        pair_options.matching = options.matching;
-        pair_options.relink = false;
-        PairReport pair_report;
-        const PreparedPair pair = prepare_pair(*keys[0], *keys[1], pair_options, pair_report, Progress());
-        report.matching = pair_report.matching;
-        report.keys[1].alignment = pair_report.alignment;
-        report.keys[0].alignment = pair_report.alignment;
-        report.keys[0].alignment.target = pair_report.alignment.source;
-        report.keys[0].alignment.candidate = "identity";
-        shapes[0].triangulation = pair.source_triangles, shapes[1].triangulation = pair.target_triangles;
-        for (int k = 0; k < 2; ++k) shapes[k].first = first_triangles(shapes[k].triangulation, keys[k]->face_count());
-        for (const int p : pair_report.blended_parts) {
-            const int t = report.matching.target_of_source[p];
-            Block block;
-            block.same_as = {-1, -1};
-            block.mesh.push_back(key_mesh(shapes[0], pair.source_parts[p].triangles, pair.source_vertices));
-            block.mesh.push_back(key_mesh(shapes[1], pair.target_parts[t].triangles, pair.target_vertices));
-            for (int k = 0; k < 2; ++k)
-                block.mesh[k].who = "part " + std::to_string(keys[k]->part_labels[k == 0 ? p : t]) + " of key shape '" +
-                                    keys[k]->name + "'";
-            report.part_pairs.push_back({p, t});
-            blocks.push_back(std::move(block));
-        }
-        const auto add_loose = [&](int shape, int part, const Part& elements, const RowMatrixX3d& normalized) {
-            LoosePart l;
-            l.shape = shape, l.part = part, l.vertices = elements.vertices, l.triangles = elements.triangles;
-            const Placement& placement = report.keys[shape].alignment.target;
-            const bool world = shape == 0 || options.alignment.mode == AlignmentMode::World;
-            l.output.resize(static_cast<Eigen::Index>(l.vertices.size()), 3);
-            for (std::size_t v = 0; v < l.vertices.size(); ++v)
-                l.output.row(static_cast<Eigen::Index>(v)) =
-                    world ? Eigen::RowVector3d(keys[shape]->vertices.row(l.vertices[v]))
-                          : Eigen::RowVector3d(normalized.row(l.vertices[v]) * placement.scale +
-                                               report.keys[0].alignment.source.centre.transpose());
-            l.centroid = l.output.colwise().mean().transpose();
-            (shape == 0 ? report.source_only : report.target_only).push_back(part);
-            loose.push_back(std::move(l));
-        };
-        for (std::size_t p = 0; p < pair.source_parts.size(); ++p)
-            if (std::find(pair_report.blended_parts.begin(), pair_report.blended_parts.end(), static_cast<int>(p)) ==
-                pair_report.blended_parts.end())
-                add_loose(0, static_cast<int>(p), pair.source_parts[p], pair.source_vertices);
-        for (std::size_t t = 0; t < pair.target_parts.size(); ++t)
-            if (report.matching.source_of_target[t] < 0) add_loose(1, static_cast<int>(t), pair.target_parts[t], pair.target_vertices);
-    }
-    report.ms_preprocess = ms_since(t0);
+};
 
-    // Per block: embeddings, the shared surface, the I-mesh.
-    t0 = Clock::now();
+/// Placement against key 0 (seed 000 §3) and one block of the whole key shapes; a key repeating an
+/// earlier shape takes that shape's data (a chain back to a shape returns to the same positions).
+void prepare_whole_shapes(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
+                          SmoothBlendReport& report, SmoothPlan& plan) {
+    const int n = static_cast<int>(keys.size());
+    std::vector<ShapeFrame> frames(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) {
+        ShapeMesh& shape = plan.shapes[static_cast<std::size_t>(k)];
+        shape.triangulation = triangulate(*keys[k]);
+        shape.first = first_triangles(shape.triangulation, keys[k]->face_count());
+        frames[k] = shape_frame(*keys[k], shape.triangulation);
+        if (k > 0)
+            report.keys[k].alignment = align_pair(*keys[0], plan.shapes[0].triangulation, frames[0], *keys[k],
+                                                  shape.triangulation, frames[k], options.alignment);
+    }
+    report.keys[0].alignment.source = report.keys[0].alignment.target = report.keys[1].alignment.source;
+    report.keys[0].alignment.candidate = "identity";
+    Block block;
+    block.same_as.assign(static_cast<std::size_t>(n), -1);
+    for (int k = 0; k < n; ++k) {
+        const ShapeMesh& shape = plan.shapes[static_cast<std::size_t>(k)];
+        const Placement& placement = report.keys[k].alignment.target;
+        std::vector<int> all(static_cast<std::size_t>(shape.triangulation.triangles.rows()));
+        std::iota(all.begin(), all.end(), 0);
+        block.mesh.push_back(key_mesh(shape, all, placement.apply(keys[k]->vertices)));
+        block.mesh.back().who = "key shape '" + keys[k]->name + "'";
+        for (int j = 0; j < k && block.same_as[k] < 0; ++j)
+            if (keys[j] == keys[k]) block.same_as[k] = j;
+    }
+    plan.blocks.push_back(std::move(block));
+}
+
+/// A part of one key (0 or 1) without a partner, at its output position: where it stands in the
+/// world for key 0 and with AlignmentMode::World, else moved onto key 0's centre with its own size.
+LoosePart loose_part(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
+                     const SmoothBlendReport& report, int shape, int part, const Part& elements,
+                     const RowMatrixX3d& normalized) {
+    LoosePart l;
+    l.shape = shape, l.part = part, l.vertices = elements.vertices, l.triangles = elements.triangles;
+    const Placement& placement = report.keys[shape].alignment.target;
+    const bool world = shape == 0 || options.alignment.mode == AlignmentMode::World;
+    l.output.resize(static_cast<Eigen::Index>(l.vertices.size()), 3);
+    for (std::size_t v = 0; v < l.vertices.size(); ++v)
+        l.output.row(static_cast<Eigen::Index>(v)) =
+            world ? Eigen::RowVector3d(keys[shape]->vertices.row(l.vertices[v]))
+                  : Eigen::RowVector3d(normalized.row(l.vertices[v]) * placement.scale +
+                                       report.keys[0].alignment.source.centre.transpose());
+    l.centroid = l.output.colwise().mean().transpose();
+    return l;
+}
+
+/// Two keys of several parts: the pair placement and matching of seed 000 §3–§4, a block per matched
+/// part pair, the unmatched parts kept as §7 shows.
+void prepare_part_pairs(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
+                        SmoothBlendReport& report, SmoothPlan& plan) {
+    PairOptions pair_options;
+    pair_options.alignment = options.alignment;
+    pair_options.matching = options.matching;
+    pair_options.relink = false;
+    PairReport pair_report;
+    const PreparedPair pair = prepare_pair(*keys[0], *keys[1], pair_options, pair_report, Progress());
+    report.matching = pair_report.matching;
+    report.keys[1].alignment = pair_report.alignment;
+    report.keys[0].alignment = pair_report.alignment;
+    report.keys[0].alignment.target = pair_report.alignment.source;
+    report.keys[0].alignment.candidate = "identity";
+    plan.shapes[0].triangulation = pair.source_triangles, plan.shapes[1].triangulation = pair.target_triangles;
+    for (int k = 0; k < 2; ++k) plan.shapes[k].first = first_triangles(plan.shapes[k].triangulation, keys[k]->face_count());
+    for (const int p : pair_report.blended_parts) {
+        const int t = report.matching.target_of_source[p];
+        Block block;
+        block.same_as = {-1, -1};
+        block.mesh.push_back(key_mesh(plan.shapes[0], pair.source_parts[p].triangles, pair.source_vertices));
+        block.mesh.push_back(key_mesh(plan.shapes[1], pair.target_parts[t].triangles, pair.target_vertices));
+        for (int k = 0; k < 2; ++k)
+            block.mesh[k].who = "part " + std::to_string(keys[k]->part_labels[k == 0 ? p : t]) + " of key shape '" +
+                                keys[k]->name + "'";
+        report.part_pairs.push_back({p, t});
+        plan.blocks.push_back(std::move(block));
+    }
+    for (std::size_t p = 0; p < pair.source_parts.size(); ++p)
+        if (std::find(pair_report.blended_parts.begin(), pair_report.blended_parts.end(), static_cast<int>(p)) ==
+            pair_report.blended_parts.end()) {
+            plan.loose.push_back(loose_part(keys, options, report, 0, static_cast<int>(p), pair.source_parts[p], pair.source_vertices));
+            report.source_only.push_back(static_cast<int>(p));
+        }
+    for (std::size_t t = 0; t < pair.target_parts.size(); ++t)
+        if (report.matching.source_of_target[t] < 0) {
+            plan.loose.push_back(loose_part(keys, options, report, 1, static_cast<int>(t), pair.target_parts[t], pair.target_vertices));
+            report.target_only.push_back(static_cast<int>(t));
+        }
+}
+
+/// Per block: the embeddings, the shared surface, the I-mesh; then every landmark and pull must
+/// have found a surface.
+void solve_blocks(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options, const Layers& layers,
+                  SmoothBlendReport& report, SmoothPlan& plan, const Progress& progress) {
+    std::vector<Block>& blocks = plan.blocks;
+    const auto t0 = Clock::now();
     for (std::size_t b = 0; b < blocks.size(); ++b) {
         progress.report(0.05 + 0.3 * static_cast<double>(b) / static_cast<double>(blocks.size()), "parameterize key shapes");
         embed_block(blocks[b], keys, options, report);
@@ -578,15 +636,16 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
         if (pull_uses[i] == 0)
             throw InvalidInput("pull " + std::to_string(i) + " names a vertex that no blended surface holds (a vertex no "
                                "face uses, or one on an unmatched part)");
+}
 
-    // The output topology: each block's shared surface, then the unmatched parts.
-    progress.report(0.8, "write keys");
-    t0 = Clock::now();
-    MorphSequence& sequence = result.sequence;
+/// The output topology: each block's shared surface (its faces in key 0's polygons, corner maps of
+/// every key), then the loose parts' own polygons, each given the surface vertex that carries it.
+void write_topology(const std::vector<const Shape*>& keys, SmoothPlan& plan, MorphSequence& sequence) {
+    const int n = static_cast<int>(keys.size());
     sequence.corner_maps.resize(static_cast<std::size_t>(n));
     sequence.face_offsets.push_back(0);
     int V = 0;
-    for (Block& block : blocks) {
+    for (Block& block : plan.blocks) {
         const SharedSurface& surface = block.surface;
         block.first = V;
         for (Eigen::Index f = 0; f < surface.triangles.rows(); ++f) {
@@ -611,11 +670,11 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
                            block.mesh[k].shape_triangle, block.mesh[k].shape->triangulation, block.mesh[k].shape->first);
         V += static_cast<int>(surface.sphere.rows());
     }
-    for (LoosePart& l : loose) {
+    for (LoosePart& l : plan.loose) {
         l.first = V;
-        find_carrier(l, blocks);
+        find_carrier(l, plan.blocks);
         const Shape& shape = *keys[l.shape];
-        const std::vector<int> faces = faces_of(Part{l.vertices, l.triangles}, shapes[l.shape].triangulation);
+        const std::vector<int> faces = faces_of(Part{l.vertices, l.triangles}, plan.shapes[l.shape].triangulation);
         for (const int f : faces) {
             for (int c = shape.face_offsets[f]; c < shape.face_offsets[f + 1]; ++c)
                 sequence.face_indices.push_back(
@@ -632,27 +691,36 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
         V += static_cast<int>(l.vertices.size());
     }
     sequence.vertex_count = V;
+}
 
-    // §2.4.4 warp argument: each vertex's mean position over the blend, in the I-mesh's tight box.
-    RowMatrixX3d& normalized = result.warp_coordinates;
-    normalized = RowMatrixX3d::Zero(V, 3);
-    if (!options.warp.control.empty() && !blocks.empty()) {
-        Eigen::RowVector3d lo = Eigen::RowVector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-        for (const Block& block : blocks) {
-            auto mean = normalized.middleRows(block.first, block.surface.sphere.rows());
-            for (const RowMatrixX3d& X : block.imesh.X) {
-                mean += X / static_cast<double>(block.imesh.X.size());
-                lo = lo.cwiseMin(X.colwise().minCoeff()), hi = hi.cwiseMax(X.colwise().maxCoeff());
-            }
-        }
-        const Eigen::RowVector3d extent = (hi - lo).cwiseMax(1e-300);
-        for (const Block& block : blocks) {
-            auto mean = normalized.middleRows(block.first, block.surface.sphere.rows());
-            mean = (mean.rowwise() - lo).array().rowwise() / extent.array();
+/// §2.4.4's warp argument: each vertex's mean position over the blend, in the I-mesh's tight box
+/// ([0, 1]³; #V×3 zeros without a warp).
+RowMatrixX3d warp_coordinates(const SmoothBlendOptions& options, const std::vector<Block>& blocks, int vertex_count) {
+    RowMatrixX3d normalized = RowMatrixX3d::Zero(vertex_count, 3);
+    if (options.warp.control.empty() || blocks.empty()) return normalized;
+    Eigen::RowVector3d lo = Eigen::RowVector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const Block& block : blocks) {
+        auto mean = normalized.middleRows(block.first, block.surface.sphere.rows());
+        for (const RowMatrixX3d& X : block.imesh.X) {
+            mean += X / static_cast<double>(block.imesh.X.size());
+            lo = lo.cwiseMin(X.colwise().minCoeff()), hi = hi.cwiseMax(X.colwise().maxCoeff());
         }
     }
+    const Eigen::RowVector3d extent = (hi - lo).cwiseMax(1e-300);
+    for (const Block& block : blocks) {
+        auto mean = normalized.middleRows(block.first, block.surface.sphere.rows());
+        mean = (mean.rowwise() - lo).array().rowwise() / extent.array();
+    }
+    return normalized;
+}
 
-    // §2.2 step 4: the slices.
+/// §2.2 step 4: the slice at every weight (a key's own positions at its t without a warp), the loose
+/// parts on their side of w = 0.5 (§7), carried along by their surface.
+void write_slices(const SmoothBlendOptions& options, const SmoothBlendReport& report, const SmoothPlan& plan,
+                  SmoothBlendResult& result, const Progress& progress) {
+    MorphSequence& sequence = result.sequence;
+    const int V = sequence.vertex_count;
+    const RowMatrixX3d& normalized = result.warp_coordinates;
     sequence.weights = options.weights;
     sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(V));
     RowMatrixX3d X;
@@ -661,7 +729,7 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
         Eigen::Map<RowMatrixX3f> out(sequence.keys.data() + 3 * static_cast<std::size_t>(V) * w, V, 3);
         std::vector<float> progressed(static_cast<std::size_t>(V), static_cast<float>(T));
         const auto key = std::find(report.key_times.begin(), report.key_times.end(), T);
-        for (const Block& block : blocks) {
+        for (const Block& block : plan.blocks) {
             const Eigen::Index count = block.surface.sphere.rows();
             const std::vector<double> at = vertex_progress(options.warp, normalized.middleRows(block.first, count), T);
             if (options.warp.control.empty() && key != report.key_times.end()) X = block.P[key - report.key_times.begin()];
@@ -669,7 +737,7 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
             out.middleRows(block.first, count) = X.cast<float>();
             std::copy(at.begin(), at.end(), progressed.begin() + block.first);
         }
-        for (const LoosePart& l : loose) {  // §7: each side of w = 0.5 shows its own, carried along
+        for (const LoosePart& l : plan.loose) {  // §7: each side of w = 0.5 shows its own, carried along
             const bool shown = (l.shape == 0) == (T <= 0.5);
             const Eigen::RowVector3d moved =  // (none on its own key: that key stays bit for bit)
                 l.carrier < 0 || T == report.key_times[static_cast<std::size_t>(l.shape)] ? Eigen::RowVector3d::Zero()
@@ -681,11 +749,61 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
         result.progress.push_back(std::move(progressed));
         progress.report(0.8 + 0.15 * static_cast<double>(w + 1) / static_cast<double>(options.weights.size()), "write keys");
     }
-    for (const Block& block : blocks)  // how well the I-mesh's own slices reproduce the keys (no shortcut)
-        for (int k = 0; k < n; ++k) {
-            evaluate(block, options, std::vector<double>(static_cast<std::size_t>(block.surface.sphere.rows()), report.key_times[k]), X);
-            report.max_key_error = std::max(report.max_key_error, (X - block.P[k]).rowwise().norm().maxCoeff());
+}
+
+/// How well the I-mesh's own slices reproduce the keys (no shortcut): the largest distance of a
+/// block's slice at a key's t from that key's positions.
+double max_key_error(const SmoothBlendOptions& options, const std::vector<double>& key_times, const std::vector<Block>& blocks) {
+    double error = 0.0;
+    RowMatrixX3d X;
+    for (const Block& block : blocks)
+        for (std::size_t k = 0; k < key_times.size(); ++k) {
+            evaluate(block, options, std::vector<double>(static_cast<std::size_t>(block.surface.sphere.rows()), key_times[k]), X);
+            error = std::max(error, (X - block.P[k]).rowwise().norm().maxCoeff());
         }
+    return error;
+}
+
+}  // namespace
+
+SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
+                               const Progress& progress) {
+    const auto start = Clock::now();
+    check_options(keys, options);
+    const int n = static_cast<int>(keys.size());
+    SmoothBlendResult result;
+    SmoothBlendReport& report = result.report;
+    report.key_times = options.key_times;
+    if (report.key_times.empty())
+        for (int k = 0; k < n; ++k) report.key_times.push_back(static_cast<double>(k) / (n - 1));
+    const Layers layers = make_layers(report.key_times, options.layers);
+    report.layer_times = layers.t;
+    report.keys.resize(static_cast<std::size_t>(n));
+    report.detail_smoothing = !options.detail_transfer ? 0.0
+                              : options.detail_smoothing >= 0.0
+                                  ? options.detail_smoothing
+                                  : 2.0 * options.interpolation.surface_smoothness / std::pow(std::numbers::pi, 4);
+    for (int k = 0; k < n; ++k) report.keys[k].vertices = keys[k]->vertex_count();
+
+    // Prepare the keys: placed against key 0, the blocks (the whole shapes, or with two keys of
+    // several parts each matched part pair) and the unmatched parts.
+    progress.report(0.0, "preprocess");
+    auto t0 = Clock::now();
+    SmoothPlan plan;
+    plan.shapes.resize(static_cast<std::size_t>(n));
+    report.by_parts = n == 2 && (keys[0]->part_count() > 1 || keys[1]->part_count() > 1);
+    if (report.by_parts) prepare_part_pairs(keys, options, report, plan);
+    else prepare_whole_shapes(keys, options, report, plan);
+    report.ms_preprocess = ms_since(t0);
+    // The shared surfaces and their I-meshes.
+    solve_blocks(keys, options, layers, report, plan, progress);
+    // Extract: the topology, the warp's argument, the slices.
+    progress.report(0.8, "write keys");
+    t0 = Clock::now();
+    write_topology(keys, plan, result.sequence);
+    result.warp_coordinates = warp_coordinates(options, plan.blocks, result.sequence.vertex_count);
+    write_slices(options, report, plan, result, progress);
+    report.max_key_error = max_key_error(options, report.key_times, plan.blocks);
     report.ms_keys = ms_since(t0);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

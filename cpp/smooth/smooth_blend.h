@@ -98,7 +98,10 @@ struct SmoothBlendReport {
     int landmark_constraints = 0, pull_constraints = 0;
     InterpolatorReport interpolation;    ///< of the shape's I-mesh
     double detail_smoothing = 0;         ///< μ used (0 without detail transfer)
-    double max_key_error = 0;            ///< largest distance of a key slice from its key shape (world units)
+    /// Largest distance of the I-mesh's own slice at a key's t from that key's positions on the shared
+    /// surface (world units): whether the solve kept its key layers (by construction near rounding; that
+    /// a key slice lies on its key shape is what the overlay's locations give, see the tests).
+    double max_key_error = 0;
     double ms_preprocess = 0, ms_parameterize = 0, ms_overlay = 0, ms_detail = 0, ms_solve = 0, ms_keys = 0,
            ms_total = 0;
 };

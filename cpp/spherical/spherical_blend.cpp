@@ -75,13 +75,352 @@ struct Block {
     Vector3 attachment = Vector3::Zero();  ///< one-to-null parts collapse here (normalized space)
 };
 
-/// A pair's data for the keys.
-struct PairGeometry {
-    RowMatrixX3d source_world;      ///< #Vc×3 V_c-o in the source's world coordinates (key 0 exactly)
-    RowMatrixX3d source, target;    ///< #Vc×3 V_c-o and V_c-r, normalized space
-    PartCorrespondence fallback;    ///< the vertex blend's v_ave (fallback pairs)
-    RowMatrixX3d source_average;    ///< #(part vertices)×3 w = 1 positions of the source part's vertices (re-linking)
+/// One matched pair through §5.2.1–§5.2.3: both parts on the sphere, M_c, and where M_c's vertices
+/// lie on each part (embedded and overlay stay empty on the vertex-blend fallback).
+struct PairBlend {
+    std::array<SphericalPart, 2> embedded;  ///< the source part, the target part
+    SphericalOverlay overlay;               ///< M_c
+    RowMatrixX3d source_world;              ///< #Vc×3 V_c-o in the source's world coordinates (key 0 exactly)
+    RowMatrixX3d source, target;            ///< #Vc×3 V_c-o and V_c-r, normalized space
+    PartCorrespondence fallback;            ///< the vertex blend's v_ave (fallback pairs)
+    RowMatrixX3d source_average;            ///< #(part vertices)×3 w = 1 positions of the source part's vertices (re-linking)
 };
+
+std::string part_name(const Shape& shape, const char* role, int p) {
+    return std::string(role) + " part " + std::to_string(shape.part_labels[static_cast<std::size_t>(p)]) + " of '" +
+           shape.name + "'";
+}
+
+/// §5.2.1 and §5.2.2 for pair (p, t): both parts normalized into corresponding frames, closed and
+/// embedded on the sphere; a part that is not closed genus 0 puts the pair on the vertex blend's
+/// eq. 7 (options.vertex_blend_fallback) or is an Unsupported error.
+void embed_pair(const Shape& source, const Shape& target, const PreparedPair& pair, const SphericalBlendOptions& options,
+                PairBlend& blend, SphericalPairReport& r) {
+    const int p = r.source_part, t = r.target_part;
+    const PartMesh a = part_mesh(pair.source_vertices, pair.source_triangles, pair.source_parts[p]);
+    const PartMesh b = part_mesh(pair.target_vertices, pair.target_triangles, pair.target_parts[t]);
+    PartPairNormalization n;
+    if (options.normalize_parts)
+        n = normalize_part_pair(a.vertices, pair.source_moments[p], b.vertices, pair.target_moments[t],
+                                options.alignment.max_rotation);
+    r.normalization_degrees = n.rotation_degrees;
+    const auto t0 = Clock::now();
+    try {
+        // (one after the other: on this project's 2-core machines a second thread made the
+        // parameterizations no faster and the overlay after them slower, measured)
+        const EmbeddingOptions embedding{options.fill_holes, options.hole_filling, options.parameterization};
+        SphericalPart sa = embed_part(a.vertices, a.triangles, n.original, pair.source_moments[p].centroid, embedding,
+                                      part_name(source, "source", p));
+        SphericalPart sb = embed_part(b.vertices, b.triangles, n.reference, pair.target_moments[t].centroid, embedding,
+                                      part_name(target, "target", t));
+        blend.embedded = {std::move(sa), std::move(sb)};
+    } catch (const Unsupported& e) {
+        if (!options.vertex_blend_fallback)
+            throw Unsupported(std::string("the spherical blend needs closed genus-0 parts, but ") + e.what() +
+                              ". Allow the vertex-blend fallback for such pairs, or use the vertex blend");
+        r.vertex_blend = true;
+        r.reason = e.what();
+    }
+    r.ms_parameterize = ms_since(t0);
+    if (r.vertex_blend) {
+        blend.fallback = correspond_part(pair.source_vertices, pair.source_triangles.triangles, pair.source_parts[p],
+                                         pair.source_moments[p], pair.target_vertices, pair.target_triangles.triangles,
+                                         pair.target_parts[t], pair.target_moments[t]);
+        blend.source_average = blend.fallback.average;
+        return;
+    }
+    const SphericalPart& sa = blend.embedded[0];
+    const SphericalPart& sb = blend.embedded[1];
+    r.source_holes = sa.mesh.holes, r.target_holes = sb.mesh.holes;
+    r.source_inverted = sa.embedding.inverted_triangles, r.target_inverted = sb.embedding.inverted_triangles;
+    r.source_paper_method = sa.embedding.paper_method, r.target_paper_method = sb.embedding.paper_method;
+}
+
+/// §5.2.2 mesh combination and §5.2.3's V_c-o and V_c-r: the overlay M_c of the pair's embeddings,
+/// each of its vertices reconstructed by barycentric coordinates on both parts.
+void combine_pair(const Shape& source, const PreparedPair& pair, const PairAlignment& alignment,
+                  const OverlayOptions& options, PairBlend& blend, SphericalPairReport& r) {
+    const SphericalPart& sa = blend.embedded[0];
+    const SphericalPart& sb = blend.embedded[1];
+    const std::vector<int>& ids = pair.source_parts[r.source_part].vertices;
+    const auto t0 = Clock::now();
+    blend.overlay = spherical_overlay(sa.sphere, sa.mesh.triangles, sb.sphere, sb.mesh.triangles, options);
+    r.ms_overlay = ms_since(t0);
+    const SphericalOverlay& o = blend.overlay;
+    r.combined_vertices = static_cast<int>(o.positions.rows());
+    r.combined_triangles = static_cast<int>(o.triangles.rows());
+    r.crossings = o.crossings;
+    r.combined_inverted = o.inverted_triangles;
+    r.overlay_rotated = o.rotated;
+    RowMatrixX3d a_world(sa.mesh.vertices.rows(), 3);
+    for (int v = 0; v < sa.mesh.input_vertices; ++v) a_world.row(v) = source.vertices.row(ids[v]);
+    for (Eigen::Index v = sa.mesh.input_vertices; v < a_world.rows(); ++v)  // hole-filling vertices
+        a_world.row(v) = sa.mesh.vertices.row(v) * alignment.source.scale + alignment.source.centre.transpose();
+    blend.source_world = location_points(o.in_a, sa.mesh.triangles, a_world);
+    blend.source = location_points(o.in_a, sa.mesh.triangles, sa.mesh.vertices);
+    blend.target = location_points(o.in_b, sb.mesh.triangles, sb.mesh.vertices);
+    for (int v = 0; v < sa.mesh.input_vertices; ++v) blend.source_world.row(v) = source.vertices.row(ids[v]);
+    blend.source_average = blend.target.topRows(sa.mesh.input_vertices);
+}
+
+/// §5.2.1–§5.2.3 for every blending pair, in the order of report.blended_parts.
+std::vector<PairBlend> blend_pairs(const Shape& source, const Shape& target, const PreparedPair& pair,
+                                   const SphericalBlendOptions& options, SphericalBlendReport& report,
+                                   const Progress& progress) {
+    std::vector<PairBlend> blends(report.blended_parts.size());
+    for (std::size_t i = 0; i < blends.size(); ++i) {
+        SphericalPairReport r;
+        r.source_part = report.blended_parts[i], r.target_part = report.matching.target_of_source[r.source_part];
+        r.source_vertices = static_cast<int>(pair.source_parts[r.source_part].vertices.size());
+        r.target_vertices = static_cast<int>(pair.target_parts[r.target_part].vertices.size());
+        embed_pair(source, target, pair, options, blends[i], r);
+        if (!r.vertex_blend) combine_pair(source, pair, report.alignment, options.overlay, blends[i], r);
+        report.ms_parameterize += r.ms_parameterize;
+        report.ms_overlay += r.ms_overlay;
+        report.pairs.push_back(std::move(r));
+        progress.report(0.1 + 0.7 * static_cast<double>(i + 1) / static_cast<double>(blends.size()),
+                        "parameterize and combine parts");
+    }
+    return blends;
+}
+
+/// Writes the output topology into `sequence`, one block per source part (M_c of a blending pair,
+/// else the part's own polygons), then the target-only parts; returns the blocks.
+class TopologyWriter {
+public:
+    TopologyWriter(const Shape& source, const Shape& target, const PreparedPair& pair, MorphSequence& sequence)
+        : source_(source), target_(target), pair_(pair), sequence_(sequence),
+          source_first_(first_triangles(pair.source_triangles, source.face_count())),
+          target_first_(first_triangles(pair.target_triangles, target.face_count())),
+          local_of_source_(static_cast<std::size_t>(source.vertex_count()), -1),
+          local_of_target_(static_cast<std::size_t>(target.vertex_count()), -1) {
+        sequence_.corner_maps.resize(2);
+    }
+
+    /// Room for M_c of every blending pair and the polygons of every other part.
+    void reserve(const std::vector<PairBlend>& blends, const SphericalBlendReport& report, const std::vector<int>& pair_of) {
+        std::size_t vertices = 0, faces = 0, corners = 0;
+        for (std::size_t p = 0; p < pair_.source_parts.size(); ++p) {
+            const int i = pair_of[p];
+            if (i >= 0 && !report.pairs[static_cast<std::size_t>(i)].vertex_blend) {
+                const SphericalOverlay& o = blends[static_cast<std::size_t>(i)].overlay;
+                vertices += static_cast<std::size_t>(o.positions.rows());
+                faces += static_cast<std::size_t>(o.triangles.rows());
+                corners += 3 * static_cast<std::size_t>(o.triangles.rows());
+            } else {
+                vertices += pair_.source_parts[p].vertices.size();
+                faces += pair_.source_parts[p].triangles.size();  // at least the polygons
+                corners += 3 * pair_.source_parts[p].triangles.size();
+            }
+        }
+        for (const Part& part : pair_.target_parts)
+            vertices += part.vertices.size(), faces += part.triangles.size(), corners += 3 * part.triangles.size();
+        sequence_.vertex_shape.reserve(vertices), sequence_.vertex_index.reserve(vertices);
+        sequence_.face_offsets.reserve(faces + 1), sequence_.face_shape.reserve(faces), sequence_.face_index.reserve(faces);
+        sequence_.face_indices.reserve(corners);
+        for (CornerMap& map : sequence_.corner_maps) {
+            map.face.reserve(corners), map.corners.reserve(3 * corners), map.weights.reserve(3 * corners);
+        }
+        sequence_.face_offsets.push_back(0);
+    }
+
+    /// M_c of source part p and target part t: its vertices (input vertices name their origin),
+    /// triangles (each in the source polygon holding it) and both corner maps.
+    void add_combined(int p, int t, const PairBlend& blend) {
+        const SphericalOverlay& o = blend.overlay;
+        const SphericalPart& sa = blend.embedded[0];
+        const SphericalPart& sb = blend.embedded[1];
+        const int first = vertex_count();
+        for (int v = 0; v < static_cast<int>(o.positions.rows()); ++v) {
+            const bool in_a = v < o.a_vertices, in_b = !in_a && v < o.a_vertices + o.b_vertices;
+            const int local = in_a ? v : v - o.a_vertices;
+            const bool real = in_a ? local < sa.mesh.input_vertices : in_b && local < sb.mesh.input_vertices;
+            sequence_.vertex_shape.push_back(real ? (in_a ? 0 : 1) : -1);
+            sequence_.vertex_index.push_back(!real ? -1
+                                             : in_a ? pair_.source_parts[p].vertices[local]
+                                                    : pair_.target_parts[t].vertices[local]);
+        }
+        for (Eigen::Index f = 0; f < o.triangles.rows(); ++f) {
+            for (int k = 0; k < 3; ++k) sequence_.face_indices.push_back(first + o.triangles(f, k));
+            sequence_.face_offsets.push_back(static_cast<int>(sequence_.face_indices.size()));
+            const int ta = o.triangle_in_a[static_cast<std::size_t>(f)];
+            sequence_.face_shape.push_back(0);
+            sequence_.face_index.push_back(
+                ta < sa.mesh.input_triangles
+                    ? pair_.source_triangles.face[static_cast<std::size_t>(pair_.source_parts[p].triangles[ta])]
+                    : -1);
+        }
+        auto in_target = std::async(std::launch::async, [&] {  // the two maps are independent
+            append_corners(sequence_.corner_maps[1], o.triangles, o.in_b, o.triangle_in_b, sb.mesh.triangles,
+                           sb.mesh.input_triangles, pair_.target_parts[t].triangles, pair_.target_triangles, target_first_);
+        });
+        append_corners(sequence_.corner_maps[0], o.triangles, o.in_a, o.triangle_in_a, sa.mesh.triangles,
+                       sa.mesh.input_triangles, pair_.source_parts[p].triangles, pair_.source_triangles, source_first_);
+        in_target.get();
+    }
+
+    /// A part of one shape (0 source, 1 target) with its own polygons and vertices.
+    void add_part(int shape_id, const Part& part) {
+        const Shape& shape = shape_id == 0 ? source_ : target_;
+        std::vector<int>& local_of = shape_id == 0 ? local_of_source_ : local_of_target_;
+        const int first = vertex_count();
+        for (std::size_t v = 0; v < part.vertices.size(); ++v) local_of[part.vertices[v]] = static_cast<int>(v);
+        for (const int v : part.vertices) sequence_.vertex_shape.push_back(shape_id), sequence_.vertex_index.push_back(v);
+        const std::vector<int> faces = faces_of(part, shape_id == 0 ? pair_.source_triangles : pair_.target_triangles);
+        for (const int f : faces) {
+            for (int c = shape.face_offsets[f]; c < shape.face_offsets[f + 1]; ++c)
+                sequence_.face_indices.push_back(first + local_of[static_cast<std::size_t>(shape.face_indices[c])]);
+            sequence_.face_offsets.push_back(static_cast<int>(sequence_.face_indices.size()));
+            sequence_.face_shape.push_back(shape_id);
+            sequence_.face_index.push_back(f);
+        }
+        append_copied_corners(sequence_.corner_maps[shape_id], shape, faces);
+        const std::size_t corners =
+            static_cast<std::size_t>(sequence_.face_offsets.back()) - sequence_.corner_maps[1 - shape_id].face.size();
+        append_no_corners(sequence_.corner_maps[1 - shape_id], corners);
+    }
+
+    int vertex_count() const { return static_cast<int>(sequence_.vertex_shape.size()); }
+
+private:
+    const Shape& source_;
+    const Shape& target_;
+    const PreparedPair& pair_;
+    MorphSequence& sequence_;
+    std::vector<int> source_first_, target_first_, local_of_source_, local_of_target_;
+};
+
+/// Where a source-only part collapses: where it touches its §6 neighbour, else its centroid.
+Vector3 source_only_attachment(const RowMatrixX3d& Vs, int p, const Part& part, const RelinkPlan& relinking) {
+    for (const Connection& c : relinking.connections)
+        if (c.child == p || c.parent == p) {
+            const std::vector<int>& set = c.child == p ? c.child_set : c.parent_set;
+            return set.empty() ? centroid_of(Vs, part.vertices) : centroid_of(Vs, set);
+        }
+    return centroid_of(Vs, part.vertices);
+}
+
+/// A target-only part moves with the nearest matched target part's source counterpart and collapses
+/// where it attaches to that part (its centroid when no part is matched).
+void attach_target_only(Block& block, const PreparedPair& pair, const PartMatching& matching, double tolerance) {
+    const RowMatrixX3d& Vt = pair.target_vertices;
+    const Part& part = pair.target_parts[block.part];
+    double best = std::numeric_limits<double>::infinity();
+    block.attachment = centroid_of(Vt, part.vertices);
+    for (std::size_t m = 0; m < pair.target_parts.size(); ++m) {
+        if (matching.source_of_target[m] < 0 || pair.target_parts[m].vertices.empty()) continue;
+        double gap = 0;
+        const Vector3 at = attachment_point(Vt, part.vertices, pair.target_parts[m].vertices, tolerance, &gap);
+        if (gap < best) best = gap, block.attachment = at, block.mover = matching.source_of_target[m];
+    }
+}
+
+/// The combination step: the output topology of every block, in the order the header states.
+std::vector<Block> write_topology(const Shape& source, const Shape& target, const PreparedPair& pair,
+                                  const std::vector<PairBlend>& blends, SphericalBlendReport& report,
+                                  const SphericalBlendOptions& options, MorphSequence& sequence) {
+    std::vector<int> pair_of(pair.source_parts.size(), -1);
+    for (std::size_t i = 0; i < report.blended_parts.size(); ++i) pair_of[report.blended_parts[i]] = static_cast<int>(i);
+    TopologyWriter writer(source, target, pair, sequence);
+    writer.reserve(blends, report, pair_of);
+    std::vector<Block> blocks;
+    for (std::size_t p = 0; p < pair.source_parts.size(); ++p) {
+        const int i = pair_of[p];
+        Block block;
+        block.part = static_cast<int>(p), block.pair = i, block.first = writer.vertex_count(), block.mover = static_cast<int>(p);
+        if (i >= 0 && !report.pairs[static_cast<std::size_t>(i)].vertex_blend) {
+            block.kind = Block::Combined;
+            writer.add_combined(static_cast<int>(p), report.matching.target_of_source[p], blends[static_cast<std::size_t>(i)]);
+        } else {
+            block.kind = i >= 0 || report.matching.target_of_source[p] >= 0 ? Block::SourcePart : Block::SourceOnly;
+            writer.add_part(0, pair.source_parts[p]);
+            if (block.kind == Block::SourceOnly) {
+                report.source_only.push_back(static_cast<int>(p));
+                block.attachment = source_only_attachment(pair.source_vertices, static_cast<int>(p), pair.source_parts[p],
+                                                          report.relinking);
+            }
+        }
+        block.count = writer.vertex_count() - block.first;
+        blocks.push_back(block);
+    }
+    for (std::size_t q = 0; q < pair.target_parts.size(); ++q) {
+        if (report.matching.source_of_target[q] >= 0) continue;
+        report.target_only.push_back(static_cast<int>(q));
+        Block block;
+        block.kind = Block::TargetOnly, block.part = static_cast<int>(q), block.first = writer.vertex_count();
+        attach_target_only(block, pair, report.matching, options.relinking.set_tolerance);
+        writer.add_part(1, pair.target_parts[q]);
+        block.count = writer.vertex_count() - block.first;
+        blocks.push_back(block);
+    }
+    sequence.vertex_count = writer.vertex_count();
+    return blocks;
+}
+
+/// One block of key `out` at w: eq. 10 on M_c, eq. 7 on a fallback pair, the part as it is, or §7's
+/// one-to-null parts shown on their side of w = 0.5 and collapsed on the other; moved by the block's
+/// re-linking translation and placed.
+void write_block(const Block& block, const PreparedPair& pair, const std::vector<PairBlend>& blends, const Shape& source,
+                 double w, const KeyPlacement& at, const Vector3& moved_by, Eigen::Ref<RowMatrixX3f> out,
+                 RowMatrixX3d& positions) {
+    const RowMatrixX3d& Vs = pair.source_vertices;
+    const Part& part = block.kind == Block::TargetOnly ? pair.target_parts[block.part] : pair.source_parts[block.part];
+    if (w == 0.0 && block.kind == Block::Combined) {  // key 0: the source surface, in its own coordinates
+        out = blends[static_cast<std::size_t>(block.pair)].source_world.cast<float>();
+        return;
+    }
+    if (w == 0.0 && (block.kind == Block::SourcePart || block.kind == Block::SourceOnly)) {  // likewise
+        for (int j = 0; j < block.count; ++j) out.row(j) = source.vertices.row(part.vertices[j]).cast<float>();
+        return;
+    }
+    if (block.kind == Block::Combined) {  // eq. 10 (w = 0 the source), moved and placed in one pass
+        const PairBlend& b = blends[static_cast<std::size_t>(block.pair)];
+        out = ((b.source * ((1.0 - w) * at.scale) + b.target * (w * at.scale)).rowwise() +
+               (at.centre + at.scale * moved_by).transpose()).cast<float>();
+        return;
+    }
+    positions.resize(block.count, 3);
+    if (block.kind == Block::SourcePart) {
+        for (int j = 0; j < block.count; ++j) {
+            const int v = part.vertices[j];
+            positions.row(j) = Vs.row(v);
+            if (block.pair >= 0)  // the vertex blend's eq. 7 on the fallback
+                positions.row(j) += w * (blends[static_cast<std::size_t>(block.pair)].source_average.row(j) - Vs.row(v));
+        }
+    } else {
+        const bool shown = (block.kind == Block::SourceOnly) == (w <= 0.5);  // §7
+        const RowMatrixX3d& V = block.kind == Block::SourceOnly ? Vs : pair.target_vertices;
+        for (int j = 0; j < block.count; ++j)
+            positions.row(j) = shown ? Eigen::RowVector3d(V.row(part.vertices[j])) : block.attachment.transpose();
+    }
+    positions.rowwise() += moved_by.transpose();
+    out = ((positions * at.scale).rowwise() + at.centre.transpose()).cast<float>();
+}
+
+/// Every key: the re-linking translations at w (§6, from the blended source vertices), then each block.
+void write_keys(const std::vector<Block>& blocks, const PreparedPair& pair, const std::vector<PairBlend>& blends,
+                const std::vector<BlendedPart>& blended, const Shape& source, const SphericalBlendReport& report,
+                const std::vector<double>& weights, MorphSequence& sequence, const Progress& progress) {
+    const int vertex_count = sequence.vertex_count;
+    const std::vector<int> uses = part_uses(pair.source_parts, source.vertex_count());
+    sequence.weights = weights;
+    sequence.keys.resize(weights.size() * 3 * static_cast<std::size_t>(vertex_count));
+    RowMatrixX3d moved(pair.source_vertices.rows(), 3), positions;
+    for (std::size_t k = 0; k < weights.size(); ++k) {
+        const double w = weights[k];
+        Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(vertex_count) * k, vertex_count, 3);
+        std::vector<Vector3> translation(pair.source_parts.size(), Vector3::Zero());
+        if (!report.relinking.connections.empty() && w > 0.0) {
+            blend_vertices(pair.source_vertices, blended, uses, w, moved);  // the source vertices at w, for the re-linking
+            translation = relink_translations(report.relinking, moved, w, source.part_count());
+        }
+        const KeyPlacement at = key_placement(report.alignment, w);
+        for (const Block& block : blocks)
+            write_block(block, pair, blends, source, w, at, block.mover >= 0 ? translation[block.mover] : Vector3::Zero(),
+                        key.middleRows(block.first, block.count), positions);
+        progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / static_cast<double>(weights.size()), "write keys");
+    }
+}
 
 }  // namespace
 
@@ -91,297 +430,27 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
     check_weights(options.weights);
     SphericalBlendResult result;
     SphericalBlendReport& report = result.report;
+    // §3–§4: normalization and part matching.
     const PreparedPair pair = prepare_pair(source, target, options, report, progress, 0.0, 0.05);
-    const RowMatrixX3d& Vs = pair.source_vertices;
-    const RowMatrixX3d& Vt = pair.target_vertices;
-    const std::vector<Part>& source_parts = pair.source_parts;
-    const std::vector<Part>& target_parts = pair.target_parts;
-    const std::vector<int> source_first = first_triangles(pair.source_triangles, source.face_count());
-    const std::vector<int> target_first = first_triangles(pair.target_triangles, target.face_count());
-    const auto part_name = [](const Shape& shape, const char* role, int p) {
-        return std::string(role) + " part " + std::to_string(shape.part_labels[p]) + " of '" + shape.name + "'";
-    };
-
-    // §5.2.1–§5.2.2 per blending pair: normalize, close, parameterize, combine into M_c.
-    MorphSequence& sequence = result.sequence;
-    sequence.corner_maps.resize(2);
-    std::vector<PairGeometry> geometry(report.blended_parts.size());
-    std::vector<int> pair_of(source_parts.size(), -1);
-    std::vector<SphericalOverlay> overlays(report.blended_parts.size());
-    std::vector<std::array<SphericalPart, 2>> embedded(report.blended_parts.size());
-    for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {
-        const int p = report.blended_parts[i], t = report.matching.target_of_source[p];
-        pair_of[p] = static_cast<int>(i);
-        SphericalPairReport r;
-        r.source_part = p, r.target_part = t;
-        r.source_vertices = static_cast<int>(source_parts[p].vertices.size());
-        r.target_vertices = static_cast<int>(target_parts[t].vertices.size());
-        const PartMesh a = part_mesh(Vs, pair.source_triangles, source_parts[p]);
-        const PartMesh b = part_mesh(Vt, pair.target_triangles, target_parts[t]);
-        PartPairNormalization n;
-        if (options.normalize_parts)
-            n = normalize_part_pair(a.vertices, pair.source_moments[p], b.vertices, pair.target_moments[t],
-                                    options.alignment.max_rotation);
-        r.normalization_degrees = n.rotation_degrees;
-        auto t0 = Clock::now();
-        try {
-            // (one after the other: on this project's 2-core machines a second thread made the
-            // parameterizations no faster and the overlay after them slower, measured)
-            const EmbeddingOptions embedding{options.fill_holes, options.hole_filling, options.parameterization};
-            SphericalPart sa = embed_part(a.vertices, a.triangles, n.original, pair.source_moments[p].centroid, embedding,
-                                          part_name(source, "source", p));
-            SphericalPart sb = embed_part(b.vertices, b.triangles, n.reference, pair.target_moments[t].centroid, embedding,
-                                          part_name(target, "target", t));
-            embedded[i] = {std::move(sa), std::move(sb)};
-        } catch (const Unsupported& e) {
-            if (!options.vertex_blend_fallback)
-                throw Unsupported(std::string("the spherical blend needs closed genus-0 parts, but ") + e.what() +
-                                  ". Allow the vertex-blend fallback for such pairs, or use the vertex blend");
-            r.vertex_blend = true;
-            r.reason = e.what();
-        }
-        r.ms_parameterize = ms_since(t0);
-        report.ms_parameterize += r.ms_parameterize;
-        PairGeometry& g = geometry[i];
-        if (r.vertex_blend) {
-            g.fallback = correspond_part(Vs, pair.source_triangles.triangles, source_parts[p], pair.source_moments[p], Vt,
-                                         pair.target_triangles.triangles, target_parts[t], pair.target_moments[t]);
-            g.source_average = g.fallback.average;
-        } else {
-            const SphericalPart& sa = embedded[i][0];
-            const SphericalPart& sb = embedded[i][1];
-            r.source_holes = sa.mesh.holes, r.target_holes = sb.mesh.holes;
-            r.source_inverted = sa.embedding.inverted_triangles, r.target_inverted = sb.embedding.inverted_triangles;
-            r.source_paper_method = sa.embedding.paper_method, r.target_paper_method = sb.embedding.paper_method;
-            t0 = Clock::now();
-            overlays[i] = spherical_overlay(sa.sphere, sa.mesh.triangles, sb.sphere, sb.mesh.triangles, options.overlay);
-            r.ms_overlay = ms_since(t0);
-            report.ms_overlay += r.ms_overlay;
-            const SphericalOverlay& o = overlays[i];
-            r.combined_vertices = static_cast<int>(o.positions.rows());
-            r.combined_triangles = static_cast<int>(o.triangles.rows());
-            r.crossings = o.crossings;
-            r.combined_inverted = o.inverted_triangles;
-            r.overlay_rotated = o.rotated;
-            // §5.2.3: V_c-o and V_c-r by barycentric coordinates in the containing triangles / edges
-            const int nc = r.combined_vertices;
-            RowMatrixX3d a_world(sa.mesh.vertices.rows(), 3);
-            for (int v = 0; v < sa.mesh.input_vertices; ++v) a_world.row(v) = source.vertices.row(source_parts[p].vertices[v]);
-            for (Eigen::Index v = sa.mesh.input_vertices; v < a_world.rows(); ++v)  // hole-filling vertices
-                a_world.row(v) = sa.mesh.vertices.row(v) * report.alignment.source.scale + report.alignment.source.centre.transpose();
-            g.source_world.resize(nc, 3), g.source.resize(nc, 3), g.target.resize(nc, 3);
-            for (int v = 0; v < nc; ++v) {
-                g.source_world.row(v) = location_point(o.in_a[v], sa.mesh.triangles, a_world).transpose();
-                g.source.row(v) = location_point(o.in_a[v], sa.mesh.triangles, sa.mesh.vertices).transpose();
-                g.target.row(v) = location_point(o.in_b[v], sb.mesh.triangles, sb.mesh.vertices).transpose();
-            }
-            for (int v = 0; v < sa.mesh.input_vertices; ++v) g.source_world.row(v) = source.vertices.row(source_parts[p].vertices[v]);
-            g.source_average = g.target.topRows(sa.mesh.input_vertices);
-        }
-        report.pairs.push_back(std::move(r));
-        progress.report(0.1 + 0.7 * static_cast<double>(i + 1) / static_cast<double>(report.blended_parts.size()),
-                        "parameterize and combine parts");
-    }
-
+    // §5.2.1–§5.2.3 per blending pair: normalize, close, parameterize, combine into M_c.
+    const std::vector<PairBlend> blends = blend_pairs(source, target, pair, options, report, progress);
     // §6 re-linking plan, with each blending pair's w = 1 positions of its source vertices.
     auto t0 = Clock::now();
-    std::vector<BlendedPart> blended(source_parts.size());
+    std::vector<BlendedPart> blended(pair.source_parts.size());
     for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {
         const int p = report.blended_parts[i];
-        blended[p] = {report.matching.target_of_source[p], &source_parts[p].vertices, &geometry[i].source_average};
+        blended[p] = {report.matching.target_of_source[p], &pair.source_parts[p].vertices, &blends[i].source_average};
     }
-    if (options.relink && source_parts.size() > 1)
-        report.relinking = plan_relinking(Vs, source_parts, Vt, target_parts, blended, options.relinking);
+    if (options.relink && pair.source_parts.size() > 1)
+        report.relinking = plan_relinking(pair.source_vertices, pair.source_parts, pair.target_vertices, pair.target_parts,
+                                          blended, options.relinking);
     report.ms_relink = ms_since(t0);
-
-    // The output topology: one block per source part, then the target-only parts.
-    std::vector<Block> blocks;
-    int vertex_count = 0;
-    const auto add_polygons = [&](const Shape& shape, int shape_id, const std::vector<int>& faces, const std::vector<int>& local_of,
-                                  int first) {
-        for (const int f : faces) {
-            for (int c = shape.face_offsets[f]; c < shape.face_offsets[f + 1]; ++c)
-                sequence.face_indices.push_back(first + local_of[static_cast<std::size_t>(shape.face_indices[c])]);
-            sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
-            sequence.face_shape.push_back(shape_id);
-            sequence.face_index.push_back(f);
-        }
-        append_copied_corners(sequence.corner_maps[shape_id], shape, faces);
-        const std::size_t corners = static_cast<std::size_t>(sequence.face_offsets.back()) -
-                                    sequence.corner_maps[1 - shape_id].face.size();
-        append_no_corners(sequence.corner_maps[1 - shape_id], corners);
-    };
-    const auto add_part_vertices = [&](int shape_id, const Part& part) {
-        for (const int v : part.vertices) sequence.vertex_shape.push_back(shape_id), sequence.vertex_index.push_back(v);
-    };
-    std::vector<int> local_of_source(static_cast<std::size_t>(source.vertex_count()), -1),
-        local_of_target(static_cast<std::size_t>(target.vertex_count()), -1);
-    {  // reserve the output: M_c of every blending pair, the polygons of every other part
-        std::size_t vertices = 0, faces = 0, corners = 0;
-        for (std::size_t p = 0; p < source_parts.size(); ++p) {
-            const int i = pair_of[p];
-            if (i >= 0 && !report.pairs[static_cast<std::size_t>(i)].vertex_blend) {
-                const SphericalOverlay& o = overlays[static_cast<std::size_t>(i)];
-                vertices += static_cast<std::size_t>(o.positions.rows());
-                faces += static_cast<std::size_t>(o.triangles.rows());
-                corners += 3 * static_cast<std::size_t>(o.triangles.rows());
-            } else {
-                vertices += source_parts[p].vertices.size();
-                faces += source_parts[p].triangles.size();  // at least the polygons
-                corners += 3 * source_parts[p].triangles.size();
-            }
-        }
-        for (const Part& part : target_parts)
-            vertices += part.vertices.size(), faces += part.triangles.size(), corners += 3 * part.triangles.size();
-        sequence.vertex_shape.reserve(vertices), sequence.vertex_index.reserve(vertices);
-        sequence.face_offsets.reserve(faces + 1), sequence.face_shape.reserve(faces), sequence.face_index.reserve(faces);
-        sequence.face_indices.reserve(corners);
-        for (CornerMap& map : sequence.corner_maps) {
-            map.face.reserve(corners), map.corners.reserve(3 * corners), map.weights.reserve(3 * corners);
-        }
-    }
-    sequence.face_offsets.push_back(0);
-    for (std::size_t p = 0; p < source_parts.size(); ++p) {
-        const int i = pair_of[p];
-        Block block;
-        block.part = static_cast<int>(p), block.pair = i, block.first = vertex_count, block.mover = static_cast<int>(p);
-        if (i >= 0 && !report.pairs[static_cast<std::size_t>(i)].vertex_blend) {
-            block.kind = Block::Combined;
-            const SphericalOverlay& o = overlays[static_cast<std::size_t>(i)];
-            const SphericalPart& sa = embedded[static_cast<std::size_t>(i)][0];
-            const SphericalPart& sb = embedded[static_cast<std::size_t>(i)][1];
-            const int t = report.matching.target_of_source[p];
-            block.count = static_cast<int>(o.positions.rows());
-            for (int v = 0; v < block.count; ++v) {
-                const bool in_a = v < o.a_vertices, in_b = !in_a && v < o.a_vertices + o.b_vertices;
-                const int local = in_a ? v : v - o.a_vertices;
-                const bool real = in_a ? local < sa.mesh.input_vertices : in_b && local < sb.mesh.input_vertices;
-                sequence.vertex_shape.push_back(real ? (in_a ? 0 : 1) : -1);
-                sequence.vertex_index.push_back(!real ? -1 : in_a ? source_parts[p].vertices[local] : target_parts[t].vertices[local]);
-            }
-            for (Eigen::Index f = 0; f < o.triangles.rows(); ++f) {
-                for (int k = 0; k < 3; ++k) sequence.face_indices.push_back(vertex_count + o.triangles(f, k));
-                sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
-                const int ta = o.triangle_in_a[static_cast<std::size_t>(f)];
-                sequence.face_shape.push_back(0);
-                sequence.face_index.push_back(ta < sa.mesh.input_triangles
-                                                  ? pair.source_triangles.face[static_cast<std::size_t>(source_parts[p].triangles[ta])]
-                                                  : -1);
-            }
-            auto in_target = std::async(std::launch::async, [&] {  // the two maps are independent
-                append_corners(sequence.corner_maps[1], o.triangles, o.in_b, o.triangle_in_b, sb.mesh.triangles,
-                               sb.mesh.input_triangles, target_parts[t].triangles, pair.target_triangles, target_first);
-            });
-            append_corners(sequence.corner_maps[0], o.triangles, o.in_a, o.triangle_in_a, sa.mesh.triangles,
-                           sa.mesh.input_triangles, source_parts[p].triangles, pair.source_triangles, source_first);
-            in_target.get();
-        } else {
-            block.kind = i >= 0 ? Block::SourcePart : report.matching.target_of_source[p] >= 0 ? Block::SourcePart : Block::SourceOnly;
-            const Part& part = source_parts[p];
-            block.count = static_cast<int>(part.vertices.size());
-            for (std::size_t v = 0; v < part.vertices.size(); ++v) local_of_source[part.vertices[v]] = static_cast<int>(v);
-            add_part_vertices(0, part);
-            add_polygons(source, 0, faces_of(part, pair.source_triangles), local_of_source, vertex_count);
-            if (block.kind == Block::SourceOnly) {
-                report.source_only.push_back(static_cast<int>(p));
-                block.attachment = centroid_of(Vs, part.vertices);  // where it touches its §6 neighbour, if any
-                for (const Connection& c : report.relinking.connections)
-                    if (c.child == static_cast<int>(p) || c.parent == static_cast<int>(p)) {
-                        const std::vector<int>& set = c.child == static_cast<int>(p) ? c.child_set : c.parent_set;
-                        if (!set.empty()) block.attachment = centroid_of(Vs, set);
-                        break;
-                    }
-            }
-        }
-        vertex_count += block.count;
-        blocks.push_back(block);
-    }
-    for (std::size_t q = 0; q < target_parts.size(); ++q) {
-        if (report.matching.source_of_target[q] >= 0) continue;
-        report.target_only.push_back(static_cast<int>(q));
-        Block block;
-        block.kind = Block::TargetOnly, block.part = static_cast<int>(q), block.first = vertex_count;
-        const Part& part = target_parts[q];
-        block.count = static_cast<int>(part.vertices.size());
-        // it moves with the nearest matched target part's source counterpart, and attaches to it
-        double best = std::numeric_limits<double>::infinity();
-        block.attachment = centroid_of(Vt, part.vertices);
-        for (std::size_t m = 0; m < target_parts.size(); ++m) {
-            if (report.matching.source_of_target[m] < 0 || target_parts[m].vertices.empty()) continue;
-            double gap = 0;
-            const Vector3 at = attachment_point(Vt, part.vertices, target_parts[m].vertices, options.relinking.set_tolerance, &gap);
-            if (gap < best) best = gap, block.attachment = at, block.mover = report.matching.source_of_target[m];
-        }
-        for (std::size_t v = 0; v < part.vertices.size(); ++v) local_of_target[part.vertices[v]] = static_cast<int>(v);
-        add_part_vertices(1, part);
-        add_polygons(target, 1, faces_of(part, pair.target_triangles), local_of_target, vertex_count);
-        vertex_count += block.count;
-        blocks.push_back(block);
-    }
-
-    // Keys.
+    // The output topology: the M_c of the pairs and the other parts' own polygons (§7).
+    const std::vector<Block> blocks = write_topology(source, target, pair, blends, report, options, result.sequence);
+    // The keys: eq. 10 (w = 0 the source), re-linked and placed.
     progress.report(0.8, "write keys");
     t0 = Clock::now();
-    const std::vector<int> uses = part_uses(source_parts, source.vertex_count());
-    sequence.weights = options.weights;
-    sequence.vertex_count = vertex_count;
-    sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(vertex_count));
-    RowMatrixX3d moved(Vs.rows(), 3), positions;
-    for (std::size_t k = 0; k < options.weights.size(); ++k) {
-        const double w = options.weights[k];
-        Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(vertex_count) * k, vertex_count, 3);
-        std::vector<Vector3> translation(source_parts.size(), Vector3::Zero());
-        if (!report.relinking.connections.empty() && w > 0.0) {
-            blend_vertices(Vs, blended, uses, w, moved);  // the source vertices at w, for the re-linking
-            translation = relink_translations(report.relinking, moved, w, source.part_count());
-        }
-        const KeyPlacement at = key_placement(report.alignment, w);
-        const double scale = at.scale;
-        const Vector3& centre = at.centre;
-        for (const Block& block : blocks) {
-            auto out = key.middleRows(block.first, block.count);
-            const Part& part = block.kind == Block::TargetOnly ? target_parts[block.part] : source_parts[block.part];
-            if (w == 0.0 && block.kind == Block::Combined) {  // key 0: the source surface, in its own coordinates
-                out = geometry[block.pair].source_world.cast<float>();
-                continue;
-            }
-            if (w == 0.0 && (block.kind == Block::SourcePart || block.kind == Block::SourceOnly)) {  // likewise
-                for (int j = 0; j < block.count; ++j) out.row(j) = source.vertices.row(part.vertices[j]).cast<float>();
-                continue;
-            }
-            const Vector3 moved_by = block.mover >= 0 ? translation[block.mover] : Vector3::Zero();
-            if (block.kind == Block::Combined) {  // eq. 10 (w = 0 the source), moved and placed in one pass
-                const PairGeometry& g = geometry[block.pair];
-                out = ((g.source * ((1.0 - w) * scale) + g.target * (w * scale)).rowwise() +
-                       (centre + scale * moved_by).transpose()).cast<float>();
-                continue;
-            }
-            positions.resize(block.count, 3);
-            switch (block.kind) {
-                case Block::Combined:  // written above
-                    break;
-                case Block::SourcePart:
-                    for (int j = 0; j < block.count; ++j) {
-                        const int v = part.vertices[j];
-                        positions.row(j) = Vs.row(v);
-                        if (block.pair >= 0)  // the vertex blend's eq. 7 on the fallback
-                            positions.row(j) += w * (geometry[block.pair].source_average.row(j) - Vs.row(v));
-                    }
-                    break;
-                case Block::SourceOnly:
-                case Block::TargetOnly: {
-                    const bool shown = (block.kind == Block::SourceOnly) == (w <= 0.5);  // §7
-                    const RowMatrixX3d& V = block.kind == Block::SourceOnly ? Vs : Vt;
-                    for (int j = 0; j < block.count; ++j)
-                        positions.row(j) = shown ? Eigen::RowVector3d(V.row(part.vertices[j])) : block.attachment.transpose();
-                    break;
-                }
-            }
-            positions.rowwise() += moved_by.transpose();
-            out = ((positions * scale).rowwise() + centre.transpose()).cast<float>();
-        }
-        progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / static_cast<double>(options.weights.size()), "write keys");
-    }
+    write_keys(blocks, pair, blends, blended, source, report, options.weights, result.sequence, progress);
     report.ms_keys = ms_since(t0);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

@@ -217,130 +217,178 @@ OverlayLocation in_face(const Mesh& M, int t, const Vector3& x) {
     return l;
 }
 
-/// One attempt; throws Degenerate on a coincidence.
-void overlay_once(const Mesh& A, const Mesh& B, SphericalOverlay& out) {
-    std::vector<int> startA, startB, locA, locB;  // locA[v]: triangle of B containing A's vertex v
+/// The crossings of A's edges with B's, each found by both traces and matched without new predicates.
+/// Crossing c is hit c of A's trace: on A edge aedge[c] at position c − startA[aedge[c]] + 1, on B edge
+/// hitsA[c].edge at position posB[c]; crossB[j] is the crossing of hit j of B's trace.
+struct Crossings {
+    std::vector<int> startA, startB;  ///< per edge of A (B): its hits in [start[e], start[e + 1])
+    std::vector<int> locA, locB;      ///< per vertex of A (B): the triangle of B (A) containing it
     std::vector<Hit> hitsA, hitsB;
-    trace_all(A, B, startA, hitsA, locA);
-    trace_all(B, A, startB, hitsB, locB);
-    const int nc = static_cast<int>(hitsA.size());
-    if (static_cast<int>(hitsB.size()) != nc) throw Degenerate{};
-    // crossing c = index into hitsA: A edge aedge[c] (position c - startA[e] + 1), B edge hitsA[c].edge
-    std::vector<int> aedge(static_cast<std::size_t>(nc));
+    std::vector<int> aedge, crossB, posB;
+    std::vector<char> rleft;          ///< the B edge's canonical origin lies left of the A edge's canonical direction
+    int count() const { return static_cast<int>(hitsA.size()); }
+};
+
+Crossings find_crossings(const Mesh& A, const Mesh& B) {
+    Crossings x;
+    trace_all(A, B, x.startA, x.hitsA, x.locA);
+    trace_all(B, A, x.startB, x.hitsB, x.locB);
+    const int nc = x.count();
+    if (static_cast<int>(x.hitsB.size()) != nc) throw Degenerate{};
+    x.aedge.resize(static_cast<std::size_t>(nc));
     for (int e = 0; e < A.ne; ++e)
-        for (int c = startA[static_cast<std::size_t>(e)]; c < startA[static_cast<std::size_t>(e) + 1]; ++c)
-            aedge[static_cast<std::size_t>(c)] = e;
-    // match: crossings of each B edge, ordered along it (from B's trace), without new predicates
+        for (int c = x.startA[static_cast<std::size_t>(e)]; c < x.startA[static_cast<std::size_t>(e) + 1]; ++c)
+            x.aedge[static_cast<std::size_t>(c)] = e;
+    // the crossings of each B edge, bucketed (counting sort), then ordered along it by B's trace
     std::vector<int> bucket(static_cast<std::size_t>(B.ne) + 1, 0), bucketed(static_cast<std::size_t>(nc));
-    for (int c = 0; c < nc; ++c) ++bucket[static_cast<std::size_t>(hitsA[static_cast<std::size_t>(c)].edge) + 1];
+    for (int c = 0; c < nc; ++c) ++bucket[static_cast<std::size_t>(x.hitsA[static_cast<std::size_t>(c)].edge) + 1];
     for (int f = 0; f < B.ne; ++f) bucket[static_cast<std::size_t>(f) + 1] += bucket[static_cast<std::size_t>(f)];
     {
         std::vector<int> fill(bucket.begin(), bucket.end() - 1);
         for (int c = 0; c < nc; ++c)
-            bucketed[static_cast<std::size_t>(fill[static_cast<std::size_t>(hitsA[static_cast<std::size_t>(c)].edge)]++)] = c;
+            bucketed[static_cast<std::size_t>(fill[static_cast<std::size_t>(x.hitsA[static_cast<std::size_t>(c)].edge)]++)] = c;
     }
-    std::vector<int> crossB(static_cast<std::size_t>(nc)), posB(static_cast<std::size_t>(nc));
+    x.crossB.resize(static_cast<std::size_t>(nc)), x.posB.resize(static_cast<std::size_t>(nc));
     for (int f = 0; f < B.ne; ++f) {
-        const int b0 = startB[static_cast<std::size_t>(f)], b1 = startB[static_cast<std::size_t>(f) + 1];
+        const int b0 = x.startB[static_cast<std::size_t>(f)], b1 = x.startB[static_cast<std::size_t>(f) + 1];
         const int k0 = bucket[static_cast<std::size_t>(f)], k1 = bucket[static_cast<std::size_t>(f) + 1];
         if (b1 - b0 != k1 - k0) throw Degenerate{};
         for (int j = b0; j < b1; ++j) {
-            const int e = hitsB[static_cast<std::size_t>(j)].edge;
+            const int e = x.hitsB[static_cast<std::size_t>(j)].edge;
             int found = -1;
             for (int k = k0; k < k1; ++k)
-                if (aedge[static_cast<std::size_t>(bucketed[static_cast<std::size_t>(k)])] == e) found = bucketed[static_cast<std::size_t>(k)];
+                if (x.aedge[static_cast<std::size_t>(bucketed[static_cast<std::size_t>(k)])] == e) found = bucketed[static_cast<std::size_t>(k)];
             if (found < 0) throw Degenerate{};
-            crossB[static_cast<std::size_t>(j)] = found;
-            posB[static_cast<std::size_t>(found)] = j - b0 + 1;
+            x.crossB[static_cast<std::size_t>(j)] = found;
+            x.posB[static_cast<std::size_t>(found)] = j - b0 + 1;
         }
     }
-    // rleft[c]: B edge's canonical origin lies left of A edge's canonical direction
-    std::vector<char> rleft(static_cast<std::size_t>(nc));
+    x.rleft.resize(static_cast<std::size_t>(nc));
     for (int c = 0; c < nc; ++c) {
-        const Hit& h = hitsA[static_cast<std::size_t>(c)];
-        rleft[static_cast<std::size_t>(c)] = B.org(B.he0[static_cast<std::size_t>(h.edge)]) == h.left;
+        const Hit& h = x.hitsA[static_cast<std::size_t>(c)];
+        x.rleft[static_cast<std::size_t>(c)] = B.org(B.he0[static_cast<std::size_t>(h.edge)]) == h.left;
+    }
+    return x;
+}
+
+/// The half-edges of M_c: every edge of A and of B cut at its crossings into segments (A's first),
+/// half-edge 2·segment + d (d = 0 along the edge's canonical direction, 1 against it). M_c vertices:
+/// A's, then B's, then the crossings.
+class OverlayGraph {
+public:
+    OverlayGraph(const Mesh& A, const Mesh& B, const Crossings& x)
+        : A_(A), B_(B), x_(x), SA_(A.ne + x.count()), SB_(B.ne + x.count()), seg_edge_(static_cast<std::size_t>(SA_ + SB_)) {
+        for (int e = 0; e < A.ne; ++e)
+            for (int j = 0; j <= hits_on(true, e); ++j) seg_edge_[static_cast<std::size_t>(x.startA[static_cast<std::size_t>(e)] + e + j)] = e;
+        for (int f = 0; f < B.ne; ++f)
+            for (int j = 0; j <= hits_on(false, f); ++j)
+                seg_edge_[static_cast<std::size_t>(SA_ + x.startB[static_cast<std::size_t>(f)] + f + j)] = f;
+    }
+    int half_edges() const { return 2 * (SA_ + SB_); }
+    int segments() const { return SA_ + SB_; }
+
+    /// The half-edge after h around the cell on its left: at a crossing, turn onto the other mesh's edge.
+    int next(int h) const {
+        const Segment s = decode(h);
+        const std::vector<int>& start = s.in_a ? x_.startA : x_.startB;
+        if (s.in_a) {
+            const int he = A_.he0[static_cast<std::size_t>(s.edge)];
+            if (s.d == 0) {
+                if (s.j == s.k) return leave(true, next3(he));
+                const int c = start[static_cast<std::size_t>(s.edge)] + s.j;
+                const int f = x_.hitsA[static_cast<std::size_t>(c)].edge, m = x_.posB[static_cast<std::size_t>(c)];
+                return x_.rleft[static_cast<std::size_t>(c)] ? segment_b(f, m - 1, 1) : segment_b(f, m, 0);
+            }
+            if (s.j == 0) return leave(true, next3(A_.twin[static_cast<std::size_t>(he)]));
+            const int c = start[static_cast<std::size_t>(s.edge)] + s.j - 1;
+            const int f = x_.hitsA[static_cast<std::size_t>(c)].edge, m = x_.posB[static_cast<std::size_t>(c)];
+            return x_.rleft[static_cast<std::size_t>(c)] ? segment_b(f, m, 0) : segment_b(f, m - 1, 1);
+        }
+        const int he = B_.he0[static_cast<std::size_t>(s.edge)];
+        if (s.d == 0) {
+            if (s.j == s.k) return leave(false, next3(he));
+            const int c = x_.crossB[static_cast<std::size_t>(start[static_cast<std::size_t>(s.edge)] + s.j)];
+            const int a = x_.aedge[static_cast<std::size_t>(c)], m = position_on_a(c);
+            return x_.rleft[static_cast<std::size_t>(c)] ? segment_a(a, m, 0) : segment_a(a, m - 1, 1);
+        }
+        if (s.j == 0) return leave(false, next3(B_.twin[static_cast<std::size_t>(he)]));
+        const int c = x_.crossB[static_cast<std::size_t>(start[static_cast<std::size_t>(s.edge)] + s.j - 1)];
+        const int a = x_.aedge[static_cast<std::size_t>(c)], m = position_on_a(c);
+        return x_.rleft[static_cast<std::size_t>(c)] ? segment_a(a, m - 1, 1) : segment_a(a, m, 0);
     }
 
-    // segments and half-edges of M_c: half-edge 2·seg + (0 forward | 1 backward along the canonical edge)
-    const int SA = A.ne + nc, SB = B.ne + nc;
-    auto segA = [&](int e, int j, int d) { return 2 * (startA[static_cast<std::size_t>(e)] + e + j) + d; };
-    auto segB = [&](int f, int j, int d) { return 2 * (SA + startB[static_cast<std::size_t>(f)] + f + j) + d; };
-    std::vector<int> seg_edge(static_cast<std::size_t>(SA + SB));
-    for (int e = 0; e < A.ne; ++e)
-        for (int j = 0; j <= startA[static_cast<std::size_t>(e) + 1] - startA[static_cast<std::size_t>(e)]; ++j)
-            seg_edge[static_cast<std::size_t>(startA[static_cast<std::size_t>(e)] + e + j)] = e;
-    for (int f = 0; f < B.ne; ++f)
-        for (int j = 0; j <= startB[static_cast<std::size_t>(f) + 1] - startB[static_cast<std::size_t>(f)]; ++j)
-            seg_edge[static_cast<std::size_t>(SA + startB[static_cast<std::size_t>(f)] + f + j)] = f;
-    const int Va = A.nv, Vb = B.nv;
-    auto leaveA = [&](int h) {  // first segment of A half-edge h
-        const int e = A.edge_of[static_cast<std::size_t>(h)];
-        if (A.he0[static_cast<std::size_t>(e)] == h) return segA(e, 0, 0);
-        return segA(e, startA[static_cast<std::size_t>(e) + 1] - startA[static_cast<std::size_t>(e)], 1);
-    };
-    auto leaveB = [&](int h) {
-        const int f = B.edge_of[static_cast<std::size_t>(h)];
-        if (B.he0[static_cast<std::size_t>(f)] == h) return segB(f, 0, 0);
-        return segB(f, startB[static_cast<std::size_t>(f) + 1] - startB[static_cast<std::size_t>(f)], 1);
-    };
-    // origin vertex and next half-edge
-    auto decode = [&](int h, bool& isA, int& e, int& j, int& d, int& k) {
-        const int s = h >> 1;
-        d = h & 1;
-        isA = s < SA;
-        e = seg_edge[static_cast<std::size_t>(s)];
-        const auto& st = isA ? startA : startB;
-        j = (isA ? s : s - SA) - st[static_cast<std::size_t>(e)] - e;
-        k = st[static_cast<std::size_t>(e) + 1] - st[static_cast<std::size_t>(e)];
-    };
-    auto point = [&](bool isA, int e, int j) {  // M_c vertex at position j of edge e (0: origin, k+1: end)
-        if (isA) {
-            const int k = startA[static_cast<std::size_t>(e) + 1] - startA[static_cast<std::size_t>(e)];
-            if (j == 0) return A.org(A.he0[static_cast<std::size_t>(e)]);
-            if (j == k + 1) return A.dst(A.he0[static_cast<std::size_t>(e)]);
-            return Va + Vb + startA[static_cast<std::size_t>(e)] + j - 1;
-        }
-        const int k = startB[static_cast<std::size_t>(e) + 1] - startB[static_cast<std::size_t>(e)];
-        if (j == 0) return Va + B.org(B.he0[static_cast<std::size_t>(e)]);
-        if (j == k + 1) return Va + B.dst(B.he0[static_cast<std::size_t>(e)]);
-        return Va + Vb + crossB[static_cast<std::size_t>(startB[static_cast<std::size_t>(e)] + j - 1)];
-    };
-    auto posA = [&](int c) { return c - startA[static_cast<std::size_t>(aedge[static_cast<std::size_t>(c)])] + 1; };
-    auto next = [&](int h) {
-        bool isA;
-        int e, j, d, k;
-        decode(h, isA, e, j, d, k);
-        if (isA) {
-            if (d == 0) {
-                if (j == k) return leaveA(next3(A.he0[static_cast<std::size_t>(e)]));
-                const int c = startA[static_cast<std::size_t>(e)] + j;
-                const int f = hitsA[static_cast<std::size_t>(c)].edge, m = posB[static_cast<std::size_t>(c)];
-                return rleft[static_cast<std::size_t>(c)] ? segB(f, m - 1, 1) : segB(f, m, 0);
-            }
-            if (j == 0) return leaveA(next3(A.twin[static_cast<std::size_t>(A.he0[static_cast<std::size_t>(e)])]));
-            const int c = startA[static_cast<std::size_t>(e)] + j - 1;
-            const int f = hitsA[static_cast<std::size_t>(c)].edge, m = posB[static_cast<std::size_t>(c)];
-            return rleft[static_cast<std::size_t>(c)] ? segB(f, m, 0) : segB(f, m - 1, 1);
-        }
-        if (d == 0) {
-            if (j == k) return leaveB(next3(B.he0[static_cast<std::size_t>(e)]));
-            const int c = crossB[static_cast<std::size_t>(startB[static_cast<std::size_t>(e)] + j)];
-            const int a = aedge[static_cast<std::size_t>(c)], m = posA(c);
-            return rleft[static_cast<std::size_t>(c)] ? segA(a, m, 0) : segA(a, m - 1, 1);
-        }
-        if (j == 0) return leaveB(next3(B.twin[static_cast<std::size_t>(B.he0[static_cast<std::size_t>(e)])]));
-        const int c = crossB[static_cast<std::size_t>(startB[static_cast<std::size_t>(e)] + j - 1)];
-        const int a = aedge[static_cast<std::size_t>(c)], m = posA(c);
-        return rleft[static_cast<std::size_t>(c)] ? segA(a, m - 1, 1) : segA(a, m, 0);
-    };
-    auto origin = [&](int h) {
-        bool isA;
-        int e, j, d, k;
-        decode(h, isA, e, j, d, k);
-        return point(isA, e, d == 0 ? j : j + 1);
-    };
+    /// The M_c vertex h starts at.
+    int origin(int h) const {
+        const Segment s = decode(h);
+        return point(s.in_a, s.edge, s.d == 0 ? s.j : s.j + 1);
+    }
 
-    // vertices and their locations
+    /// The triangle of h's own mesh on its left, and whether that mesh is A.
+    int left_triangle(int h, bool& in_a) const {
+        const int s = h >> 1, e = seg_edge_[static_cast<std::size_t>(s)];
+        in_a = s < SA_;
+        const Mesh& M = in_a ? A_ : B_;
+        const int he = M.he0[static_cast<std::size_t>(e)];
+        return ((h & 1) ? M.twin[static_cast<std::size_t>(he)] : he) / 3;
+    }
+
+private:
+    struct Segment {
+        bool in_a;
+        int edge, j, d, k;  ///< its edge, its index along it (0..k), direction, the edge's crossings
+    };
+    int hits_on(bool in_a, int e) const {
+        const std::vector<int>& start = in_a ? x_.startA : x_.startB;
+        return start[static_cast<std::size_t>(e) + 1] - start[static_cast<std::size_t>(e)];
+    }
+    int segment_a(int e, int j, int d) const { return 2 * (x_.startA[static_cast<std::size_t>(e)] + e + j) + d; }
+    int segment_b(int f, int j, int d) const { return 2 * (SA_ + x_.startB[static_cast<std::size_t>(f)] + f + j) + d; }
+    /// The first segment of mesh half-edge h (A's when in_a), leaving its origin.
+    int leave(bool in_a, int h) const {
+        const Mesh& M = in_a ? A_ : B_;
+        const int e = M.edge_of[static_cast<std::size_t>(h)];
+        const bool forward = M.he0[static_cast<std::size_t>(e)] == h;
+        if (in_a) return forward ? segment_a(e, 0, 0) : segment_a(e, hits_on(true, e), 1);
+        return forward ? segment_b(e, 0, 0) : segment_b(e, hits_on(false, e), 1);
+    }
+    Segment decode(int h) const {
+        Segment s;
+        const int seg = h >> 1;
+        s.d = h & 1;
+        s.in_a = seg < SA_;
+        s.edge = seg_edge_[static_cast<std::size_t>(seg)];
+        const std::vector<int>& start = s.in_a ? x_.startA : x_.startB;
+        s.j = (s.in_a ? seg : seg - SA_) - start[static_cast<std::size_t>(s.edge)] - s.edge;
+        s.k = hits_on(s.in_a, s.edge);
+        return s;
+    }
+    /// The M_c vertex at position j of an edge (0: its canonical origin, k + 1: its end).
+    int point(bool in_a, int e, int j) const {
+        const int k = hits_on(in_a, e);
+        if (in_a) {
+            if (j == 0) return A_.org(A_.he0[static_cast<std::size_t>(e)]);
+            if (j == k + 1) return A_.dst(A_.he0[static_cast<std::size_t>(e)]);
+            return A_.nv + B_.nv + x_.startA[static_cast<std::size_t>(e)] + j - 1;
+        }
+        if (j == 0) return A_.nv + B_.org(B_.he0[static_cast<std::size_t>(e)]);
+        if (j == k + 1) return A_.nv + B_.dst(B_.he0[static_cast<std::size_t>(e)]);
+        return A_.nv + B_.nv + x_.crossB[static_cast<std::size_t>(x_.startB[static_cast<std::size_t>(e)] + j - 1)];
+    }
+    int position_on_a(int c) const {
+        return c - x_.startA[static_cast<std::size_t>(x_.aedge[static_cast<std::size_t>(c)])] + 1;
+    }
+
+    const Mesh& A_;
+    const Mesh& B_;
+    const Crossings& x_;
+    int SA_, SB_;                 ///< segments of A's edges, of B's
+    std::vector<int> seg_edge_;   ///< per segment: its edge (of A for the first SA_)
+};
+
+/// M_c's vertices and where each lies in A and in B: A's vertices, B's, then the crossings, each
+/// constructed in double on A's arc and B's plane (§5.2.3 reads V_c-o, V_c-r from these locations).
+void place_vertices(const Mesh& A, const Mesh& B, const Crossings& x, SphericalOverlay& out) {
+    const int Va = A.nv, Vb = B.nv, nc = x.count();
     const int nvc = Va + Vb + nc;
     out.positions.resize(nvc, 3);
     out.in_a.assign(static_cast<std::size_t>(nvc), {});
@@ -348,63 +396,63 @@ void overlay_once(const Mesh& A, const Mesh& B, SphericalOverlay& out) {
     for (int v = 0; v < Va; ++v) {
         out.positions.row(v) = A.V.row(v);
         out.in_a[static_cast<std::size_t>(v)] = at_vertex(A, v);
-        out.in_b[static_cast<std::size_t>(v)] = in_face(B, locA[static_cast<std::size_t>(v)], row(A.V, v));
+        out.in_b[static_cast<std::size_t>(v)] = in_face(B, x.locA[static_cast<std::size_t>(v)], row(A.V, v));
     }
     for (int v = 0; v < Vb; ++v) {
         out.positions.row(Va + v) = B.V.row(v);
-        out.in_a[static_cast<std::size_t>(Va + v)] = in_face(A, locB[static_cast<std::size_t>(v)], row(B.V, v));
+        out.in_a[static_cast<std::size_t>(Va + v)] = in_face(A, x.locB[static_cast<std::size_t>(v)], row(B.V, v));
         out.in_b[static_cast<std::size_t>(Va + v)] = at_vertex(B, v);
     }
     for (int c = 0; c < nc; ++c) {
-        const int ha = A.he0[static_cast<std::size_t>(aedge[static_cast<std::size_t>(c)])];
-        const int hb = B.he0[static_cast<std::size_t>(hitsA[static_cast<std::size_t>(c)].edge)];
+        const int ha = A.he0[static_cast<std::size_t>(x.aedge[static_cast<std::size_t>(c)])];
+        const int hb = B.he0[static_cast<std::size_t>(x.hitsA[static_cast<std::size_t>(c)].edge)];
         const Vector3 p = row(A.V, A.org(ha)), q = row(A.V, A.dst(ha));
         const Vector3 r = row(B.V, B.org(hb)), s = row(B.V, B.dst(hb));
         const Vector3 nb = r.cross(s);
         const double wp = std::abs(nb.dot(q)), wq = std::abs(nb.dot(p));  // x on A's arc, on B's plane
-        Vector3 x = wp * p + wq * q;
-        x.normalize();
+        Vector3 point = wp * p + wq * q;
+        point.normalize();
         OverlayLocation la;
         la.kind = OverlayLocation::Edge;
         la.triangle = ha / 3;
         la.bary[static_cast<std::size_t>(ha % 3)] = wp / (wp + wq);
         la.bary[static_cast<std::size_t>((ha % 3 + 1) % 3)] = wq / (wp + wq);
-        const double wr = std::max(0.0, x.cross(s).dot(nb)), ws = std::max(0.0, r.cross(x).dot(nb));
+        const double wr = std::max(0.0, point.cross(s).dot(nb)), ws = std::max(0.0, r.cross(point).dot(nb));
         OverlayLocation lb;
         lb.kind = OverlayLocation::Edge;
         lb.triangle = hb / 3;
         lb.bary[static_cast<std::size_t>(hb % 3)] = wr / (wr + ws);
         lb.bary[static_cast<std::size_t>((hb % 3 + 1) % 3)] = ws / (wr + ws);
-        out.positions.row(Va + Vb + c) = x.transpose();
+        out.positions.row(Va + Vb + c) = point.transpose();
         out.in_a[static_cast<std::size_t>(Va + Vb + c)] = la;
         out.in_b[static_cast<std::size_t>(Va + Vb + c)] = lb;
     }
+}
 
-    // cells: `next` cycles; fan-triangulated
-    const int H = 2 * (SA + SB);
+/// The cells (`next` cycles: convex, ≤ 6 sides, each inside one A and one B triangle), fan-triangulated.
+void triangulate_cells(const Crossings& x, const OverlayGraph& graph, int vertex_count, SphericalOverlay& out) {
+    const int H = graph.half_edges(), Va = static_cast<int>(x.locA.size());
     std::vector<char> seen(static_cast<std::size_t>(H), 0);
     std::vector<int> tris, tin_a, tin_b, cycle;
-    tris.reserve(static_cast<std::size_t>(3 * (2 * nvc)));
+    tris.reserve(static_cast<std::size_t>(3 * (2 * vertex_count)));
     int cells = 0;
     for (int h0 = 0; h0 < H; ++h0) {
         if (seen[static_cast<std::size_t>(h0)]) continue;
         cycle.clear();
         int fa = -1, fb = -1;
-        for (int h = h0; !seen[static_cast<std::size_t>(h)]; h = next(h)) {
+        for (int h = h0; !seen[static_cast<std::size_t>(h)]; h = graph.next(h)) {
             seen[static_cast<std::size_t>(h)] = 1;
-            cycle.push_back(origin(h));
-            const int s = h >> 1, e = seg_edge[static_cast<std::size_t>(s)];
-            if (s < SA) {
-                if (fa < 0) fa = ((h & 1) ? A.twin[static_cast<std::size_t>(A.he0[static_cast<std::size_t>(e)])] : A.he0[static_cast<std::size_t>(e)]) / 3;
-            } else if (fb < 0) {
-                fb = ((h & 1) ? B.twin[static_cast<std::size_t>(B.he0[static_cast<std::size_t>(e)])] : B.he0[static_cast<std::size_t>(e)]) / 3;
-            }
+            cycle.push_back(graph.origin(h));
+            bool in_a = false;
+            const int t = graph.left_triangle(h, in_a);
+            if (in_a && fa < 0) fa = t;
+            if (!in_a && fb < 0) fb = t;
             if (cycle.size() > 64) throw Error("spherical_overlay: internal error (a cell with more than 64 sides)");
         }
         if (!seen[static_cast<std::size_t>(h0)] || cycle.size() < 3)
             throw Error("spherical_overlay: internal error (a cell with fewer than 3 sides)");
-        if (fa < 0) fa = locB[static_cast<std::size_t>(cycle[0] - Va)];  // a B triangle inside an A triangle
-        if (fb < 0) fb = locA[static_cast<std::size_t>(cycle[0])];       // an A triangle inside a B triangle
+        if (fa < 0) fa = x.locB[static_cast<std::size_t>(cycle[0] - Va)];  // a B triangle inside an A triangle
+        if (fb < 0) fb = x.locA[static_cast<std::size_t>(cycle[0])];       // an A triangle inside a B triangle
         ++cells;
         for (std::size_t i = 1; i + 1 < cycle.size(); ++i) {
             tris.insert(tris.end(), {cycle[0], cycle[i], cycle[i + 1]});
@@ -416,11 +464,20 @@ void overlay_once(const Mesh& A, const Mesh& B, SphericalOverlay& out) {
     std::copy(tris.begin(), tris.end(), out.triangles.data());
     out.triangle_in_a = std::move(tin_a);
     out.triangle_in_b = std::move(tin_b);
-    out.a_vertices = Va;
-    out.b_vertices = Vb;
-    out.crossings = nc;
     out.cells = cells;
-    out.overlay_edges = SA + SB;
+}
+
+/// One attempt: trace and match the crossings, place M_c's vertices, triangulate its cells; throws
+/// Degenerate on a coincidence.
+void overlay_once(const Mesh& A, const Mesh& B, SphericalOverlay& out) {
+    const Crossings x = find_crossings(A, B);
+    const OverlayGraph graph(A, B, x);
+    place_vertices(A, B, x, out);
+    triangulate_cells(x, graph, A.nv + B.nv + x.count(), out);
+    out.a_vertices = A.nv;
+    out.b_vertices = B.nv;
+    out.crossings = x.count();
+    out.overlay_edges = graph.segments();
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <queue>
 #include <string>
 #include <tuple>
@@ -227,7 +228,7 @@ bool valid(const SphericalCheck& c) {
 }
 
 /// Mirror the sphere (x -> -x) when most triangles are negative: an inward-oriented input.
-void orient_positively_oriented(RowMatrixX3d& X, const std::vector<Tri>& tri, const std::vector<char>* alive) {
+void orient_positive(RowMatrixX3d& X, const std::vector<Tri>& tri, const std::vector<char>* alive) {
     int pos = 0, neg = 0;
     for (std::size_t f = 0; f < tri.size(); ++f) {
         if (alive && !(*alive)[f]) continue;
@@ -347,6 +348,332 @@ void tutte_embedding(SphereMesh& sm, const std::vector<int>& alive_list, int n) 
     for (int r = 0; r < ni; ++r) sm.X.row(interior[static_cast<std::size_t>(r)]) = lift(P.row(r).transpose()).transpose();
 }
 
+/// The state of a coarse-to-fine embedding at one moment: faces, live vertices, collapses applied.
+struct Snapshot {
+    std::vector<Tri> tri;
+    std::vector<char> alive, vertex_alive;
+    std::size_t collapses = 0;
+    int vertices = 0;
+};
+
+/// Coarse to fine (NOTES.md, Praun & Hoppe 2003): 1. simplify by half-edge collapses, 2. embed the
+/// coarse mesh (uniform Tutte, Möbius centring) or a tetrahedron, 3. undo the collapses level by
+/// level, each vertex inside the spherical kernel of its one-ring, 4. the paper's relaxation and the
+/// area-equalizing sweeps as safe smoothers. Writes its counts and timings into `out`.
+class CoarseToFine {
+public:
+    CoarseToFine(const RowMatrixX3d& V, const RowMatrixX3i& T, const std::vector<Tri>& input,
+                 const SphericalOptions& options, SphericalEmbedding& out)
+        : V_(V), T_(T), options_(options), out_(out), n_(static_cast<int>(V.rows())), m_(static_cast<int>(T.rows())) {
+        sm_.tri = input;
+    }
+
+    RowMatrixX3d run() {
+        out_.levels = out_.fallback_placements = out_.repaired_placements = 0;
+        auto t0 = Clock::now();
+        simplify();
+        out_.timings.simplify_ms = ms_since(t0);
+        t0 = Clock::now();
+        embed_coarse();
+        out_.timings.embed_ms = ms_since(t0);
+        t0 = Clock::now();
+        refine();
+        out_.timings.refine_ms = ms_since(t0);
+        t0 = Clock::now();
+        relax();
+        out_.timings.relax_ms = ms_since(t0);
+        return std::move(sm_.X);
+    }
+
+private:
+    /// 1. Half-edge collapses (link condition: OpenMesh is_collapse_ok), shortest first, all the way
+    /// down to a tetrahedron; the state at `coarse_vertices` is kept for Tutte.
+    void simplify() {
+        sm_.alive.assign(static_cast<std::size_t>(m_), 1);
+        vertex_alive_.assign(static_cast<std::size_t>(n_), 1);
+        alive_vertices_ = n_;
+        const int target = std::max(options_.coarse_vertices, 4);
+        if (alive_vertices_ <= target) coarse_ = snapshot();
+        using Mesh = OpenMesh::TriMesh_ArrayKernelT<>;
+        Mesh mesh;
+        mesh.request_vertex_status();
+        mesh.request_edge_status();
+        mesh.request_face_status();
+        mesh.request_halfedge_status();
+        for (int i = 0; i < n_; ++i) mesh.add_vertex(Mesh::Point(V_(i, 0), V_(i, 1), V_(i, 2)));
+        for (int f = 0; f < m_; ++f) {
+            const auto fh = mesh.add_face(Mesh::VertexHandle(T_(f, 0)), Mesh::VertexHandle(T_(f, 1)), Mesh::VertexHandle(T_(f, 2)));
+            if (!fh.is_valid() || fh.idx() != f)
+                throw Unsupported("triangle " + std::to_string(f) + " could not be added to a half-edge mesh");
+        }
+        using Entry = std::tuple<double, int>;  // (squared length, halfedge index), smallest first
+        std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+        const auto length2 = [&](Mesh::HalfedgeHandle h) {
+            return (mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h))).sqrnorm();
+        };
+        bool progress = true;
+        while (alive_vertices_ > 4) {
+            if (queue.empty()) {  // refill: collapses refused earlier may be allowed now
+                if (!progress) break;
+                progress = false;
+                for (int h = 0; h < static_cast<int>(mesh.n_halfedges()); ++h)
+                    if (!mesh.status(mesh.edge_handle(Mesh::HalfedgeHandle(h))).deleted())
+                        queue.emplace(length2(Mesh::HalfedgeHandle(h)), h);
+                continue;
+            }
+            const auto [len, hi] = queue.top();
+            queue.pop();
+            const Mesh::HalfedgeHandle h(hi);
+            if (mesh.status(mesh.edge_handle(h)).deleted()) continue;
+            if (const double now = length2(h); now != len) {  // a halfedge moved from u to w: requeue
+                queue.emplace(now, hi);
+                continue;
+            }
+            if (!mesh.is_collapse_ok(h)) continue;
+            const int u = mesh.from_vertex_handle(h).idx(), w = mesh.to_vertex_handle(h).idx();
+            Collapse c{u, w, {}};
+            for (auto fit = mesh.vf_iter(Mesh::VertexHandle(u)); fit.is_valid(); ++fit)
+                c.faces.emplace_back(fit->idx(), sm_.tri[static_cast<std::size_t>(fit->idx())]);
+            std::sort(c.faces.begin(), c.faces.end());
+            mesh.collapse(h);
+            for (const auto& [f, t] : c.faces) {
+                if (mesh.status(Mesh::FaceHandle(f)).deleted()) {
+                    sm_.alive[static_cast<std::size_t>(f)] = 0;
+                } else {
+                    for (int& x : sm_.tri[static_cast<std::size_t>(f)])
+                        if (x == u) x = w;
+                }
+            }
+            vertex_alive_[static_cast<std::size_t>(u)] = 0;
+            --alive_vertices_;
+            collapses_.push_back(std::move(c));
+            progress = true;
+            if (alive_vertices_ == target) coarse_ = snapshot();
+        }
+    }
+
+    /// 2. The coarse embedding: uniform Tutte of the coarse mesh (outer face fixed), inverse
+    /// stereographic, Möbius centring; accepted only if every triangle is positive (exact) and none is
+    /// thinner than min_coarse_orientation. Otherwise the regular tetrahedron at the end of the collapses.
+    void embed_coarse() {
+        sm_.X = RowMatrixX3d::Zero(n_, 3);
+        start_ = collapses_.size();  // collapses still applied at the coarse level
+        bool tutte_ok = false;
+        if (coarse_.vertices > 4) {
+            Snapshot finest = snapshot();
+            std::swap(sm_.tri, coarse_.tri);
+            std::swap(sm_.alive, coarse_.alive);
+            std::swap(vertex_alive_, coarse_.vertex_alive);
+            alive_vertices_ = coarse_.vertices;
+            build_vf();
+            list_alive();
+            tutte_embedding(sm_, alive_list_, n_);
+            tutte_ok = centre_by_mobius();
+            if (tutte_ok) {
+                start_ = coarse_.collapses;
+            } else {
+                sm_.tri = std::move(finest.tri);
+                sm_.alive = std::move(finest.alive);
+                vertex_alive_ = std::move(finest.vertex_alive);
+                alive_vertices_ = finest.vertices;
+            }
+        }
+        if (!tutte_ok) {
+            build_vf();
+            list_alive();
+            if (alive_vertices_ == 4) {
+                // regular tetrahedron, the first alive face positive (then all four are)
+                const std::array<Vector3, 4> p = {Vector3(1, 1, 1).normalized(), Vector3(1, -1, -1).normalized(),
+                                                  Vector3(-1, 1, -1).normalized(), Vector3(-1, -1, 1).normalized()};
+                for (int k = 0; k < 4; ++k) sm_.X.row(alive_list_[static_cast<std::size_t>(k)]) = p[static_cast<std::size_t>(k)].transpose();
+                orient_positive(sm_.X, sm_.tri, &sm_.alive);
+            } else {
+                tutte_embedding(sm_, alive_list_, n_);  // simplification stalled: best effort, reported below
+            }
+        }
+        out_.coarse_tutte = tutte_ok;
+        out_.coarse_vertex_count = alive_vertices_;
+        level_smooth();
+    }
+
+    /// Möbius centring of the vertex centroid of the Tutte embedding, each step re-checked (a Möbius
+    /// map can flip a great-arc triangle); whether the result is valid and thick enough.
+    bool centre_by_mobius() {
+        SphericalCheck c = check(sm_.X, sm_.tri, &sm_.alive);
+        for (int it = 0; it < options_.centring_iterations && c.inverted_triangles == 0; ++it) {
+            Vector3 centroid = Vector3::Zero();
+            for (const int v : alive_list_) centroid += row(sm_.X, v);
+            centroid /= static_cast<double>(alive_list_.size());
+            if (centroid.norm() < 1e-3) break;
+            RowMatrixX3d Y = sm_.X;
+            const Vector3 a = 0.5 * centroid;
+            for (const int v : alive_list_) Y.row(v) = mobius(row(sm_.X, v), a).transpose();
+            const SphericalCheck cy = check(Y, sm_.tri, &sm_.alive);
+            if (cy.inverted_triangles > 0) break;
+            sm_.X = std::move(Y);
+            c = cy;
+        }
+        return valid(c) && c.min_orientation > options_.min_coarse_orientation;
+    }
+
+    /// 3. The collapses undone level by level (×level_growth vertices), each vertex placed inside the
+    /// kernel of its one-ring; smoothing after every level but the last.
+    void refine() {
+        double next_level = std::max(1.0, alive_vertices_ * options_.level_growth);
+        for (auto it = collapses_.rbegin() + static_cast<std::ptrdiff_t>(collapses_.size() - start_); it != collapses_.rend(); ++it) {
+            restore(*it);
+            place(*it);
+            if (alive_vertices_ >= next_level || it + 1 == collapses_.rend()) {
+                ++out_.levels;
+                next_level = alive_vertices_ * options_.level_growth;
+                list_alive();
+                if (it + 1 != collapses_.rend()) level_smooth();
+            }
+        }
+    }
+
+    /// Undoes collapse u → w: the faces around u come back (collapsed ones alive again).
+    void restore(const Collapse& c) {
+        const int u = c.u, w = c.w;
+        auto& fw = sm_.vf[static_cast<std::size_t>(w)];
+        for (const auto& [f, t] : c.faces) {
+            const auto fi = static_cast<std::size_t>(f);
+            if (sm_.alive[fi]) {
+                fw.erase(std::find(fw.begin(), fw.end(), f));
+            } else {
+                sm_.alive[fi] = 1;
+                for (const int x : t)
+                    if (x != u) sm_.vf[static_cast<std::size_t>(x)].push_back(f);
+            }
+            sm_.tri[fi] = t;
+            sm_.vf[static_cast<std::size_t>(u)].push_back(f);
+        }
+        vertex_alive_[static_cast<std::size_t>(u)] = 1;
+        ++alive_vertices_;
+    }
+
+    /// Places the restored vertex u of collapse u → w inside the spherical kernel of its one-ring: its
+    /// one-ring's mean, else halfway towards it, else just inside the wedge next to w (fallback), else
+    /// (the kernel numerically empty) the best candidate repaired by safe moves of its one-ring.
+    void place(const Collapse& c) {
+        const int u = c.u, w = c.w;
+        const Vector3 xw = row(sm_.X, w);
+        sm_.X.row(u) = xw.transpose();  // so that laplacian_target sees only the one-ring
+        const Vector3 mean = sm_.laplacian_target(u);
+        if (sm_.bad_faces(u, mean) == 0) {
+            sm_.X.row(u) = mean.transpose();
+            return;
+        }
+        // wedge direction at w: inside both re-created faces (u, w, x) / (w, u, x)
+        Vector3 d = Vector3::Zero();
+        double reach = 0;
+        for (const auto& [f, t] : c.faces) {
+            for (const int x : t)
+                if (x != u) reach = std::max(reach, (row(sm_.X, x) - xw).norm());
+            const bool has_w = t[0] == w || t[1] == w || t[2] == w;
+            if (!has_w) continue;
+            int k = 0;
+            while (t[static_cast<std::size_t>(k)] != u) ++k;
+            const int next = t[static_cast<std::size_t>((k + 1) % 3)], prev = t[static_cast<std::size_t>((k + 2) % 3)];
+            // (u, w, x): d·(w×x) > 0; (u, x, w) = (w, u, x): d·(x×w) > 0
+            const Vector3 normal = next == w ? xw.cross(row(sm_.X, prev)) : row(sm_.X, next).cross(xw);
+            if (normal.norm() > 0) d += normal.normalized();
+        }
+        int best_bad = std::numeric_limits<int>::max();
+        Vector3 best = xw;
+        const auto try_at = [&](const Vector3& p) {
+            const int bad = sm_.bad_faces(u, p);
+            if (bad < best_bad) best_bad = bad, best = p;
+            return bad == 0;
+        };
+        for (double t = 0.5; t * reach > 1e-15; t *= 0.5) {
+            if (const Vector3 pa = (xw + t * (mean - xw)).normalized(); try_at(pa)) {
+                sm_.X.row(u) = pa.transpose();
+                return;
+            }
+            if (d.norm() > 0) {
+                if (const Vector3 pb = (xw + t * reach * d.normalized()).normalized(); try_at(pb)) {
+                    sm_.X.row(u) = pb.transpose();
+                    ++out_.fallback_placements;
+                    return;
+                }
+            }
+        }
+        // the kernel is numerically empty (a region compressed below double precision): take the best
+        // candidate and let safe moves of u and its one-ring remove the inversions; the final exact
+        // check reports any that remain
+        ++out_.repaired_placements;
+        sm_.X.row(u) = best.transpose();
+        std::vector<int> local{u};
+        for (const auto& [f, t] : c.faces)
+            for (const int x : t)
+                if (std::find(local.begin(), local.end(), x) == local.end()) local.push_back(x);
+        for (int s = 0; s < 100 && sm_.bad_faces(u, row(sm_.X, u)) > 0; ++s) sm_.safe_sweep(local);
+    }
+
+    /// 4. The paper's relaxation (eq. 8–9) as a safe smoother on the full mesh (final_uniform_relaxation),
+    /// then the area-equalizing sweeps.
+    void relax() {
+        alive_list_.resize(static_cast<std::size_t>(n_));
+        for (int v = 0; v < n_; ++v) alive_list_[static_cast<std::size_t>(v)] = v;
+        if (options_.final_uniform_relaxation)
+            for (int s = 0; s < options_.relaxation_sweeps; ++s) sm_.safe_sweep(alive_list_);
+        sm_.set_weights(V_, options_.area_floor);
+        sm_.area_sweeps(alive_list_, options_.final_area_sweeps);
+    }
+
+    /// The smoothing after a level: area-equalizing sweeps (or uniform eq. 8–9 moves) of the live vertices.
+    void level_smooth() {
+        if (options_.area_weighted_levels) {
+            sm_.set_weights(V_, options_.area_floor);
+            sm_.area_sweeps(alive_list_, options_.level_sweeps);
+        } else {
+            for (int s = 0; s < options_.level_sweeps; ++s) sm_.safe_sweep(alive_list_);
+        }
+    }
+
+    Snapshot snapshot() const { return {sm_.tri, sm_.alive, vertex_alive_, collapses_.size(), alive_vertices_}; }
+    void build_vf() {
+        sm_.vf.assign(static_cast<std::size_t>(n_), {});
+        for (int f = 0; f < m_; ++f)
+            if (sm_.alive[static_cast<std::size_t>(f)])
+                for (const int v : sm_.tri[static_cast<std::size_t>(f)]) sm_.vf[static_cast<std::size_t>(v)].push_back(f);
+    }
+    void list_alive() {
+        alive_list_.clear();
+        for (int v = 0; v < n_; ++v)
+            if (vertex_alive_[static_cast<std::size_t>(v)]) alive_list_.push_back(v);
+    }
+
+    const RowMatrixX3d& V_;
+    const RowMatrixX3i& T_;
+    const SphericalOptions& options_;
+    SphericalEmbedding& out_;
+    const int n_, m_;
+    SphereMesh sm_;
+    std::vector<Collapse> collapses_;
+    std::vector<char> vertex_alive_;
+    int alive_vertices_ = 0;
+    Snapshot coarse_;             ///< the state at coarse_vertices (vertices 0 when never reached)
+    std::size_t start_ = 0;       ///< collapses still applied when refinement starts
+    std::vector<int> alive_list_;
+};
+
+/// Seed 000's own method (§5.2.2) tried first: centre projection about options.centre (or the vertex
+/// centroid when it lies inside) and the relaxation; the embedding if it is fold-free and covers the
+/// sphere once.
+std::optional<RowMatrixX3d> paper_path(const RowMatrixX3d& V, const RowMatrixX3i& T, const std::vector<Tri>& input,
+                                       const SphericalOptions& options) {
+    RowMatrixX3d X;
+    const Vector3 centre = options.centre ? projection_centre(V, T, *options.centre) : Vector3(V.colwise().mean().transpose());
+    if (!(options.centre || std::abs(winding_number(V, T, centre)) >= 0.5) ||
+        !paper_embedding(V, input, centre, options.relaxation_sweeps, X))
+        return std::nullopt;
+    orient_positive(X, input, nullptr);
+    if (!valid(check(X, input, nullptr))) return std::nullopt;
+    return X;
+}
+
 }  // namespace
 
 void check_closed_genus0(const RowMatrixX3d& V, const RowMatrixX3i& T) {
@@ -415,10 +742,7 @@ SphericalEmbedding spherical_parameterization(const RowMatrixX3d& V, const RowMa
     SphericalEmbedding out;
     check_closed_genus0(V, T);
     const std::vector<Tri> input = to_tris(T);
-    const int n = static_cast<int>(V.rows());
-    const int m = static_cast<int>(T.rows());
     out.timings.validate_ms = ms_since(t_start);
-
     const auto finish = [&](RowMatrixX3d X) {
         const auto t0 = Clock::now();
         const SphericalCheck c = check(X, input, nullptr);
@@ -430,291 +754,23 @@ SphericalEmbedding spherical_parameterization(const RowMatrixX3d& V, const RowMa
         out.timings.total_ms = ms_since(t_start);
         return out;
     };
-
     if (options.try_paper_first) {
         const auto t0 = Clock::now();
-        RowMatrixX3d X;
-        const Vector3 centre = options.centre ? projection_centre(V, T, *options.centre)
-                                              : Vector3(V.colwise().mean().transpose());
-        if ((options.centre || std::abs(winding_number(V, T, centre)) >= 0.5) &&
-            paper_embedding(V, input, centre, options.relaxation_sweeps, X)) {
-            orient_positively_oriented(X, input, nullptr);
-            const bool ok = valid(check(X, input, nullptr));
-            out.timings.paper_ms = ms_since(t0);
-            if (ok) {
-                out.paper_method = true;
-                return finish(std::move(X));
-            }
-        } else {
-            out.timings.paper_ms = ms_since(t0);
+        std::optional<RowMatrixX3d> X = paper_path(V, T, input, options);
+        out.timings.paper_ms = ms_since(t0);
+        if (X) {
+            out.paper_method = true;
+            return finish(std::move(*X));
         }
     }
-
-    // coarse to fine; should the result fail the check (a repair around a numerically empty kernel
-    // can leave a double cover), it is run again with twice the smoothing per level
-    const auto coarse_to_fine = [&](const SphericalOptions& options) -> RowMatrixX3d {
-        out.levels = out.fallback_placements = out.repaired_placements = 0;
-        // 1. simplification by half-edge collapses (link condition: OpenMesh is_collapse_ok), shortest
-        //    first, all the way down to a tetrahedron; the state at `coarse_vertices` is kept for Tutte
-        auto t0 = Clock::now();
-        SphereMesh sm;
-        sm.tri = input;
-        sm.alive.assign(static_cast<std::size_t>(m), 1);
-        std::vector<Collapse> collapses;
-        std::vector<char> vertex_alive(static_cast<std::size_t>(n), 1);
-        int alive_vertices = n;
-        const int target = std::max(options.coarse_vertices, 4);
-        struct Snapshot {
-            std::vector<Tri> tri;
-            std::vector<char> alive, vertex_alive;
-            std::size_t collapses = 0;
-            int vertices = 0;
-        } coarse;
-        const auto snapshot = [&] { coarse = {sm.tri, sm.alive, vertex_alive, collapses.size(), alive_vertices}; };
-        if (alive_vertices <= target) snapshot();
-        {
-            using Mesh = OpenMesh::TriMesh_ArrayKernelT<>;
-            Mesh mesh;
-            mesh.request_vertex_status();
-            mesh.request_edge_status();
-            mesh.request_face_status();
-            mesh.request_halfedge_status();
-            for (int i = 0; i < n; ++i) mesh.add_vertex(Mesh::Point(V(i, 0), V(i, 1), V(i, 2)));
-            for (int f = 0; f < m; ++f) {
-                const auto fh = mesh.add_face(Mesh::VertexHandle(T(f, 0)), Mesh::VertexHandle(T(f, 1)),
-                                              Mesh::VertexHandle(T(f, 2)));
-                if (!fh.is_valid() || fh.idx() != f)
-                    throw Unsupported("triangle " + std::to_string(f) + " could not be added to a half-edge mesh");
-            }
-            using Entry = std::tuple<double, int>;  // (squared length, halfedge index), smallest first
-            std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-            const auto length2 = [&](Mesh::HalfedgeHandle h) {
-                return (mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h))).sqrnorm();
-            };
-            bool progress = true;
-            while (alive_vertices > 4) {
-                if (queue.empty()) {  // refill: collapses refused earlier may be allowed now
-                    if (!progress) break;
-                    progress = false;
-                    for (int h = 0; h < static_cast<int>(mesh.n_halfedges()); ++h)
-                        if (!mesh.status(mesh.edge_handle(Mesh::HalfedgeHandle(h))).deleted())
-                            queue.emplace(length2(Mesh::HalfedgeHandle(h)), h);
-                    continue;
-                }
-                const auto [len, hi] = queue.top();
-                queue.pop();
-                const Mesh::HalfedgeHandle h(hi);
-                if (mesh.status(mesh.edge_handle(h)).deleted()) continue;
-                if (const double now = length2(h); now != len) {  // a halfedge moved from u to w: requeue
-                    queue.emplace(now, hi);
-                    continue;
-                }
-                if (!mesh.is_collapse_ok(h)) continue;
-                const int u = mesh.from_vertex_handle(h).idx(), w = mesh.to_vertex_handle(h).idx();
-                Collapse c{u, w, {}};
-                for (auto fit = mesh.vf_iter(Mesh::VertexHandle(u)); fit.is_valid(); ++fit)
-                    c.faces.emplace_back(fit->idx(), sm.tri[static_cast<std::size_t>(fit->idx())]);
-                std::sort(c.faces.begin(), c.faces.end());
-                mesh.collapse(h);
-                for (const auto& [f, t] : c.faces) {
-                    if (mesh.status(Mesh::FaceHandle(f)).deleted()) {
-                        sm.alive[static_cast<std::size_t>(f)] = 0;
-                    } else {
-                        for (int& x : sm.tri[static_cast<std::size_t>(f)])
-                            if (x == u) x = w;
-                    }
-                }
-                vertex_alive[static_cast<std::size_t>(u)] = 0;
-                --alive_vertices;
-                collapses.push_back(std::move(c));
-                progress = true;
-                if (alive_vertices == target) snapshot();
-            }
-        }
-        out.timings.simplify_ms = ms_since(t0);
-    
-        // 2. coarse embedding: uniform Tutte of the coarse mesh (outer face fixed), inverse stereographic,
-        //    Möbius centring; accepted only if every triangle is positive (exact) and none is thinner
-        //    than min_coarse_orientation. Otherwise the regular tetrahedron at the end of the collapses.
-        t0 = Clock::now();
-        sm.X = RowMatrixX3d::Zero(n, 3);
-        const auto build_vf = [&] {
-            sm.vf.assign(static_cast<std::size_t>(n), {});
-            for (int f = 0; f < m; ++f)
-                if (sm.alive[static_cast<std::size_t>(f)])
-                    for (const int v : sm.tri[static_cast<std::size_t>(f)]) sm.vf[static_cast<std::size_t>(v)].push_back(f);
-        };
-        std::vector<int> alive_list;
-        const auto list_alive = [&] {
-            alive_list.clear();
-            for (int v = 0; v < n; ++v)
-                if (vertex_alive[static_cast<std::size_t>(v)]) alive_list.push_back(v);
-        };
-        std::size_t start = collapses.size();  // collapses still applied at the coarse level
-        bool tutte_ok = false;
-        if (coarse.vertices > 4) {
-            Snapshot finest{sm.tri, sm.alive, vertex_alive, collapses.size(), alive_vertices};
-            std::swap(sm.tri, coarse.tri);
-            std::swap(sm.alive, coarse.alive);
-            std::swap(vertex_alive, coarse.vertex_alive);
-            alive_vertices = coarse.vertices;
-            build_vf();
-            list_alive();
-            tutte_embedding(sm, alive_list, n);
-            SphericalCheck c = check(sm.X, sm.tri, &sm.alive);
-            // Möbius centring of the vertex centroid; each step re-checked (a Möbius map can flip a great-arc triangle)
-            for (int it = 0; it < options.centring_iterations && c.inverted_triangles == 0; ++it) {
-                Vector3 centroid = Vector3::Zero();
-                for (const int v : alive_list) centroid += row(sm.X, v);
-                centroid /= static_cast<double>(alive_list.size());
-                if (centroid.norm() < 1e-3) break;
-                RowMatrixX3d Y = sm.X;
-                const Vector3 a = 0.5 * centroid;
-                for (const int v : alive_list) Y.row(v) = mobius(row(sm.X, v), a).transpose();
-                const SphericalCheck cy = check(Y, sm.tri, &sm.alive);
-                if (cy.inverted_triangles > 0) break;
-                sm.X = std::move(Y);
-                c = cy;
-            }
-            tutte_ok = valid(c) && c.min_orientation > options.min_coarse_orientation;
-            if (tutte_ok) {
-                start = coarse.collapses;
-            } else {
-                sm.tri = std::move(finest.tri);
-                sm.alive = std::move(finest.alive);
-                vertex_alive = std::move(finest.vertex_alive);
-                alive_vertices = finest.vertices;
-            }
-        }
-        if (!tutte_ok) {
-            build_vf();
-            list_alive();
-            if (alive_vertices == 4) {
-                // regular tetrahedron, the first alive face positive (then all four are)
-                const std::array<Vector3, 4> p = {Vector3(1, 1, 1).normalized(), Vector3(1, -1, -1).normalized(),
-                                                  Vector3(-1, 1, -1).normalized(), Vector3(-1, -1, 1).normalized()};
-                for (int k = 0; k < 4; ++k) sm.X.row(alive_list[static_cast<std::size_t>(k)]) = p[static_cast<std::size_t>(k)].transpose();
-                orient_positively_oriented(sm.X, sm.tri, &sm.alive);
-            } else {
-                tutte_embedding(sm, alive_list, n);  // simplification stalled: best effort, reported below
-            }
-        }
-        out.coarse_tutte = tutte_ok;
-        out.coarse_vertex_count = alive_vertices;
-        const auto level_smooth = [&] {
-            if (options.area_weighted_levels) {
-                sm.set_weights(V, options.area_floor);
-                sm.area_sweeps(alive_list, options.level_sweeps);
-            } else {
-                for (int s = 0; s < options.level_sweeps; ++s) sm.safe_sweep(alive_list);
-            }
-        };
-        level_smooth();
-        out.timings.embed_ms = ms_since(t0);
-    
-        // 3. undo the collapses level by level; each vertex inside the kernel of its one-ring
-        t0 = Clock::now();
-        double next_level = std::max(1.0, alive_vertices * options.level_growth);
-        for (auto it = collapses.rbegin() + static_cast<std::ptrdiff_t>(collapses.size() - start); it != collapses.rend(); ++it) {
-            const int u = it->u, w = it->w;
-            // restore the faces around u; faces that were collapsed come back alive
-            auto& fw = sm.vf[static_cast<std::size_t>(w)];
-            for (const auto& [f, t] : it->faces) {
-                const auto fi = static_cast<std::size_t>(f);
-                if (sm.alive[fi]) {
-                    fw.erase(std::find(fw.begin(), fw.end(), f));
-                } else {
-                    sm.alive[fi] = 1;
-                    for (const int x : t)
-                        if (x != u) sm.vf[static_cast<std::size_t>(x)].push_back(f);
-                }
-                sm.tri[fi] = t;
-                sm.vf[static_cast<std::size_t>(u)].push_back(f);
-            }
-            vertex_alive[static_cast<std::size_t>(u)] = 1;
-            ++alive_vertices;
-            const Vector3 xw = row(sm.X, w);
-            sm.X.row(u) = xw.transpose();  // so that laplacian_target sees only the one-ring
-            const Vector3 mean = sm.laplacian_target(u);
-            bool placed = false;
-            if (sm.bad_faces(u, mean) == 0) {
-                sm.X.row(u) = mean.transpose();
-                placed = true;
-            }
-            // wedge direction at w: inside both re-created faces (u, w, x) / (w, u, x)
-            Vector3 d = Vector3::Zero();
-            double reach = 0;
-            for (const auto& [f, t] : it->faces) {
-                for (const int x : t)
-                    if (x != u) reach = std::max(reach, (row(sm.X, x) - xw).norm());
-                const bool has_w = t[0] == w || t[1] == w || t[2] == w;
-                if (!has_w) continue;
-                int k = 0;
-                while (t[static_cast<std::size_t>(k)] != u) ++k;
-                const int next = t[static_cast<std::size_t>((k + 1) % 3)], prev = t[static_cast<std::size_t>((k + 2) % 3)];
-                // (u, w, x): d·(w×x) > 0; (u, x, w) = (w, u, x): d·(x×w) > 0
-                const Vector3 normal = next == w ? xw.cross(row(sm.X, prev)) : row(sm.X, next).cross(xw);
-                if (normal.norm() > 0) d += normal.normalized();
-            }
-            int best_bad = std::numeric_limits<int>::max();
-            Vector3 best = xw;
-            const auto try_at = [&](const Vector3& p) {
-                const int bad = sm.bad_faces(u, p);
-                if (bad < best_bad) best_bad = bad, best = p;
-                return bad == 0;
-            };
-            for (double t = 0.5; !placed && t * reach > 1e-15; t *= 0.5) {
-                if (const Vector3 pa = (xw + t * (mean - xw)).normalized(); try_at(pa)) {
-                    sm.X.row(u) = pa.transpose();
-                    placed = true;
-                } else if (d.norm() > 0) {
-                    if (const Vector3 pb = (xw + t * reach * d.normalized()).normalized(); try_at(pb)) {
-                        sm.X.row(u) = pb.transpose();
-                        placed = true;
-                        ++out.fallback_placements;
-                    }
-                }
-            }
-            if (!placed) {
-                // the kernel is numerically empty (a region compressed below double precision): take the
-                // best candidate and let safe moves of u and its one-ring remove the inversions; the final
-                // exact check reports any that remain
-                ++out.repaired_placements;
-                sm.X.row(u) = best.transpose();
-                std::vector<int> local{u};
-                for (const auto& [f, t] : it->faces)
-                    for (const int x : t)
-                        if (std::find(local.begin(), local.end(), x) == local.end()) local.push_back(x);
-                for (int s = 0; s < 100 && sm.bad_faces(u, row(sm.X, u)) > 0; ++s) sm.safe_sweep(local);
-            }
-            if (alive_vertices >= next_level || it + 1 == collapses.rend()) {
-                ++out.levels;
-                next_level = alive_vertices * options.level_growth;
-                alive_list.clear();
-                for (int v = 0; v < n; ++v)
-                    if (vertex_alive[static_cast<std::size_t>(v)]) alive_list.push_back(v);
-                if (it + 1 != collapses.rend()) level_smooth();
-            }
-        }
-        out.timings.refine_ms = ms_since(t0);
-    
-        // 4. the paper's relaxation (eq. 8–9) as a safe smoother on the full mesh
-        t0 = Clock::now();
-        alive_list.resize(static_cast<std::size_t>(n));
-        for (int v = 0; v < n; ++v) alive_list[static_cast<std::size_t>(v)] = v;
-        if (options.final_uniform_relaxation)
-            for (int s = 0; s < options.relaxation_sweeps; ++s) sm.safe_sweep(alive_list);
-        sm.set_weights(V, options.area_floor);
-        sm.area_sweeps(alive_list, options.final_area_sweeps);
-        out.timings.relax_ms = ms_since(t0);
-        return std::move(sm.X);
-    };
-    RowMatrixX3d X = coarse_to_fine(options);
+    // Coarse to fine; should the result fail the check (a repair around a numerically empty kernel can
+    // leave a double cover), it runs again with twice the smoothing per level (at most twice).
+    RowMatrixX3d X = CoarseToFine(V, T, input, options, out).run();
     SphericalOptions retry = options;
     for (int attempt = 0; attempt < 2 && !valid(check(X, input, nullptr)); ++attempt) {
         retry.level_sweeps = 2 * std::max(retry.level_sweeps, 1);
         retry.final_area_sweeps = 2 * std::max(retry.final_area_sweeps, 1);
-        X = coarse_to_fine(retry);
+        X = CoarseToFine(V, T, input, retry, out).run();
     }
     return finish(std::move(X));
 }
