@@ -12,6 +12,8 @@
 #include "recombine/recombine.h"
 #include "shared.h"
 
+#include <memory>
+
 namespace shapeblend::python {
 namespace {
 
@@ -72,6 +74,23 @@ py::dict plan_report(const RecombinePlan& plan, const ShapeAnalysis& source, con
 }  // namespace
 
 void bind_recombine(py::module_& m) {
+    py::class_<ChainPlan, std::shared_ptr<ChainPlan>>(
+        m, "RecombinePlan",
+        "A planned recombination (Jain et al. 2012 §3.2): Algorithm 1's matching, the switch schedule, the node\n"
+        "contacts and the output layout, kept so that the in-between at any weight (the node swaps of §3.2.2 and\n"
+        "the contact enforcement of §3.2.3 at w) takes milliseconds. Made by morph_recombine.")
+        .def_property_readonly("vertex_count", [](const ChainPlan& plan) { return plan.vertex_count(); },
+                               "N, the output vertices (every part of every shape)")
+        .def_property_readonly("blend_count", [](const ChainPlan& plan) { return static_cast<int>(plan.blends.size()); },
+                               "consecutive blends of the chain (1 for two shapes)")
+        .def(
+            "evaluate",
+            [](const ChainPlan& plan, double w, std::optional<py::array_t<float, py::array::c_style>> out) {
+                return evaluate_into(plan.vertex_count(), out, [&](float* data) { evaluate_chain(plan, w, data); });
+            },
+            py::arg("w"), py::arg("out").noconvert() = py::none(),
+            "(N, 3) float32 positions at weight w in [0, 1] (w spans the whole chain), as the keys are computed;\n"
+            "out: an (N, 3) C-contiguous float32 array to write into instead of a new one. Releases the GIL.");
     m.def(
         "morph_recombine",
         [](const std::vector<const Shape*>& shapes, const std::vector<const BoundAnalysis*>& analyses,
@@ -97,6 +116,7 @@ void bind_recombine(py::module_& m) {
             ProgressCallback callback = progress_callback(progress);
             const auto start = std::chrono::steady_clock::now();
             py::dict out;
+            auto plan = std::make_shared<ChainPlan>();
             if (shapes.size() == 2) {
                 RecombineResult result;
                 {
@@ -106,15 +126,18 @@ void bind_recombine(py::module_& m) {
                 }
                 out = sequence_dict(std::move(result.sequence));
                 out["report"] = plan_report(result.plan, *engine_analyses[0], *engine_analyses[1]);
+                *plan = single_blend(std::move(result.plan));
             } else {
                 MorphSequence sequence;
                 {
                     py::gil_scoped_release release;
-                    sequence = recombine_chain(shapes, engine_analyses, options, Progress(std::move(callback)));
+                    *plan = plan_chain(shapes, engine_analyses, options, Progress(callback));
+                    sequence = chain_sequence(*plan, shapes, options.weights, Progress(std::move(callback)));
                 }
                 out = sequence_dict(std::move(sequence));
                 out["report"] = py::dict();
             }
+            out["plan"] = plan;
             const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
             py::dict report = out["report"];
             if (!report.contains("timings_ms")) report["timings_ms"] = py::dict();
@@ -129,7 +152,7 @@ void bind_recombine(py::module_& m) {
         py::arg("enforce_contacts") = true, py::arg("seed") = 0, py::arg("progress") = py::none(),
         "Jain et al. 2012 §3.2 part recombination of shapes[0] into shapes[1] (→ shapes[2] …: one chain)\n"
         "with their analyses; brush: part ids (0..P-1) of shapes[0]'s analysis. Returns a dict: weights (K,), keys (K, N, 3) float32, the polygons of all\n"
-        "shapes, vertex/face origins (vertex_shape = position in the chain) and the report.");
+        "shapes, vertex/face origins (vertex_shape = position in the chain), the report and plan (a RecombinePlan).");
 }
 
 }  // namespace shapeblend::python

@@ -3,6 +3,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <memory>
 #include <numbers>
 
 #include "arrays.h"
@@ -91,6 +92,24 @@ std::vector<std::vector<std::array<int, 2>>> sharp_edge_lists(const std::optiona
 }  // namespace
 
 void bind_smooth(py::module_& m) {
+    py::class_<SmoothPlan, std::shared_ptr<SmoothPlan>>(
+        m, "SmoothPlan",
+        "A planned smooth blend (seed 002): the I-mesh of every blended surface, the keys' details and the parts\n"
+        "kept as seed 000 §7 shows, so that the slice at any blend value (§2.2 step 4, warped as §2.4.4) takes one\n"
+        "pass over the output vertices. Made by morph_smooth.")
+        .def_property_readonly("vertex_count", [](const SmoothPlan& plan) { return plan.vertex_count; },
+                               "N, the output vertices")
+        .def_property_readonly("key_times", [](const SmoothPlan& plan) { return plan.key_times; },
+                               "the blend value of each key shape")
+        .def(
+            "evaluate",
+            [](const SmoothPlan& plan, double w, std::optional<py::array_t<float, py::array::c_style>> out) {
+                return evaluate_into(plan.vertex_count, out, [&](float* data) { plan.slice(w, data); });
+            },
+            py::arg("w"), py::arg("out").noconvert() = py::none(),
+            "(N, 3) float32: the I-mesh's slice at blend value w in [0, 1], as the keys are computed (a key's own\n"
+            "time gives that key); out: an (N, 3) C-contiguous float32 array to write into instead of a new one.\n"
+            "Releases the GIL.");
     m.def(
         "morph_smooth",
         [](const std::vector<const Shape*>& keys, std::vector<double> weights, std::vector<double> key_times,
@@ -147,6 +166,7 @@ void bind_smooth(py::module_& m) {
             out["report"] = report_dict(keys, result.report);
             out["progress"] = to_numpy(std::move(progress_values), {K, V});
             out["warp_coordinates"] = result.warp_coordinates;
+            out["plan"] = std::make_shared<SmoothPlan>(std::move(result.plan));
             return out;
         },
         py::arg("keys"), py::arg("weights"), py::kw_only(), py::arg("key_times") = std::vector<double>{},
@@ -166,7 +186,7 @@ void bind_smooth(py::module_& m) {
         "parameterizations, the I-mesh (surface x layers) solved with the keys as hard constraints, landmarks as line\n"
         "constraints, pulls at levels, sharp edges, the eq. 9 warp (256 control values or a sweep), the keys' details\n"
         "added back. Returns the dict of morph_spherical (one corner map per key) plus progress (K, N) float32 (the t\n"
-        "each vertex's slice took) and warp_coordinates (N, 3).");
+        "each vertex's slice took), warp_coordinates (N, 3) and plan (a SmoothPlan).");
 }
 
 }  // namespace shapeblend::python

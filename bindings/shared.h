@@ -158,6 +158,30 @@ inline py::dict pair_report_dict(const Shape& source, const Shape& target, const
     return report;
 }
 
+/// `write(data)` fills N×3 float32 values: into `out` when given (checked to be (N, 3) and writable),
+/// else into a new array; the GIL is released while it writes. Returns the array.
+template <typename Write>
+py::array_t<float, py::array::c_style> evaluate_into(int vertex_count,
+                                                     std::optional<py::array_t<float, py::array::c_style>>& out,
+                                                     Write&& write) {
+    const auto N = static_cast<py::ssize_t>(vertex_count);
+    if (out && (out->ndim() != 2 || out->shape(0) != N || out->shape(1) != 3 || !out->writeable()))
+        throw InvalidInput("out must be a writable C-contiguous float32 array of shape (" + std::to_string(N) +
+                           ", 3), got shape (" + [&] {
+                               std::string shape;
+                               for (py::ssize_t d = 0; d < out->ndim(); ++d) shape += (d ? ", " : "") + std::to_string(out->shape(d));
+                               return shape;
+                           }() + ")");
+    py::array_t<float, py::array::c_style> result =
+        out ? *out : py::array_t<float, py::array::c_style>({N, py::ssize_t{3}});
+    float* data = result.mutable_data();
+    {
+        py::gil_scoped_release release;
+        write(data);
+    }
+    return result;
+}
+
 /// weights (K,), keys (K, N, 3) float32, the polygons and the vertex/face origins (numpy, no copy).
 inline py::dict sequence_dict(MorphSequence&& s) {
     const auto K = static_cast<py::ssize_t>(s.weights.size()), N = static_cast<py::ssize_t>(s.vertex_count);

@@ -14,7 +14,7 @@ add_library(shapeblend_engine STATIC
   spherical/spherical_overlay.cpp
   spherical/hole_filling.cpp spherical/part_normalization.cpp spherical/corner_maps.cpp
   spherical/spherical_blend.cpp
-  smooth/shared_surface.cpp smooth/interpolator.cpp smooth/detail_transfer.cpp smooth/smooth_blend.cpp)
+  smooth/shared_surface.cpp smooth/interpolator.cpp smooth/detail_transfer.cpp smooth/smooth_blend.cpp smooth/smooth_plan.cpp)
 target_include_directories(shapeblend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shapeblend_engine
   PUBLIC Eigen3::Eigen

@@ -240,46 +240,86 @@ def _read_file(key: str) -> bytes | None:
 
 # ---- the entry point ---------------------------------------------------------------------
 
-def get_or_analyze(context, model: mesh_io.Model, options, *, use_file: bool = False,
-                   progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> CachedAnalysis:
-    """The analysis of `model` with the settings `options` (the analyze operator, the panel's
-    analysis settings, or a dict with the names of props.analysis_options()), analysed only when
-    the cache holds none for this mesh and these options.
+@dataclass
+class Lookup:
+    """A model read and looked up in the cache (look_up, main thread); `analysis` is None until
+    analyze_missing has run the engine (any thread); settle stores it (main thread)."""
+    model: mesh_io.Model
+    read: mesh_io.ReadModel
+    keywords: dict
+    short_key: str
+    use_file: bool
+    analysis: Optional[ShapeAnalysis]
+    where: str  # "blend", "file" or "engine"
+    seconds: float
+    data: Optional[bytes] = None  # the bytes of a file hit, stored inside the .blend by settle
 
-    The model is read (mesh_io.read_model) to hash it; the returned `read.mesh` is the caller's.
-    A miss analyses (one engine call), stores the entry and replaces the model's previous one.
-    use_file: also look in, and write to, the folder next to the saved .blend.
-    Raises shapeblend.Error subclasses for bad models or options (nothing is left behind then).
-    """
+    @property
+    def name(self) -> str:
+        return PREFIX + self.short_key
+
+
+def look_up(context, model: mesh_io.Model, options, *, use_file: bool = False) -> Lookup:
+    """Reads `model` (mesh_io.read_model, to hash it) and finds its analysis with the settings
+    `options` (the analyze operator, the panel's analysis settings, or a dict with the names of
+    props.analysis_options()) inside the .blend, or with use_file next to it. The read's mesh is the
+    caller's. Raises shapeblend.Error subclasses for bad models or options (nothing is left behind)."""
     part_source, evaluated = read_settings(options)
     keywords = analyze_keywords(options)
     read = mesh_io.read_model(context, model, part_source, evaluated)
     try:
         start = time.perf_counter()
         short_key = f"{mesh_hash(read.shape):016x}.{options_key(keywords)}"
-        name = PREFIX + short_key
-        analysis = load_entry(name, read.shape)
-        where = "blend"
-        if analysis is None and use_file:
+        lookup = Lookup(model, read, keywords, short_key, use_file, load_entry(PREFIX + short_key, read.shape),
+                        "blend", 0.0)
+        if lookup.analysis is None and use_file:
             data = _read_file(short_key)
             if data is not None:
                 try:
-                    analysis = load_analysis(data, read.shape)
-                    store_entry(name, analysis, model.name, keywords, data)
-                    where = "file"
+                    lookup.analysis, lookup.where, lookup.data = load_analysis(data, read.shape), "file", data
                 except InvalidInputError:
-                    analysis = None
-        if analysis is None:
-            analysis = analyze(read.shape, progress=progress, **keywords)
-            data = analysis.to_bytes()
-            store_entry(name, analysis, model.name, keywords, data)
-            if use_file:
-                _write_file(short_key, data)
-            where = "engine"
-        elif use_file and where == "blend" and file_path(short_key) and not os.path.isfile(file_path(short_key)):
-            _write_file(short_key, bytes(bpy.data.texts[name][DATA_PROPERTY]))
-        claim(name, model.name)
-        return CachedAnalysis(analysis, read, name, where != "engine", where, time.perf_counter() - start)
+                    pass
+        lookup.seconds = time.perf_counter() - start
+        return lookup
     except BaseException:
         bpy.data.meshes.remove(read.mesh)
+        raise
+
+
+def analyze_missing(lookup: Lookup, progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> Lookup:
+    """Analyses the model when the cache had nothing (the engine only: safe on a worker thread)."""
+    if lookup.analysis is None:
+        start = time.perf_counter()
+        lookup.analysis = analyze(lookup.read.shape, progress=progress, **lookup.keywords)
+        lookup.where, lookup.seconds = "engine", lookup.seconds + time.perf_counter() - start
+    return lookup
+
+
+def settle(lookup: Lookup) -> CachedAnalysis:
+    """Stores what analyze_missing computed (or a file hit) as the model's entry and replaces its
+    previous one (main thread)."""
+    name, short_key = lookup.name, lookup.short_key
+    if lookup.where == "engine":
+        data = lookup.analysis.to_bytes()
+        store_entry(name, lookup.analysis, lookup.model.name, lookup.keywords, data)
+        if lookup.use_file:
+            _write_file(short_key, data)
+    elif lookup.where == "file":
+        store_entry(name, lookup.analysis, lookup.model.name, lookup.keywords, lookup.data)
+    elif lookup.use_file and file_path(short_key) and not os.path.isfile(file_path(short_key)):
+        _write_file(short_key, bytes(bpy.data.texts[name][DATA_PROPERTY]))
+    claim(name, lookup.model.name)
+    return CachedAnalysis(lookup.analysis, lookup.read, name, lookup.where != "engine", lookup.where, lookup.seconds)
+
+
+def get_or_analyze(context, model: mesh_io.Model, options, *, use_file: bool = False,
+                   progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> CachedAnalysis:
+    """The analysis of `model` with the settings `options`, analysed only when the cache holds none
+    for this mesh and these options: look_up, analyze_missing and settle in one go. The returned
+    `read.mesh` is the caller's."""
+    lookup = look_up(context, model, options, use_file=use_file)
+    try:
+        return settle(analyze_missing(lookup, progress))
+    except BaseException:
+        bpy.data.meshes.remove(lookup.read.mesh)
         raise

@@ -48,3 +48,19 @@ def make_material_translucent(material):
         material.blend_method = 'BLEND'
         if hasattr(material, "shadow_method"):
             material.shadow_method = 'NONE'
+
+
+def write_key_positions(key_block, positions):
+    """Writes (N, 3) float32 positions into a shape key: `ShapeKey.points` (the fast path, 4.1+) or the
+    generic `ShapeKey.data` (3.x)."""
+    flat = positions.reshape(-1)
+    if hasattr(key_block, "points"):
+        key_block.points.foreach_set("co", flat)
+    else:
+        key_block.data.foreach_set("co", flat)
+
+
+def poll_message(cls, message: str):
+    """The reason a poll() failed, shown on the disabled button and in F3 search (Blender 3.0+)."""
+    if hasattr(cls, "poll_message_set"):
+        cls.poll_message_set(message)

@@ -1,14 +1,19 @@
-"""shapeblend.morph: two shapes in, one shape-key sequence out (DESIGN.md output model)."""
+"""shapeblend.morph: two shapes in, one shape-key sequence out (DESIGN.md output model).
+
+Which option belongs to which method is one table, OPTIONS (name -> Option(methods, default,
+description)); morph() refuses an option passed for a method that does not use it. To add an option:
+add its row here, a keyword parameter of morph() with the default None (a test checks that both name
+the same options), and read it from `o[name]` in the method's branch below."""
 from __future__ import annotations
 
 import numbers
 from dataclasses import dataclass, field
-from typing import Callable, Iterable, Optional
+from typing import Any, Callable, Iterable, Optional, Union
 
 import numpy as np
 
 from . import _core
-from ._core import InvalidInputError, UnsupportedError
+from ._core import InvalidInputError
 from .analysis import ShapeAnalysis, _integer, _is_integer, analyze
 from .shape import Shape
 
@@ -18,6 +23,84 @@ METHODS = ("vertex_blend", "recombine", "spherical", "smooth")
 SWEEP_AXES = ("x", "y", "z")
 #: The recombination's switching orders (§3.2.2); the first is the paper's.
 ORDERS = ("centred_by_size", "largest_first", "smallest_first", "matching", "bottom_up")
+
+
+@dataclass(frozen=True)
+class Option:
+    """A row of OPTIONS: the methods that use the option, the value None stands for, what it does."""
+    methods: frozenset
+    default: Any
+    description: str
+
+
+_ALL = frozenset(METHODS)
+_PAIRS = frozenset({"vertex_blend", "spherical"})  # seed 000's part-pair pipeline (§3, §4, §6, §7)
+
+
+def _row(methods, default, description: str) -> Option:
+    return Option(frozenset(methods), default, description)
+
+
+#: morph()'s options: which methods use each one, its default, what it does. One row per option; the
+#: README's table "Options of morph()" shows the same.
+OPTIONS: dict[str, Option] = {
+    "key_count": _row(_ALL, 6, "number of keys when `weights` is not given, evenly spaced from 0 to 1"),
+    "alignment": _row(_ALL, "pca", "how the target is placed against the source: 'pca' (centres, sizes and "
+                      "principal axes, seed 000 §3), 'centres' (centres and sizes) or 'world' (where it stands)"),
+    "max_rotation": _row(_ALL, 45.0, "degrees the PCA alignment may turn the target (45: straightens tilts, keeps "
+                         "upright models upright; 180: any orientation)"),
+    "seed": _row(_ALL, 0, "seed of every random choice (samples, RANSAC); the same seed gives the same result"),
+    "similarity_threshold": _row(_PAIRS | {"smooth"}, 0.25, "θ of seed 000 §4, a fraction of the normalized shape "
+                                 "size: parts farther apart in Hausdorff distance stay unmatched"),
+    "samples_per_part": _row(_PAIRS, 400, "surface samples per part for the Hausdorff distances (§4)"),
+    "blend_parts": _row(_PAIRS, None, "source part labels that blend (§7 partial blends); None: every matched part"),
+    "relink": _row(_PAIRS, True, "move parts to keep their connections (§6)"),
+    "basic_part": _row(_PAIRS, "largest", "the part others are re-linked to: 'largest' or 'central' (§6)"),
+    "set_tolerance": _row(_PAIRS, 0.01, "slack of §6's nearest vertex sets, a fraction of the shape size"),
+    "normalize_parts": _row({"spherical"}, True, "the §5.2.1 PCA rotation and bounding-box scaling of each pair "
+                            "before parameterizing (the keys use the parts' real geometry either way)"),
+    "fill_holes": _row({"spherical", "smooth"}, True, "close open parts with CGAL hole filling first"),
+    "vertex_blend_fallback": _row({"spherical"}, False, "a pair whose parts are not closed genus 0 blends by the "
+                                  "vertex blend (report['pairs'][i]['reason'] says why); off: UnsupportedError"),
+    "relaxation_sweeps": _row({"spherical", "smooth"}, 50, "sweeps of the paper's Laplacian relaxation (eq. 8-9)"),
+    "analyses": _row({"recombine"}, None, "one ShapeAnalysis per shape (source first), e.g. from a cache; a missing "
+                     "one (None, or no list) is computed with analyze()'s defaults"),
+    "order": _row({"recombine"}, "centred_by_size", f"when matched nodes switch (§3.2.2), one of {', '.join(ORDERS)}; "
+                  "the paper's puts the largest in the middle of the blend"),
+    "symmetric_switch": _row({"recombine"}, True, "symmetric nodes switch together (§3.2.2)"),
+    "brush": _row({"recombine"}, None, "source part labels (of the source's analysis) whose nodes come from the "
+                  "target at every weight (§4 object brush)"),
+    "enforce_contacts": _row({"recombine"}, True, "the §3.2.3 contact enforcement (off: parts stay where they are "
+                             "in their own shape)"),
+    "key_times": _row({"smooth"}, None, "the blend value of each key shape, ascending from 0 to 1 (None: evenly "
+                      "spaced)"),
+    "layers": _row({"smooth"}, 41, "t-layers of the I-mesh (at least 3 and the number of keys)"),
+    "surface_smoothness": _row({"smooth"}, 200.0, "λ: how much the in-betweens are smoothed over the surface "
+                               "against how straight the vertex paths stay (0: C2 splines through the keys)"),
+    "detail_transfer": _row({"smooth"}, True, "add each key's detail (its offset from a smoothed version, in local "
+                            "frames) back on the smooth blend"),
+    "detail_smoothing": _row({"smooth"}, None, "μ of the smoothed version (I + μ UᵀU); None: 2λ/π⁴"),
+    "landmarks": _row({"smooth"}, None, "features to correspond, each one vertex index per key shape (-1 where a "
+                      "key lacks it): between consecutive keys the feature follows the straight line (eq. 6-7)"),
+    "landmark_bulges": _row({"smooth"}, None, "(L, n-1, 3) offsets of each landmark segment's middle (world units): "
+                            "the line bent into a curve"),
+    "landmark_level": _row({"smooth"}, None, "the §2.3.2 level of the landmark constraints (None: the finest, "
+                           "local; 0: global)"),
+    "pulls": _row({"smooth"}, None, "exaggerations (§2.4.3): dicts with key (index, 0), vertex, t, offset (3 "
+                  "numbers) and level (0 global ... 6 local, 2): the surface around that vertex is pulled by offset "
+                  "at blend value t"),
+    "sharp_edges": _row({"smooth"}, None, "per key shape an (E, 2) array of vertex index pairs, or None: edges that "
+                        "stay sharp through the blend (§2.4.2)"),
+    "warp": _row({"smooth"}, None, f"spatially non-uniform transitions (eq. 9): None or 'uniform'; ('sweep', axis, "
+                 f"strength) with axis one of {', '.join(SWEEP_AXES)} and strength in (-1, 1) (the low end leads by "
+                 "up to strength/3 of the blend; negative: the high end); or the (4, 4, 4, 4) control values "
+                 "P[a, b, c, m] at t = 0, 1/3, 2/3, 1 (m = 0 must be 0, m = 3 must be 1)"),
+}
+
+
+def options_of(method: str) -> list[str]:
+    """The names of OPTIONS that `method` uses, in the table's order."""
+    return [name for name, option in OPTIONS.items() if method in option.methods]
 
 
 @dataclass(frozen=True)
@@ -53,6 +136,9 @@ class MorphSequence:
     #: weight itself without a warp), and (N, 3) the warp's argument of every vertex.
     progress: Optional[np.ndarray] = None
     warp_coordinates: Optional[np.ndarray] = None
+    #: "recombine" and "smooth": the planned morph (_core.RecombinePlan / _core.SmoothPlan), which computes
+    #: the method's own in-between at any weight in milliseconds (evaluate); None for the other methods.
+    plan: Optional[Union["_core.RecombinePlan", "_core.SmoothPlan"]] = None
 
     @property
     def vertex_count(self) -> int:
@@ -61,12 +147,7 @@ class MorphSequence:
     def at(self, w: float) -> np.ndarray:
         """(N, 3) positions at weight w, linear between neighbouring keys (as Blender's
         absolute shape keys interpolate); clamped to the first and last key."""
-        try:
-            w = float(w)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"weight must be a number in [0, 1], got {w!r}") from None
-        if not np.isfinite(w):
-            raise InvalidInputError(f"weight must be finite, got {w}")
+        w = _weight(w)
         if len(self.weights) == 1:
             return self.keys[0].copy()
         w = min(max(w, self.weights[0]), self.weights[-1])
@@ -74,18 +155,36 @@ class MorphSequence:
         t = (w - self.weights[k]) / (self.weights[k + 1] - self.weights[k])
         return ((1.0 - t) * self.keys[k] + t * self.keys[k + 1]).astype(np.float32)
 
+    def evaluate(self, w: float, out: Optional[np.ndarray] = None) -> np.ndarray:
+        """(N, 3) float32 positions at weight w as the method itself computes them: recombination's
+        node swaps and contact enforcement at w, the smooth interpolator's slice of the I-mesh at w
+        (equal to the keys at their weights); the linear mix of the keys (at) for the methods without a
+        plan. out: an (N, 3) C-contiguous float32 array to write into (no allocation)."""
+        w = _weight(w)
+        if self.plan is None:
+            positions = self.at(w)
+            if out is None:
+                return positions
+            out[...] = positions
+            return out
+        return self.plan.evaluate(w, out)
 
-def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional[Iterable[float]] = None,
-          *, key_count: int = 6, alignment: str = "pca", max_rotation: float = 45.0, similarity_threshold: float = 0.25,
-          samples_per_part: int = 400, blend_parts: Optional[Iterable[int]] = None, relink: bool = True,
-          basic_part: str = "largest", set_tolerance: float = 0.01, seed: int = 0,
-          analyses: Optional[Iterable[Optional[ShapeAnalysis]]] = None, order: str = "centred_by_size",
-          symmetric_switch: bool = True, brush: Optional[Iterable[int]] = None, enforce_contacts: bool = True,
-          normalize_parts: bool = True, fill_holes: bool = True, vertex_blend_fallback: bool = False,
-          relaxation_sweeps: int = 50, key_times: Optional[Iterable[float]] = None, layers: int = 41,
-          surface_smoothness: float = 200.0, detail_transfer: bool = True, detail_smoothing: Optional[float] = None,
-          landmarks: Optional[Iterable[Iterable[int]]] = None, landmark_bulges=None, landmark_level: Optional[int] = None,
-          pulls: Optional[Iterable[dict]] = None, sharp_edges: Optional[Iterable] = None, warp=None,
+
+def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "vertex_blend",
+          weights: Optional[Iterable[float]] = None, *, key_count: Optional[int] = None,
+          alignment: Optional[str] = None, max_rotation: Optional[float] = None, seed: Optional[int] = None,
+          similarity_threshold: Optional[float] = None, samples_per_part: Optional[int] = None,
+          blend_parts: Optional[Iterable[int]] = None, relink: Optional[bool] = None, basic_part: Optional[str] = None,
+          set_tolerance: Optional[float] = None, normalize_parts: Optional[bool] = None,
+          fill_holes: Optional[bool] = None, vertex_blend_fallback: Optional[bool] = None,
+          relaxation_sweeps: Optional[int] = None, analyses: Optional[Iterable[Optional[ShapeAnalysis]]] = None,
+          order: Optional[str] = None, symmetric_switch: Optional[bool] = None, brush: Optional[Iterable[int]] = None,
+          enforce_contacts: Optional[bool] = None, key_times: Optional[Iterable[float]] = None,
+          layers: Optional[int] = None, surface_smoothness: Optional[float] = None,
+          detail_transfer: Optional[bool] = None, detail_smoothing: Optional[float] = None,
+          landmarks: Optional[Iterable[Iterable[int]]] = None, landmark_bulges: Any = None,
+          landmark_level: Optional[int] = None, pulls: Optional[Iterable[dict]] = None,
+          sharp_edges: Optional[Iterable[Any]] = None, warp: Any = None,
           progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> MorphSequence:
     """Morphs `source` (w = 0) into `target` (w = 1); for "recombine" and "smooth", `target` may be a
     list of shapes, the chain source → target[0] → target[1] … with w spanning the whole chain.
@@ -110,56 +209,23 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
         shapes of several parts blend their matched part pairs (§4, similarity_threshold) one by
         one, unmatched parts kept as "spherical" keeps them (§7).
     weights: ascending values in [0, 1]; default `key_count` evenly spaced from 0 to 1.
-    alignment: "pca" (centres, sizes and principal axes normalized, §3), "centres" (centres and
-        sizes only) or "world" (the target stays where it stands).
-    max_rotation: degrees the PCA alignment may turn the target (45: fixes tilts, keeps upright
-        models upright; 180: any orientation, for models lying in arbitrary poses).
-    similarity_threshold: θ of §4, a fraction of the normalized shape size (the diameter of the
-        sphere about the centroid holding the shape); parts farther apart in Hausdorff distance
-        stay unmatched.
-    samples_per_part: surface samples per part for the Hausdorff distances.
-    blend_parts: source part labels that blend (§7); None = every matched part.
-    relink: move parts to keep their connections (§6); basic_part: "largest" or "central";
-        set_tolerance: slack of the nearest vertex sets (fraction of the shape size).
-    analyses (recombine): one ShapeAnalysis per shape (source first), e.g. from a cache; a missing
-        one (None, or no list) is computed here with analyze()'s defaults.
-    order (recombine): when matched nodes switch, one of ORDERS; "centred_by_size" (the paper's)
-        puts the largest in the middle of the blend and smaller ones towards both ends.
-    symmetric_switch (recombine): symmetric nodes switch together.
-    brush (recombine, §4 object brush): source part labels (of the source's analysis) whose nodes
-        come from the target at every weight.
-    enforce_contacts (recombine): run the §3.2.3 contact enforcement (off: parts stay where they
-        are in their own shape).
-    normalize_parts (spherical): the §5.2.1 PCA rotation and bounding-box scaling of each pair
-        before parameterizing (the keys use the parts' real geometry either way).
-    fill_holes (spherical): close open parts with CGAL hole filling before parameterizing.
-    vertex_blend_fallback (spherical): a pair whose parts are not closed genus 0 blends by the
-        vertex blend instead (report["pairs"][i]["reason"] says why); off: UnsupportedError
-        naming the part.
-    relaxation_sweeps (spherical, smooth): sweeps of the paper's Laplacian relaxation (eq. 8-9, 50).
-    key_times (smooth): the blend value of each key shape, ascending from 0 to 1 (default evenly spaced).
-    layers (smooth): t-layers of the I-mesh (at least 3 and the number of keys; 41).
-    surface_smoothness (smooth): λ, how much the in-betweens are smoothed over the surface against
-        how straight the vertex paths stay (0: per-vertex C2 splines through the keys).
-    detail_transfer, detail_smoothing (smooth): add each key's detail, its offset from a smoothed
-        version (I + μ UᵀU) in local frames, back on the smooth blend; μ None = 2λ/π⁴.
-    landmarks (smooth): features to correspond, each one vertex index per key shape (-1 where a key
-        lacks it): between consecutive keys the feature follows the straight line (eq. 6-7), bent by
-        landmark_bulges ((L, n-1, 3) offsets of each segment's middle, world units) into a curve;
-        landmark_level: the §2.3.2 level of their constraints (None: the finest, local; 0: global).
-    pulls (smooth): exaggerations (§2.4.3), dicts with key (index), vertex, t, offset (3 numbers)
-        and level (0 global … 6 local, default 2): the surface around that vertex is pulled by
-        offset at blend value t.
-    sharp_edges (smooth): per key shape an (E, 2) array of vertex index pairs, or None: edges that
-        stay sharp through the blend (§2.4.2).
-    warp (smooth): spatially non-uniform transitions (eq. 9): None or "uniform"; ("sweep", axis,
-        strength) with axis one of SWEEP_AXES and strength in (-1, 1) (the low end of the axis leads
-        by up to strength/3 of the blend; negative: the high end leads); or the (4, 4, 4, 4) control values P[a, b, c, m] of the Bernstein indices a, b, c
-        at t = 0, 1/3, 2/3, 1 (m = 0 must be 0 and m = 3 must be 1).
     progress: called as progress(fraction, stage); returning False cancels (CancelledError).
+
+    Every other option defaults to None, which means the value in the table below (morph.OPTIONS);
+    passing an option the chosen method does not use is an InvalidInputError.
     """
+    given = {name: value for name, value in locals().items() if name in OPTIONS and value is not None}
     if method not in METHODS:
         raise InvalidInputError(f"unknown method {method!r}; available: {', '.join(METHODS)}")
+    foreign = [name for name in given if method not in OPTIONS[name].methods]
+    if foreign:
+        raise InvalidInputError("; ".join(
+            f"option {name} belongs to method{'s' if len(OPTIONS[name].methods) > 1 else ''} "
+            f"{', '.join(m for m in METHODS if m in OPTIONS[name].methods)}, not to {method!r}" for name in foreign)
+            + ": leave it out (or pick a method that uses it)")
+    if weights is not None and "key_count" in given:
+        raise InvalidInputError(f"give either weights or key_count (got {key_count!r}), not both")
+    o = {name: given.get(name, OPTIONS[name].default) for name in options_of(method)}
     chains = method in ("recombine", "smooth")
     targets = list(target) if chains and isinstance(target, (list, tuple)) else [target]
     shapes = [source, *targets]
@@ -171,33 +237,28 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
         raise InvalidInputError("target is an empty list; give at least one target shape")
     if len({id(shape) for shape in shapes}) < len(shapes) and (method != "smooth" or len(shapes) == 2):
         raise InvalidInputError("source and target are the same shape; pick two different models")
-    weights = _weights(weights, key_count)
+    weights = _weights(weights, o["key_count"])
     if progress is not None and not callable(progress):
         raise InvalidInputError(f"progress must be a callable progress(fraction, stage) or None, "
                                 f"got {type(progress).__name__}")
+    answer = None if progress is None else _answer_as_bool(progress)
     if method == "recombine":
-        return _recombine(shapes, weights, analyses=analyses, alignment=alignment, max_rotation=max_rotation,
-                          order=order, symmetric_switch=symmetric_switch, brush=brush,
-                          enforce_contacts=enforce_contacts, seed=seed, progress=progress)
+        return _recombine(shapes, weights, o, answer)
     if method == "smooth":
-        return _smooth(shapes, weights, alignment=alignment, max_rotation=max_rotation,
-                       similarity_threshold=similarity_threshold, key_times=key_times,
-                       layers=layers, surface_smoothness=surface_smoothness, detail_transfer=detail_transfer,
-                       detail_smoothing=detail_smoothing, landmarks=landmarks, landmark_bulges=landmark_bulges,
-                       landmark_level=landmark_level, pulls=pulls, sharp_edges=sharp_edges, warp=warp,
-                       fill_holes=fill_holes, relaxation_sweeps=relaxation_sweeps, seed=seed, progress=progress)
+        return _smooth(shapes, weights, o, answer)
     pair_options = dict(
-        alignment=str(alignment), max_rotation=_real(max_rotation, "max_rotation"),
-        similarity_threshold=_real(similarity_threshold, "similarity_threshold"),
-        samples_per_part=_integer(samples_per_part, "samples_per_part", 1, 2**31 - 1),
-        blend_parts=None if blend_parts is None else _labels(blend_parts), relink=bool(relink),
-        basic_part=str(basic_part), set_tolerance=_real(set_tolerance, "set_tolerance", finite_non_negative=True),
-        seed=_integer(seed, "seed", 0, 2**64 - 1), progress=None if progress is None else _answer_as_bool(progress))
+        alignment=str(o["alignment"]), max_rotation=_real(o["max_rotation"], "max_rotation"),
+        similarity_threshold=_real(o["similarity_threshold"], "similarity_threshold"),
+        samples_per_part=_integer(o["samples_per_part"], "samples_per_part", 1, 2**31 - 1),
+        blend_parts=None if o["blend_parts"] is None else _labels(o["blend_parts"]), relink=bool(o["relink"]),
+        basic_part=str(o["basic_part"]),
+        set_tolerance=_real(o["set_tolerance"], "set_tolerance", finite_non_negative=True),
+        seed=_integer(o["seed"], "seed", 0, 2**64 - 1), progress=answer)
     if method == "spherical":
         result = _core.morph_spherical(
-            source._core, target._core, weights.tolist(), normalize_parts=bool(normalize_parts),
-            fill_holes=bool(fill_holes), vertex_blend_fallback=bool(vertex_blend_fallback),
-            relaxation_sweeps=_integer(relaxation_sweeps, "relaxation_sweeps", 0, 2**31 - 1), **pair_options)
+            source._core, target._core, weights.tolist(), normalize_parts=bool(o["normalize_parts"]),
+            fill_holes=bool(o["fill_holes"]), vertex_blend_fallback=bool(o["vertex_blend_fallback"]),
+            relaxation_sweeps=_integer(o["relaxation_sweeps"], "relaxation_sweeps", 0, 2**31 - 1), **pair_options)
     else:
         result = _core.morph_vertex_blend(source._core, target._core, weights.tolist(), **pair_options)
     report = result.pop("report")
@@ -205,9 +266,21 @@ def morph(source: Shape, target, method: str = "vertex_blend", weights: Optional
     return MorphSequence(report=report, **result)
 
 
-def _recombine(shapes: list, weights: np.ndarray, *, analyses, alignment, max_rotation, order, symmetric_switch,
-               brush, enforce_contacts, seed, progress) -> MorphSequence:
+def _options_section() -> str:
+    """morph()'s docstring section listing OPTIONS (generated, so the table is the only copy)."""
+    lines = ["", "    Options (morph.OPTIONS; methods that use them; the default None stands for):"]
+    for name, option in OPTIONS.items():
+        methods = "all methods" if option.methods == _ALL else ", ".join(m for m in METHODS if m in option.methods)
+        lines.append(f"    {name} ({methods}; {option.default!r}): {option.description}.")
+    return "\n".join(lines) + "\n"
+
+
+morph.__doc__ = (morph.__doc__ or "") + _options_section()
+
+
+def _recombine(shapes: list, weights: np.ndarray, o: dict, progress) -> MorphSequence:
     """morph(method="recombine"): the analyses (given or computed), then the engine's blend or chain."""
+    analyses, order, seed = o["analyses"], o["order"], o["seed"]
     if analyses is None:
         analyses = [None] * len(shapes)
     elif isinstance(analyses, ShapeAnalysis) or not isinstance(analyses, Iterable):
@@ -230,29 +303,29 @@ def _recombine(shapes: list, weights: np.ndarray, *, analyses, alignment, max_ro
     if not isinstance(order, str) or order not in ORDERS:
         raise InvalidInputError(f"order must be one of {', '.join(map(repr, ORDERS))}, got {order!r}")
     brush_ids = []
-    if brush is not None:
+    if o["brush"] is not None:
         part_labels = [int(label) for label in analyses[0].part_labels]
-        for label in _labels(brush, "brush"):
+        for label in _labels(o["brush"], "brush"):
             if label not in part_labels:
                 raise InvalidInputError(f"brush names part {label}, which the source's analysis does not have "
                                         f"(its parts: {part_labels[:20]}{' ...' if len(part_labels) > 20 else ''})")
             brush_ids.append(part_labels.index(label))
     result = _core.morph_recombine(
         [shape._core for shape in shapes], [analysis._core for analysis in analyses], weights.tolist(),
-        alignment=str(alignment), max_rotation=_real(max_rotation, "max_rotation"), order=order,
-        symmetric_switch=bool(symmetric_switch), brush=brush_ids, enforce_contacts=bool(enforce_contacts),
-        seed=_integer(seed, "seed", 0, 2**64 - 1), progress=None if progress is None else _answer_as_bool(progress))
+        alignment=str(o["alignment"]), max_rotation=_real(o["max_rotation"], "max_rotation"), order=order,
+        symmetric_switch=bool(o["symmetric_switch"]), brush=brush_ids, enforce_contacts=bool(o["enforce_contacts"]),
+        seed=_integer(seed, "seed", 0, 2**64 - 1), progress=progress)
     report = result.pop("report")
     report["analysed_here"] = computed
     report["part_names"] = [analysis.part_names for analysis in analyses]
     return MorphSequence(report=report, **result)
 
 
-def _smooth(shapes: list, weights: np.ndarray, *, alignment, max_rotation, similarity_threshold, key_times, layers,
-            surface_smoothness,
-            detail_transfer, detail_smoothing, landmarks, landmark_bulges, landmark_level, pulls, sharp_edges, warp,
-            fill_holes, relaxation_sweeps, seed, progress) -> MorphSequence:
+def _smooth(shapes: list, weights: np.ndarray, o: dict, progress) -> MorphSequence:
     """morph(method="smooth"): the controls checked and converted, then the engine."""
+    key_times, landmarks, landmark_bulges, pulls = o["key_times"], o["landmarks"], o["landmark_bulges"], o["pulls"]
+    sharp_edges, warp, detail_smoothing, landmark_level = o["sharp_edges"], o["warp"], o["detail_smoothing"], \
+        o["landmark_level"]
     n = len(shapes)
     times = [] if key_times is None else [_real(t, "key_times") for t in _sequence(key_times, "key_times")]
     landmark_rows = []
@@ -306,16 +379,19 @@ def _smooth(shapes: list, weights: np.ndarray, *, alignment, max_rotation, simil
                                     f"control values, got {warp!r}")
         control = array.ravel().tolist()
     result = _core.morph_smooth(
-        [shape._core for shape in shapes], weights.tolist(), key_times=times, alignment=str(alignment),
-        max_rotation=_real(max_rotation, "max_rotation"), similarity_threshold=_real(similarity_threshold, "similarity_threshold"),
-        layers=_integer(layers, "layers", 3, 100000),
-        surface_smoothness=_real(surface_smoothness, "surface_smoothness"), detail_transfer=bool(detail_transfer),
+        [shape._core for shape in shapes], weights.tolist(), key_times=times, alignment=str(o["alignment"]),
+        max_rotation=_real(o["max_rotation"], "max_rotation"),
+        similarity_threshold=_real(o["similarity_threshold"], "similarity_threshold"),
+        layers=_integer(o["layers"], "layers", 3, 100000),
+        surface_smoothness=_real(o["surface_smoothness"], "surface_smoothness"),
+        detail_transfer=bool(o["detail_transfer"]),
         detail_smoothing=-1.0 if detail_smoothing is None else _real(detail_smoothing, "detail_smoothing"),
         landmarks=landmark_rows, landmark_bulges=bulges,
         landmark_level=-1 if landmark_level is None else _integer(landmark_level, "landmark_level", 0, 16),
         pulls=pull_rows, sharp_edges=edges, warp=control, sweep_axis=sweep_axis, sweep_strength=sweep_strength,
-        fill_holes=bool(fill_holes), relaxation_sweeps=_integer(relaxation_sweeps, "relaxation_sweeps", 0, 2**31 - 1),
-        seed=_integer(seed, "seed", 0, 2**64 - 1), progress=None if progress is None else _answer_as_bool(progress))
+        fill_holes=bool(o["fill_holes"]),
+        relaxation_sweeps=_integer(o["relaxation_sweeps"], "relaxation_sweeps", 0, 2**31 - 1),
+        seed=_integer(o["seed"], "seed", 0, 2**64 - 1), progress=progress)
     report = result.pop("report")
     return MorphSequence(report=report, **result)
 
@@ -354,6 +430,16 @@ def _answer_as_bool(progress):
         answer = progress(fraction, stage)
         return True if answer is None else bool(answer)
     return call
+
+
+def _weight(w) -> float:
+    try:
+        w = float(w)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"weight must be a number in [0, 1], got {w!r}") from None
+    if not np.isfinite(w):
+        raise InvalidInputError(f"weight must be finite, got {w}")
+    return w
 
 
 def _weights(weights, key_count) -> np.ndarray:

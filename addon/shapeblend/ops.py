@@ -4,75 +4,118 @@ from __future__ import annotations
 import time
 
 import bpy
+import numpy as np
 
-from . import analysis_cache, analysis_preview, mesh_io, shape_keys
-from ._core import Error, InvalidInputError
+from . import analysis_cache, analysis_preview, live_preview, mesh_io, shape_keys
+from ._core import CancelledError, Error, InvalidInputError
+from .compat import poll_message
+from .jobs import EngineOperator, Work
 from .morph import morph
-from .props import analysis_options, morph_options
-from .recombine_ops import execute_recombine
-from .smooth_ops import execute_smooth
+from .props import CHAIN_METHODS, analysis_options, morph_options, shown_options
+from .recombine_ops import prepare_recombine
+from .smooth_ops import prepare_smooth
 
 
-class SHAPEBLEND_OT_morph(bpy.types.Operator):
-    """Create a shape-key morph from the source model to the target model"""
+class SHAPEBLEND_OT_morph(EngineOperator, bpy.types.Operator):
+    """Make a new object that morphs the source model into the target model, driven by one Morph slider"""
     bl_idname = "shapeblend.morph"
     bl_label = "Create Morph"
     bl_options = {'REGISTER', 'UNDO'}
 
     __annotations__ = {
         "source": bpy.props.StringProperty(
-            name="Source", description="Object or collection name (empty: the active object)"),
+            name="Source", description="The model the morph starts from: an object or collection name (empty: the "
+                                       "active object)"),
         "target": bpy.props.StringProperty(
-            name="Target", description="Object or collection name (empty: the other selected object)"),
+            name="Target", description="The model the morph ends at: an object or collection name (empty: the other "
+                                       "selected object)"),
         **morph_options(),
     }
 
-    def execute(self, context):
-        if self.method in {'RECOMBINE', 'SMOOTH'}:
-            run = execute_recombine if self.method == 'RECOMBINE' else execute_smooth
-            status, ob = run(self, context, _result_collection)
-            if ob is not None:
-                self._finish(context, ob)
-            return status
+    @classmethod
+    def poll(cls, context):
+        if context.mode not in {'OBJECT', 'EDIT_MESH'}:
+            poll_message(cls, "Switch to Object Mode to create a morph")
+            return False
+        if not any(ob.type == 'MESH' for ob in bpy.data.objects):
+            poll_message(cls, "There are no mesh objects to morph: add or import two models first")
+            return False
+        return cls.poll_engine(context)
+
+    def draw(self, context):
+        """The redo panel (F9): the chosen method's settings only."""
+        column = self.layout.column()
+        for name in ("source", "target", "targets", *shown_options(self)):
+            if name != "targets" or self.method in CHAIN_METHODS:
+                column.prop(self, name)
+        if self.keyframe:
+            row = column.row(align=True)
+            row.prop(self, "frame_start")
+            row.prop(self, "frame_end")
+
+    def prepare(self, context) -> Work:
+        if self.method == 'RECOMBINE':
+            return prepare_recombine(self, context, _result_collection)
+        if self.method == 'SMOOTH':
+            return prepare_smooth(self, context, _result_collection)
+        return self._prepare_pair(context)
+
+    def _prepare_pair(self, context) -> Work:
+        """VERTEX_BLEND, SPHERICAL: both models read here; the engine call; the result object."""
         start = time.perf_counter()
         combined = self.method == 'SPHERICAL'  # a new mesh made of both models' faces (their UVs, materials)
-        reads = []
-        wm = context.window_manager
-        wm.progress_begin(0, 100)
+        source_model, target_model = mesh_io.pick_models(context, self.source, self.target)
+        reads = [mesh_io.read_model(context, source_model, self.part_source, self.use_modifiers)]
         try:
-            source_model, target_model = mesh_io.pick_models(context, self.source, self.target)
-            reads.append(mesh_io.read_model(context, source_model, self.part_source, self.use_modifiers))
             reads.append(mesh_io.read_model(context, target_model, self.part_source, self.use_modifiers))
             source, target = reads
-            if not combined:
-                bpy.data.meshes.remove(reads.pop().mesh)
-            sequence = morph(
-                source.shape, target.shape, method=self.method.lower(), key_count=self.key_count,
-                alignment=self.alignment.lower(), similarity_threshold=self.similarity_threshold,
-                blend_parts=mesh_io.part_labels_named(source, self.blend_parts), relink=self.relink,
-                fill_holes=self.fill_holes, vertex_blend_fallback=self.vertex_blend_fallback,
-                progress=lambda fraction, _stage: wm.progress_update(int(100 * fraction)) or True)
-            name = f"{source_model.name}_to_{target_model.name}"
-            collection = _result_collection(context, source_model)
-            info = {"method": self.method, "source": source_model.name, "target": target_model.name,
-                    "weights": [float(w) for w in sequence.weights]}
+            keywords = dict(
+                key_count=self.key_count, alignment=self.alignment.lower(),
+                similarity_threshold=self.similarity_threshold,
+                blend_parts=mesh_io.part_labels_named(source, self.blend_parts), relink=self.relink)
             if combined:
-                ob = shape_keys.write_recombined_object(context, sequence, reads, name, collection=collection, info=info)
+                keywords.update(fill_holes=self.fill_holes, vertex_blend_fallback=self.vertex_blend_fallback)
             else:
-                reads.clear()  # the source's mesh becomes the result's (the writer removes it if it fails)
-                ob = shape_keys.write_morph_object(context, sequence, source, name, collection=collection, info=info)
-        except BaseException as error:  # whatever went wrong, leave no mesh behind
-            if not isinstance(error, Error):
-                raise
-            self.report({'ERROR'}, str(error))
-            return {'CANCELLED'}
-        finally:
+                bpy.data.meshes.remove(reads.pop().mesh)  # only its shape is needed
+        except BaseException:
             for read in reads:
                 bpy.data.meshes.remove(read.mesh)
-            wm.progress_end()
-        self._finish(context, ob)
-        self.report({'INFO'}, summary(sequence, source, target, time.perf_counter() - start))
-        return {'FINISHED'}
+            raise
+        method = self.method.lower()
+        names = (source_model.name, target_model.name)
+        collection = _result_collection(context, source_model)
+
+        def compute(progress):
+            return morph(source.shape, target.shape, method=method, progress=progress, **keywords)
+
+        def release():
+            for read in reads:
+                if read.mesh.users == 0:
+                    bpy.data.meshes.remove(read.mesh)
+            reads.clear()
+
+        def finish(sequence):
+            name = f"{names[0]}_to_{names[1]}"
+            info = {"method": self.method, "source": names[0], "target": names[1],
+                    "weights": [float(w) for w in sequence.weights]}
+            try:
+                if combined:
+                    ob = shape_keys.write_recombined_object(context, sequence, reads, name, collection=collection,
+                                                            info=info)
+                else:
+                    ob = shape_keys.write_morph_object(context, sequence, source, name, collection=collection,
+                                                       info=info)
+            except Error as error:
+                self.report({'ERROR'}, str(error))
+                return {'CANCELLED'}
+            finally:
+                release()
+            self._finish(context, ob)
+            self.report({'INFO'}, summary(sequence, source, target, time.perf_counter() - start))
+            return {'FINISHED'}
+
+        label = f"{self.method.replace('_', ' ').title()} morph of '{names[0]}' into '{names[1]}'"
+        return Work(label, compute, finish, release)
 
     def _finish(self, context, ob):
         """Animates the result if asked and makes it the selected, active object."""
@@ -122,68 +165,113 @@ def summary(sequence, source, target, seconds: float) -> str:
 
 # ---- shape analysis (Jain et al. 2012 §3.1) --------------------------------------------
 
-class SHAPEBLEND_OT_analyze(bpy.types.Operator):
-    """Analyse the selected models (parts, samples, contacts, symmetry, part hierarchy) once and cache
-    the result in the .blend; show it on a coloured preview copy next to each model"""
+class SHAPEBLEND_OT_analyze(EngineOperator, bpy.types.Operator):
+    """Find the parts of the selected models, how they touch, their symmetry and part hierarchy (needed by
+    Recombine); the result is kept in the file and shown on a coloured copy next to each model"""
     bl_idname = "shapeblend.analyze"
     bl_label = "Analyze"
     bl_options = {'REGISTER', 'UNDO'}
 
     __annotations__ = {
         "target": bpy.props.StringProperty(
-            name="Models", description="Object or collection names separated by ';' (empty: the selected objects)"),
+            name="Models", description="Names of the objects or collections to analyse, separated by ';' (empty: "
+                                       "the selected objects)"),
         **analysis_options(),
     }
 
-    def execute(self, context):
+    @classmethod
+    def poll(cls, context):
+        if context.mode != 'OBJECT':
+            poll_message(cls, "Switch to Object Mode to analyse models")
+            return False
+        if not any(ob.type == 'MESH' for ob in bpy.data.objects):
+            poll_message(cls, "There are no mesh objects to analyse")
+            return False
+        return cls.poll_engine(context)
+
+    def draw(self, context):
+        column = self.layout.column()
+        column.prop(self, "target")
+        for name in analysis_options():
+            if name != "part_count" or self.part_source == 'AUTOMATIC':
+                column.prop(self, name)
+
+    def prepare(self, context) -> Work:
         start = time.perf_counter()
+        models, skipped = pick_analysis_models(context, self.target)
+        use_file = context.scene.shapeblend.analysis.cache_next_to_blend
+        lookups, failures = [], list(skipped)
         try:
-            models, skipped = pick_analysis_models(context, self.target)
-        except Error as error:
-            self.report({'ERROR'}, str(error))
-            return {'CANCELLED'}
-        settings = context.scene.shapeblend.analysis
-        use_file = settings.cache_next_to_blend
-        wm = context.window_manager
-        wm.progress_begin(0, 100)
-        results, failures = [], list(skipped)
-        try:
-            for number, model in enumerate(models):
-                def progress(fraction, _stage, number=number):
-                    wm.progress_update(int(100 * (number + fraction) / len(models)))
-                    return True
+            for model in models:
                 try:
-                    results.append((model, analysis_cache.get_or_analyze(context, model, self, use_file=use_file,
-                                                                         progress=progress)))
+                    lookups.append(analysis_cache.look_up(context, model, self, use_file=use_file))
                 except Error as error:
-                    failures.append(f"'{model.name}': {error}" if model.name not in str(error) else str(error))
-        except BaseException:  # an unexpected failure: leave no mesh behind
-            for _model, cached in results:
-                bpy.data.meshes.remove(cached.read.mesh)
+                    failures.append(_failure(model, error))
+        except BaseException:
+            _release(lookups)
             raise
-        finally:
-            wm.progress_end()
+
+        failed: list = []  # lookups whose analysis failed: their read copies are removed on the main thread
+
+        def compute(progress):
+            analysed = []
+            for number, lookup in enumerate(lookups):
+                def step(fraction, stage, number=number):
+                    return progress((number + fraction) / len(lookups), stage)
+                try:
+                    analysed.append(analysis_cache.analyze_missing(lookup, step))
+                except CancelledError:
+                    raise
+                except Error as error:  # this model fails, the others go on
+                    failures.append(_failure(lookup.model, error))
+                    failed.append(lookup)
+            return analysed
+
+        def release():
+            _release(lookups)
+
+        def finish(analysed):
+            _release(failed)
+            return self._finish(context, [analysis_cache.settle(lookup) for lookup in analysed], failures, start)
+
+        return Work(f"Analysis of {len(lookups)} model{'s' if len(lookups) != 1 else ''}", compute, finish, release)
+
+    def _finish(self, context, results: list, failures: list, start: float):
+        settings = context.scene.shapeblend.analysis
         if not results:
             self.report({'ERROR'}, "; ".join(failures))
             return {'CANCELLED'}
         _forget_deleted_models(settings)
         lines = []
-        for number, (model, cached) in enumerate(results):
+        for number, cached in enumerate(results):
+            name = cached.read.model.name
             try:
-                preview = analysis_preview.build(context, cached.analysis, cached.read, model.name, colour=False,
+                preview = analysis_preview.build(context, cached.analysis, cached.read, name, colour=False,
                                                  info={"from_cache": cached.from_cache, "cache_key": cached.key})
             except BaseException:
-                for _model, later in results[number + 1:]:
+                for later in results[number + 1:]:
                     bpy.data.meshes.remove(later.read.mesh)
                 raise
-            line = analysis_summary(model.name, cached)
-            record_analysis(settings, model.name, cached, preview, line, time.perf_counter() - start)
+            line = analysis_summary(name, cached)
+            record_analysis(settings, name, cached, preview, line, time.perf_counter() - start)
             lines.append(line)
-        settings.active_model = settings.models.find(results[0][0].name)  # the active object's model
+        settings.active_model = settings.models.find(results[0].read.model.name)  # the active object's model
         for failure in failures:
             self.report({'WARNING'}, f"not analysed: {failure}")
         self.report({'INFO'}, " | ".join(lines) + f" ({1000 * (time.perf_counter() - start):.0f} ms in all)")
         return {'FINISHED'}
+
+
+def _failure(model, error) -> str:
+    return f"'{model.name}': {error}" if model.name not in str(error) else str(error)
+
+
+def _release(lookups: list):
+    """Removes the read copies of models whose analysis is not going to be used."""
+    for lookup in lookups:
+        if lookup.read.mesh is not None and lookup.read.mesh.users == 0:
+            bpy.data.meshes.remove(lookup.read.mesh)
+    lookups.clear()
 
 
 class SHAPEBLEND_OT_clear_analysis_cache(bpy.types.Operator):
@@ -361,3 +449,76 @@ def _symmetry_label(symmetry) -> str:
         return "none"
     detail = f" {symmetry['angle'] * 57.29577951308232:.0f}°" if kind == "rotation" else ""
     return f"{kind}{detail} {100 * symmetry['support']:.0f} %"
+
+
+# ---- live preview (recombination, smooth) -----------------------------------------------
+
+def _live_result(cls, context):
+    """The active object if it is a result whose plan is in memory (else None, with the poll message)."""
+    ob = context.active_object
+    if ob is None or "shapeblend" not in ob:
+        poll_message(cls, "Select a morph result (an object made by Create Morph)")
+        return None
+    if live_preview.plan_of(ob) is None:
+        poll_message(cls, "This morph has no live preview in memory (only Recombine and Smooth have one, "
+                                    "and only until the file is closed): run Create Morph again")
+        return None
+    if context.mode != 'OBJECT':
+        poll_message(cls, "Switch to Object Mode")
+        return None
+    return ob
+
+
+class SHAPEBLEND_OT_live_preview(bpy.types.Operator):
+    """Show the exact in-between at the Morph value (on), or the mix of the stored shape keys (off)"""
+    bl_idname = "shapeblend.live_preview"
+    bl_label = "Live Preview"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    __annotations__ = {
+        "enable": bpy.props.BoolProperty(name="Enable", default=True,
+                                         description="On: the exact in-between; off: the mix of the stored keys"),
+    }
+
+    @classmethod
+    def poll(cls, context):
+        return _live_result(cls, context) is not None
+
+    def execute(self, context):
+        live_preview.set_showing(context.active_object, self.enable)
+        return {'FINISHED'}
+
+
+class SHAPEBLEND_OT_bake_keys(bpy.types.Operator):
+    """Store the morph's exact in-betweens as its shape keys (as many as Keys, evenly spaced) and show them;
+    the live preview ends"""
+    bl_idname = "shapeblend.bake_keys"
+    bl_label = "Bake Keys"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    __annotations__ = {
+        "key_count": bpy.props.IntProperty(name="Keys", default=6, min=2, max=256,
+                                           description="Shape keys from source to target, both included"),
+    }
+
+    @classmethod
+    def poll(cls, context):
+        return _live_result(cls, context) is not None
+
+    def invoke(self, context, event):
+        if not self.properties.is_property_set("key_count"):
+            self.key_count = max(len(shape_keys.baked_key_blocks(context.active_object)), 2)
+        return self.execute(context)
+
+    def execute(self, context):
+        ob = context.active_object
+        weights = np.linspace(0.0, 1.0, self.key_count)
+        local = np.stack([live_preview.local_positions(ob, w).copy() for w in weights])
+        live_preview.forget(ob)
+        shape_keys.write_keys(ob, local, weights)
+        info = ob.get("shapeblend")
+        if info is not None:
+            info["weights"] = [float(w) for w in weights]
+        ob.update_tag()
+        self.report({'INFO'}, f"'{ob.name}': {self.key_count} keys baked from the live preview")
+        return {'FINISHED'}

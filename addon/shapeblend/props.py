@@ -8,39 +8,65 @@ from .mesh_io import PART_SOURCES
 
 METHOD_ITEMS = (
     ('VERTEX_BLEND', "Vertex Blend",
-     "Fast part-pair blend (seed 000 §5.1): keeps the source's mesh, moves it towards the target"),
+     "Fast: the source's own mesh (UVs, materials) bends into the target's shape, part by matching part; "
+     "parts without a counterpart stay as they are"),
     ('RECOMBINE', "Recombine",
-     "Part recombination (Jain et al. 2012): matched parts swap one by one, contacts are kept; the result "
-     "holds the parts of all models. Parts and analysis come from the Analysis settings (and its cache)"),
+     "Matching parts swap one by one (the largest mid-way), parts that touched keep touching; the result holds the "
+     "parts of every model. Uses the Analysis settings below (analysed once, then kept in the file)"),
     ('SPHERICAL', "Spherical",
-     "Detail-preserving part blend (seed 000 §5.2): each matched pair of closed parts is mapped onto the sphere and "
-     "their meshes combined, so the result keeps both shapes' detail and both shapes' UVs"),
+     "Keeps the detail of both models: each pair of matching closed parts is re-meshed so that one surface carries "
+     "both, with both models' UVs; parts without a counterpart appear or vanish half-way"),
     ('SMOOTH', "Smooth",
-     "Smooth interpolator (Ohbuchi et al. 2001) through two or more closed, sphere-like key shapes (the source, the "
-     "target, further targets): one mesh carrying all of them, smooth transitions, landmarks from 'landmark.<name>' "
-     "vertex groups, sharp edges kept, sweeps"),
+     "A smooth flow through two or more closed models (source, target, further targets) on one mesh; vertex groups "
+     "named 'landmark.<name>' pin features together, edges marked sharp stay sharp, a sweep runs the change along "
+     "an axis"),
 )
 TRANSITION_ITEMS = (
     ('UNIFORM', "Uniform", "Every part of the model changes at the same pace"),
-    ('SWEEP', "Sweep", "The change sweeps along an axis: one end of the model runs ahead, the other behind "
-                       "(seed 002 §2.4.4)"),
+    ('SWEEP', "Sweep", "The change sweeps along an axis: one end of the model runs ahead, the other behind"),
 )
 SWEEP_AXIS_ITEMS = tuple((axis, axis, f"The change starts at the {'low' if axis[0] == '+' else 'high'} "
                                       f"{axis[1]} end (world) and sweeps towards the other")
                          for axis in ("+X", "-X", "+Y", "-Y", "+Z", "-Z"))
 ORDER_ITEMS = (
     ('CENTRED_BY_SIZE', "Largest in the Middle",
-     "The paper's order: the largest matched parts swap at the middle of the morph, smaller ones towards both ends"),
+     "The largest parts swap in the middle of the morph, smaller ones towards both ends"),
     ('LARGEST_FIRST', "Largest First", "The largest matched parts swap first"),
     ('SMALLEST_FIRST', "Smallest First", "The smallest matched parts swap first"),
     ('MATCHING', "Hierarchy Order", "In the order of the matched part hierarchy"),
     ('BOTTOM_UP', "Bottom Up", "The lowest parts (world Z) swap first"),
 )
 ALIGNMENT_ITEMS = (
-    ('PCA', "Principal Axes", "Match centres and sizes and align the principal axes (seed 000 §3)"),
+    ('PCA', "Principal Axes", "Bring the target onto the source: centres, sizes and main directions lined up (it "
+                              "never turns by more than 45°)"),
     ('CENTRES', "Centres", "Match centres and sizes, keep both orientations"),
     ('WORLD', "World", "Leave the target where it stands in the world"),
 )
+
+
+#: Methods whose target may be a chain of models (the operator's `targets`, the panel's target list).
+CHAIN_METHODS = {'RECOMBINE', 'SMOOTH'}
+_PAIR_SETTINGS = ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers", "relink",
+                  "blend_parts")
+#: The settings each method uses, in the order the panel and the redo panel show them (the others are not
+#: passed to shapeblend.morph: it refuses options of other methods).
+METHOD_SETTINGS = {
+    'VERTEX_BLEND': _PAIR_SETTINGS,
+    'SPHERICAL': _PAIR_SETTINGS + ("fill_holes", "vertex_blend_fallback"),
+    'RECOMBINE': ("method", "key_count", "alignment", "order", "symmetric_switch", "enforce_contacts", "brush",
+                  "live_preview"),
+    'SMOOTH': ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers", "layers",
+               "surface_smoothness", "detail_transfer", "use_sharp_edges", "fill_holes", "transition", "live_preview"),
+}
+
+
+def shown_options(settings) -> tuple:
+    """The settings to show for `settings` (the operator or the panel's PropertyGroup): its method's, the
+    sweep's when the transition sweeps, and Animate."""
+    names = METHOD_SETTINGS[settings.method]
+    if settings.method == 'SMOOTH' and settings.transition == 'SWEEP':
+        names += ("sweep_axis", "sweep_strength")
+    return names + ("keyframe",)
 
 
 def morph_options():
@@ -54,13 +80,13 @@ def morph_options():
         "alignment": bpy.props.EnumProperty(name="Alignment", items=ALIGNMENT_ITEMS, default='PCA'),
         "similarity_threshold": bpy.props.FloatProperty(
             name="Match Threshold", default=0.25, min=0.001, max=2.0, precision=3,
-            description="Parts match only when their Hausdorff distance is below this fraction of the "
-                        "model size (θ of seed 000 §4)"),
+            description="How different two parts may be and still be paired, as a share of the model's size "
+                        "(higher: more parts pair up)"),
         "use_modifiers": bpy.props.BoolProperty(
             name="Use Modifiers", default=True,
             description="Read the meshes as shown (modifiers and shape keys applied); off: the base meshes"),
         "relink": bpy.props.BoolProperty(name="Re-link Parts", default=True,
-                                         description="Keep connected parts connected (seed 000 §6)"),
+                                         description="Parts that are attached to each other stay attached"),
         "blend_parts": bpy.props.StringProperty(
             name="Blend Only", default="",
             description="Names of the source parts that blend, separated by ';' (empty: all matched parts)"),
@@ -75,26 +101,26 @@ def morph_options():
             description="Recombine: mirrored or repeated parts swap in the same key"),
         "enforce_contacts": bpy.props.BoolProperty(
             name="Keep Contacts", default=True,
-            description="Recombine: move parts so that parts that touched still touch (mass-spring system)"),
+            description="Recombine: parts that touched each other still touch while they swap"),
         "brush": bpy.props.StringProperty(
             name="Swapped Parts", default="",
-            description="Recombine: source part labels (integers separated by spaces) that come from the target "
-                        "at every weight (the object brush)"),
+            description="Recombine: numbers of source parts (separated by spaces) that are replaced by their "
+                        "target part all the way through (or use Swap Selected Parts on the result)"),
         "fill_holes": bpy.props.BoolProperty(
             name="Fill Holes", default=True,
-            description="Spherical: close open parts (CGAL hole filling) before mapping them onto the sphere"),
+            description="Spherical, Smooth: close holes in open parts first (these methods need closed parts)"),
         "vertex_blend_fallback": bpy.props.BoolProperty(
             name="Vertex Blend Fallback", default=False,
-            description="Spherical: blend pairs whose parts are not closed and sphere-like (genus 0) with the vertex "
-                        "blend instead of stopping with an error"),
+            description="Spherical: parts with handles or other shapes it cannot map (not closed and ball-like) "
+                        "blend like Vertex Blend instead of stopping with an error"),
         "layers": bpy.props.IntProperty(
             name="Layers", default=41, min=3, max=1000,
-            description="Smooth: layers of the interpolator along the morph (more: smoother paths through middle keys, "
+            description="Smooth: steps the morph is computed at (more: smoother paths through middle models, "
                         "slower)"),
         "surface_smoothness": bpy.props.FloatProperty(
             name="Smoothing", default=200.0, min=0.0, max=1e6, soft_max=1e4,
-            description="Smooth: how much the in-betweens are smoothed over the surface against how straight every "
-                        "vertex travels (λ; 0: straight-ish smooth paths through the keys)"),
+            description="Smooth: how soft the in-betweens look (0: every point travels its own smooth path; higher: "
+                        "the surface stays smoother mid-way)"),
         "detail_transfer": bpy.props.BoolProperty(
             name="Keep Detail", default=True,
             description="Smooth: add each key's fine detail back on the smooth in-betweens"),
@@ -108,6 +134,10 @@ def morph_options():
         "sweep_strength": bpy.props.FloatProperty(
             name="Sweep Strength", default=0.5, min=0.0, max=0.95,
             description="Smooth: how far the leading end runs ahead (at most a third of the morph at 1)"),
+        "live_preview": bpy.props.BoolProperty(
+            name="Live Preview", default=True,
+            description="Recombine, Smooth: while you drag Morph or play the animation, show the exact in-between for "
+                        "that moment (not only the mix of the stored keys); files keep the stored keys"),
         "keyframe": bpy.props.BoolProperty(name="Animate", default=False,
                                            description="Keyframe the morph slider over a frame range"),
         "frame_start": bpy.props.IntProperty(name="Start", default=1),

@@ -8,8 +8,10 @@ import json
 import bpy
 import numpy as np
 
-from . import analysis_cache, mesh_io, shape_keys
+from . import analysis_cache, live_preview, mesh_io, shape_keys
 from ._core import Error, InvalidInputError
+from .compat import poll_message
+from .jobs import Work
 from .morph import MorphSequence, morph
 
 #: The result object's custom property holding what the brush needs to recompute it (JSON).
@@ -35,21 +37,38 @@ def pick_chain(context, source: str, target: str, targets: str) -> list:
     return chain
 
 
-def analyse_chain(context, chain: list, progress=None) -> list:
-    """The cached analyses (analysis_cache.CachedAnalysis) of every model, with the scene's
-    analysis settings (the Analysis panel). The callers own the returned reads' meshes."""
+def look_up_chain(context, chain: list) -> list:
+    """analysis_cache.look_up of every model with the scene's analysis settings (the Analysis panel): the
+    models read, their cached analyses found (main thread). The callers own the reads' meshes."""
     settings = context.scene.shapeblend.analysis
-    cached = []
+    lookups = []
     try:
-        for number, model in enumerate(chain):
-            def step(fraction, _stage, number=number):
-                return progress is None or progress(0.5 * (number + fraction) / len(chain), "analysis")
-            cached.append(analysis_cache.get_or_analyze(context, model, settings,
-                                                        use_file=settings.cache_next_to_blend, progress=step))
+        for model in chain:
+            lookups.append(analysis_cache.look_up(context, model, settings, use_file=settings.cache_next_to_blend))
     except BaseException:
-        release(cached)
+        release(lookups)
         raise
-    return cached
+    return lookups
+
+
+def analyse_missing(lookups: list, progress=None):
+    """The engine's analysis of the models the cache lacks, as the first half of `progress` (any thread)."""
+    for number, lookup in enumerate(lookups):
+        def step(fraction, _stage, number=number):
+            return progress is None or progress(0.5 * (number + fraction) / len(lookups), "analysis")
+        analysis_cache.analyze_missing(lookup, step)
+
+
+def analyse_chain(context, chain: list, progress=None) -> list:
+    """The cached analyses (analysis_cache.CachedAnalysis) of every model, analysed where the cache has
+    none, in one go. The callers own the returned reads' meshes."""
+    lookups = look_up_chain(context, chain)
+    try:
+        analyse_missing(lookups, progress)
+        return [analysis_cache.settle(lookup) for lookup in lookups]
+    except BaseException:
+        release(lookups)
+        raise
 
 
 def release(cached: list):
@@ -58,12 +77,11 @@ def release(cached: list):
             bpy.data.meshes.remove(item.read.mesh)
 
 
-def recombine_sequence(cached: list, recipe: dict, progress=None) -> MorphSequence:
+def recombine_sequence(shapes: list, analyses: list, recipe: dict, progress=None) -> MorphSequence:
     """The engine call for `recipe` (the operator's settings: key_count, alignment, order,
-    symmetric_switch, enforce_contacts, brush labels)."""
-    shapes = [item.read.shape for item in cached]
+    symmetric_switch, enforce_contacts, brush labels), as the second half of `progress`."""
     return morph(shapes[0], shapes[1:], method="recombine", key_count=recipe["key_count"],
-                 alignment=recipe["alignment"].lower(), analyses=[item.analysis for item in cached],
+                 alignment=recipe["alignment"].lower(), analyses=analyses,
                  order=recipe["order"].lower(), symmetric_switch=recipe["symmetric_switch"],
                  brush=recipe["brush"] or None, enforce_contacts=recipe["enforce_contacts"],
                  progress=None if progress is None else lambda f, stage: progress(0.5 + 0.5 * f, stage))
@@ -77,43 +95,47 @@ def parse_brush(text: str) -> list[int]:
                                 f"{text!r}") from None
 
 
-def execute_recombine(operator, context, result_collection=None) -> tuple[set, object]:
-    """SHAPEBLEND_OT_morph.execute for method RECOMBINE: returns ({'FINISHED'}, the result object)
-    or ({'CANCELLED'}, None) after reporting why."""
-    wm = context.window_manager
-    wm.progress_begin(0, 100)
-    cached = []
+def prepare_recombine(operator, context, result_collection=None) -> Work:
+    """SHAPEBLEND_OT_morph.prepare for method RECOMBINE: the chain read and looked up in the analysis
+    cache here; the missing analyses and the recombination on the worker; the result object at the end."""
+    chain = pick_chain(context, operator.source, operator.target, operator.targets)
+    recipe = {"models": [model.name for model in chain], "key_count": operator.key_count,
+              "alignment": operator.alignment, "order": operator.order,
+              "symmetric_switch": operator.symmetric_switch, "enforce_contacts": operator.enforce_contacts,
+              "brush": parse_brush(operator.brush)}
+    lookups = look_up_chain(context, chain)
+    collection = None if result_collection is None else result_collection(context, chain[0])
+    live = operator.live_preview
 
-    def progress(fraction, _stage):
-        wm.progress_update(int(100 * fraction))
-        return True
-    try:
-        chain = pick_chain(context, operator.source, operator.target, operator.targets)
-        recipe = {"models": [model.name for model in chain], "key_count": operator.key_count,
-                  "alignment": operator.alignment, "order": operator.order,
-                  "symmetric_switch": operator.symmetric_switch, "enforce_contacts": operator.enforce_contacts,
-                  "brush": parse_brush(operator.brush)}
-        cached = analyse_chain(context, chain, progress)
-        sequence = recombine_sequence(cached, recipe, progress)
-        name = "_to_".join(model.name for model in chain)
-        ob = shape_keys.write_recombined_object(
-            context, sequence, [item.read for item in cached], name,
-            collection=None if result_collection is None else result_collection(context, chain[0]),
-            info={"method": 'RECOMBINE', "source": chain[0].name, "target": chain[-1].name,
-                  "chain": [model.name for model in chain], "weights": [float(w) for w in sequence.weights]})
-        ob[RECIPE_PROPERTY] = json.dumps({**recipe, "slots": slot_table(sequence)})
-    except Error as error:
-        operator.report({'ERROR'}, str(error))
-        return {'CANCELLED'}, None
-    finally:
-        release(cached)
-        wm.progress_end()
-    from_cache = sum(item.from_cache for item in cached)
-    report = sequence.report
-    operator.report({'INFO'}, f"Recombined {' → '.join(recipe['models'])}: {len(sequence.weights)} keys, "
-                              f"{len(report.get('slots', []))} matched nodes, analyses {from_cache} of "
-                              f"{len(cached)} from the cache, engine {report['timings_ms']['total']:.0f} ms")
-    return {'FINISHED'}, ob
+    def compute(progress):
+        analyse_missing(lookups, progress)
+        shapes = [lookup.read.shape for lookup in lookups]
+        return recombine_sequence(shapes, [lookup.analysis for lookup in lookups], recipe, progress)
+
+    def finish(sequence):
+        try:
+            cached = [analysis_cache.settle(lookup) for lookup in lookups]
+            name = "_to_".join(recipe["models"])
+            ob = shape_keys.write_recombined_object(
+                context, sequence, [item.read for item in cached], name, collection=collection,
+                info={"method": 'RECOMBINE', "source": recipe["models"][0], "target": recipe["models"][-1],
+                      "chain": recipe["models"], "weights": [float(w) for w in sequence.weights]})
+            ob[RECIPE_PROPERTY] = json.dumps({**recipe, "slots": slot_table(sequence)})
+            if live:
+                live_preview.attach(ob, sequence.plan)
+        except Error as error:
+            operator.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        finally:
+            release(lookups)
+        operator._finish(context, ob)
+        from_cache = sum(item.from_cache for item in cached)
+        operator.report({'INFO'}, f"Recombined {' → '.join(recipe['models'])}: {len(sequence.weights)} keys, "
+                                  f"{len(sequence.report.get('slots', []))} matched nodes, analyses {from_cache} of "
+                                  f"{len(cached)} from the cache, engine {sequence.report['timings_ms']['total']:.0f} ms")
+        return {'FINISHED'}
+
+    return Work(f"Recombination of {' → '.join(recipe['models'])}", compute, finish, lambda: release(lookups))
 
 
 def slot_table(sequence: MorphSequence) -> list:
@@ -131,7 +153,10 @@ class SHAPEBLEND_OT_swap_parts(bpy.types.Operator):
     @classmethod
     def poll(cls, context):
         ob = context.active_object
-        return ob is not None and ob.type == 'MESH' and RECIPE_PROPERTY in ob
+        if ob is None or ob.type != 'MESH' or RECIPE_PROPERTY not in ob:
+            poll_message(cls, "Select a result of Create Morph with the method Recombine")
+            return False
+        return True
 
     def execute(self, context):
         ob = context.active_object
@@ -152,8 +177,13 @@ class SHAPEBLEND_OT_swap_parts(bpy.types.Operator):
             cached = analyse_chain(context, chain)
             swapped = brushed_labels(recipe, cached, selected)
             recipe["brush"] = sorted(set(recipe["brush"]) ^ swapped)
-            sequence = recombine_sequence(cached, recipe)
+            sequence = recombine_sequence([item.read.shape for item in cached], [item.analysis for item in cached],
+                                          recipe)
+            live = live_preview.is_showing(ob)
+            live_preview.forget(ob)  # the plan of the old brush
             shape_keys.rewrite_keys(ob, sequence)
+            if live:
+                live_preview.attach(ob, sequence.plan)
             ob[RECIPE_PROPERTY] = json.dumps({**recipe, "slots": slot_table(sequence)})
         except Error as error:
             self.report({'ERROR'}, str(error))

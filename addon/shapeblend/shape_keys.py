@@ -225,15 +225,25 @@ def rewrite_keys(ob, sequence: MorphSequence):
 def _write(context, ob, mesh, sequence, matrix_world, collection, info):
     matrix = _placement(ob, mesh, matrix_world)
     (collection or context.collection).objects.link(ob)
+    write_keys(ob, _to_local(sequence.keys, matrix), sequence.weights)
+    if info:
+        ob["shapeblend"] = info
 
+
+def write_keys(ob, local: np.ndarray, weights):
+    """Writes (K, N, 3) float32 local positions as absolute shape keys of `ob` (replacing any it has),
+    key k at weight weights[k], driven by ob["morph"]. Key 0 is the mesh as it is (local[0] is
+    overwritten with it: the source, bit for bit)."""
+    mesh = ob.data
+    if mesh.shape_keys is not None:
+        ob.shape_key_clear()
     basis = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
     mesh.vertices.foreach_get("co", basis)
-    local = _to_local(sequence.keys, matrix)
-    local[0] = basis.reshape(-1, 3)  # key 0 is the mesh as it is: the source, bit for bit
+    local[0] = basis.reshape(-1, 3)
     compat.add_shape_key(ob, "Basis")
-    for k in range(1, len(sequence.weights)):  # the fast path: set positions, then add the key
+    for k in range(1, len(weights)):  # the fast path: set positions, then add the key
         mesh.vertices.foreach_set("co", local[k].ravel())
-        compat.add_shape_key(ob, f"w {sequence.weights[k]:.3f}")
+        compat.add_shape_key(ob, f"w {weights[k]:.3f}")
     mesh.vertices.foreach_set("co", basis)
     mesh.update()
 
@@ -241,9 +251,14 @@ def _write(context, ob, mesh, sequence, matrix_world, collection, info):
     key.use_relative = False
     for block in key.key_blocks:
         block.interpolation = 'KEY_LINEAR'
-    _drive_timeline(ob, key, sequence.weights)
-    if info:
-        ob["shapeblend"] = info
+    _drive_timeline(ob, key, weights)
+
+
+def baked_key_blocks(ob) -> list:
+    """The baked keys of a result (its shape keys without the live preview's)."""
+    from .live_preview import LIVE_KEY
+    key = ob.data.shape_keys
+    return [] if key is None else [block for block in key.key_blocks if block.name != LIVE_KEY]
 
 
 def _placement(ob, mesh, matrix_world: np.ndarray) -> np.ndarray:
@@ -286,7 +301,8 @@ def _to_local(keys: np.ndarray, matrix_world: np.ndarray) -> np.ndarray:
 def _drive_timeline(ob, key, weights: np.ndarray):
     """eval_time = f(morph): a driver reads ob["morph"]; its F-curve maps each weight w_k to the
     frame of key k (linear in between), so uneven weights scrub correctly."""
-    ob[MORPH_PROPERTY] = 0.0
+    if MORPH_PROPERTY not in ob:  # (baking again keeps the slider where it is)
+        ob[MORPH_PROPERTY] = 0.0
     ui = ob.id_properties_ui(MORPH_PROPERTY)
     ui.update(min=0.0, max=1.0, soft_min=0.0, soft_max=1.0,
               description="Morph: 0 is the source, 1 the end of the sequence")

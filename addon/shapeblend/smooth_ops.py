@@ -5,8 +5,9 @@ from __future__ import annotations
 import bpy
 import numpy as np
 
-from . import mesh_io, shape_keys
+from . import live_preview, mesh_io, shape_keys
 from ._core import Error, InvalidInputError
+from .jobs import Work
 from .morph import morph
 from .recombine_ops import pick_chain
 
@@ -67,35 +68,51 @@ def smooth_keywords(operator, reads: list) -> tuple[dict, list]:
         warp=warp, fill_holes=operator.fill_holes), names
 
 
-def execute_smooth(operator, context, result_collection=None) -> tuple[set, object]:
-    """SHAPEBLEND_OT_morph.execute for method SMOOTH: returns ({'FINISHED'}, the result object) or
-    ({'CANCELLED'}, None) after reporting why."""
-    wm = context.window_manager
-    wm.progress_begin(0, 100)
+def prepare_smooth(operator, context, result_collection=None) -> Work:
+    """SHAPEBLEND_OT_morph.prepare for method SMOOTH: the key shapes read with their landmarks and sharp
+    edges here, the engine on the worker, the result object on the shared mesh at the end."""
+    chain = pick_chain(context, operator.source, operator.target, operator.targets)
     reads = []
+
+    def release():
+        for read in reads:
+            if read.mesh.users == 0:
+                bpy.data.meshes.remove(read.mesh)
+        reads.clear()
     try:
-        chain = pick_chain(context, operator.source, operator.target, operator.targets)
         for model in chain:
             reads.append(mesh_io.read_model(context, model, operator.part_source, operator.use_modifiers))
         keywords, landmarks = smooth_keywords(operator, reads)
-        sequence = morph(reads[0].shape, [read.shape for read in reads[1:]], method="smooth",
-                         progress=lambda fraction, _stage: wm.progress_update(int(100 * fraction)) or True, **keywords)
-        name = "_to_".join(model.name for model in chain)
-        ob = shape_keys.write_recombined_object(
-            context, sequence, reads, name,
-            collection=None if result_collection is None else result_collection(context, chain[0]),
-            info={"method": 'SMOOTH', "source": chain[0].name, "target": chain[-1].name,
-                  "chain": [model.name for model in chain], "landmarks": landmarks,
-                  "weights": [float(w) for w in sequence.weights]})
-    except Error as error:
-        operator.report({'ERROR'}, str(error))
-        return {'CANCELLED'}, None
-    finally:
-        for read in reads:
-            bpy.data.meshes.remove(read.mesh)
-        wm.progress_end()
-    report = sequence.report
-    operator.report({'INFO'}, f"Smooth morph {' → '.join(m.name for m in chain)}: {len(sequence.weights)} keys on "
-                              f"{report['shared_vertices']} shared vertices, {len(landmarks)} landmark(s), "
-                              f"{report['sharp_edges']} sharp edges kept, engine {report['timings_ms']['total']:.0f} ms")
-    return {'FINISHED'}, ob
+    except BaseException:
+        release()
+        raise
+    names = [model.name for model in chain]
+    collection = None if result_collection is None else result_collection(context, chain[0])
+    live = operator.live_preview
+    shapes = [read.shape for read in reads]
+
+    def compute(progress):
+        return morph(shapes[0], shapes[1:], method="smooth", progress=progress, **keywords)
+
+    def finish(sequence):
+        try:
+            ob = shape_keys.write_recombined_object(
+                context, sequence, reads, "_to_".join(names), collection=collection,
+                info={"method": 'SMOOTH', "source": names[0], "target": names[-1], "chain": names,
+                      "landmarks": landmarks, "weights": [float(w) for w in sequence.weights]})
+            if live:
+                live_preview.attach(ob, sequence.plan)
+        except Error as error:
+            operator.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        finally:
+            release()
+        operator._finish(context, ob)
+        report = sequence.report
+        operator.report({'INFO'}, f"Smooth morph {' → '.join(names)}: {len(sequence.weights)} keys on "
+                                  f"{report['shared_vertices']} shared vertices, {len(landmarks)} landmark(s), "
+                                  f"{report['sharp_edges']} sharp edges kept, engine "
+                                  f"{report['timings_ms']['total']:.0f} ms")
+        return {'FINISHED'}
+
+    return Work(f"Smooth morph of {' → '.join(names)}", compute, finish, release)

@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import bpy
 
-from . import analysis_preview
-from .ops import SHAPEBLEND_OT_analyze, SHAPEBLEND_OT_clear_analysis_cache, SHAPEBLEND_OT_morph
-from .props import analysis_options, morph_options
+from . import analysis_preview, live_preview
+from .ops import (SHAPEBLEND_OT_analyze, SHAPEBLEND_OT_bake_keys, SHAPEBLEND_OT_clear_analysis_cache,
+                  SHAPEBLEND_OT_live_preview, SHAPEBLEND_OT_morph)
+from .props import CHAIN_METHODS, analysis_options, morph_options, shown_options
 from .recombine_ops import SHAPEBLEND_OT_chain_edit, SHAPEBLEND_OT_swap_parts, SHAPEBLEND_UL_chain
 from .shape_keys import MORPH_PROPERTY
 
@@ -24,7 +25,7 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             column.prop(settings, f"{role}_object")
             column.prop(settings, f"{role}_collection", text="or Collection")
         column = layout.column()
-        if settings.method in {'RECOMBINE', 'SMOOTH'}:
+        if settings.method in CHAIN_METHODS:
             column.label(text="Further Targets (source → target → these, in order):")
             row = column.row()
             row.template_list(SHAPEBLEND_UL_chain.bl_idname, "", settings, "chain", settings, "active_chain_target",
@@ -32,17 +33,7 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             buttons = row.column(align=True)
             for action, icon in (('ADD', 'ADD'), ('REMOVE', 'REMOVE'), ('UP', 'TRIA_UP'), ('DOWN', 'TRIA_DOWN')):
                 buttons.operator(SHAPEBLEND_OT_chain_edit.bl_idname, text="", icon=icon).action = action
-        part_pair = ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers",
-                     "relink", "blend_parts")
-        names = {'RECOMBINE': ("method", "key_count", "alignment", "order", "symmetric_switch", "enforce_contacts",
-                               "brush"),
-                 'SPHERICAL': part_pair + ("fill_holes", "vertex_blend_fallback"),
-                 'SMOOTH': ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers",
-                            "layers", "surface_smoothness",
-                            "detail_transfer", "use_sharp_edges", "fill_holes", "transition")}.get(settings.method, part_pair)
-        if settings.method == 'SMOOTH' and settings.transition == 'SWEEP':
-            names += ("sweep_axis", "sweep_strength")
-        names += ("keyframe",)
+        names = shown_options(settings)
         for name in names:
             column.prop(settings, name)
         if settings.keyframe:
@@ -54,7 +45,7 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
         for name in morph_options():
             setattr(op, name, getattr(settings, name))
         target, chain = settings.model_name("target"), settings.chain_names()
-        if settings.method in {'RECOMBINE', 'SMOOTH'} and chain:  # the chain: the Target, then the list
+        if settings.method in CHAIN_METHODS and chain:  # the chain: the Target, then the list
             op.target, op.targets = "", ";".join(filter(None, (target, chain)))
         else:
             op.target = target
@@ -65,6 +56,12 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             info = ob["shapeblend"]
             box.label(text=f"{info['source']} → {info['target']}", icon='SHAPEKEY_DATA')
             box.prop(ob, f'["{MORPH_PROPERTY}"]', text="Morph", slider=True)
+            if live_preview.plan_of(ob) is not None:
+                row = box.row(align=True)
+                showing = live_preview.is_showing(ob)
+                row.operator(SHAPEBLEND_OT_live_preview.bl_idname, text="Live Preview", icon='PLAY' if showing else 'PAUSE',
+                             depress=showing).enable = not showing
+                row.operator(SHAPEBLEND_OT_bake_keys.bl_idname, icon='SHAPEKEY_DATA')
             if SHAPEBLEND_OT_swap_parts.poll(context):
                 box.operator(SHAPEBLEND_OT_swap_parts.bl_idname, icon='BRUSH_DATA')
 
@@ -153,3 +150,24 @@ class SHAPEBLEND_PT_analysis(bpy.types.Panel):
         space = context.space_data
         if space is not None and getattr(space, "type", None) == 'VIEW_3D' and space.shading.type == 'SOLID':
             box.prop(space.shading, "color_type", text="Solid Colours")
+
+
+class SHAPEBLEND_MT_object(bpy.types.Menu):
+    """Object ▸ Shapeblend: the operators, so that F3 search finds them"""
+    bl_idname = "SHAPEBLEND_MT_object"
+    bl_label = "Shapeblend"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.operator(SHAPEBLEND_OT_morph.bl_idname, icon='SHAPEKEY_DATA')
+        layout.operator(SHAPEBLEND_OT_analyze.bl_idname, icon='VIEWZOOM')
+        layout.separator()
+        layout.operator(SHAPEBLEND_OT_live_preview.bl_idname)
+        layout.operator(SHAPEBLEND_OT_bake_keys.bl_idname)
+        layout.operator(SHAPEBLEND_OT_swap_parts.bl_idname)
+
+
+def draw_object_menu(self, context):
+    """Appended to the 3D view's Object menu."""
+    self.layout.separator()
+    self.layout.menu(SHAPEBLEND_MT_object.bl_idname)

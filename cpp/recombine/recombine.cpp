@@ -380,12 +380,14 @@ void evaluate_chain(const ChainPlan& chain, double w, float* out) {
     }
 }
 
-MorphSequence recombine_chain(const std::vector<const Shape*>& shapes, const std::vector<const ShapeAnalysis*>& analyses,
-                              const RecombineOptions& options, const Progress& progress) {
-    check_weights(options.weights);
-    const ChainPlan chain = plan_chain(shapes, analyses, options, progress);
+MorphSequence chain_sequence(const ChainPlan& chain, const std::vector<const Shape*>& shapes,
+                             const std::vector<double>& weights, const Progress& progress) {
+    check_weights(weights);
+    if (shapes.size() != chain.blends.size() + 1)
+        throw InvalidInput("the chain was planned for " + std::to_string(chain.blends.size() + 1) + " shapes, got " +
+                           std::to_string(shapes.size()));
     MorphSequence seq;
-    seq.weights = options.weights;
+    seq.weights = weights;
     seq.vertex_count = chain.vertex_count();
     std::size_t corners = 0, faces = 0;
     for (const Shape* shape : shapes) corners += shape->face_indices.size(), faces += static_cast<std::size_t>(shape->face_count());
@@ -397,12 +399,25 @@ MorphSequence recombine_chain(const std::vector<const Shape*>& shapes, const std
         append_faces(seq, *shapes[b + 1], chain.blends[b].layout[1], chain.vertex_offset[b + 1], static_cast<int>(b + 1));
     }
     const std::size_t N3 = 3 * static_cast<std::size_t>(seq.vertex_count);
-    seq.keys.resize(options.weights.size() * N3);
-    for (std::size_t k = 0; k < options.weights.size(); ++k) {
-        evaluate_chain(chain, options.weights[k], seq.keys.data() + k * N3);
-        progress.report(static_cast<double>(k + 1) / static_cast<double>(options.weights.size()), "write keys");
+    seq.keys.resize(weights.size() * N3);
+    for (std::size_t k = 0; k < weights.size(); ++k) {
+        evaluate_chain(chain, weights[k], seq.keys.data() + k * N3);
+        progress.report(static_cast<double>(k + 1) / static_cast<double>(weights.size()), "write keys");
     }
     return seq;
+}
+
+ChainPlan single_blend(RecombinePlan plan) {
+    ChainPlan chain;
+    chain.vertex_offset = {0, plan.layout[0].vertex_count(), plan.vertex_count()};
+    chain.blends.push_back(std::move(plan));
+    return chain;
+}
+
+MorphSequence recombine_chain(const std::vector<const Shape*>& shapes, const std::vector<const ShapeAnalysis*>& analyses,
+                              const RecombineOptions& options, const Progress& progress) {
+    check_weights(options.weights);
+    return chain_sequence(plan_chain(shapes, analyses, options, progress), shapes, options.weights, progress);
 }
 
 }  // namespace shapeblend

@@ -139,8 +139,14 @@ ChainPlan plan_chain(const std::vector<const Shape*>& shapes, const std::vector<
                      const RecombineOptions& options = {}, const Progress& progress = Progress());
 /// out: #N×3 float32, N = chain.vertex_count().
 void evaluate_chain(const ChainPlan& chain, double w, float* out);
-/// The chain's sequence at options.weights: topology = the union of all shapes' polygons (in chain
-/// order); vertex_shape/face_shape hold the shape's position in the chain.
+/// The chain's sequence at `weights` (check_weights): topology = the union of all shapes' polygons (in
+/// chain order); vertex_shape/face_shape hold the shape's position in the chain. The shapes must be
+/// those the chain was planned for.
+MorphSequence chain_sequence(const ChainPlan& chain, const std::vector<const Shape*>& shapes,
+                             const std::vector<double>& weights, const Progress& progress = Progress());
+/// A two-shape plan as a chain of one blend (evaluate_chain then equals evaluate).
+ChainPlan single_blend(RecombinePlan plan);
+/// plan_chain + chain_sequence at options.weights.
 MorphSequence recombine_chain(const std::vector<const Shape*>& shapes, const std::vector<const ShapeAnalysis*>& analyses,
                               const RecombineOptions& options = {}, const Progress& progress = Progress());
 

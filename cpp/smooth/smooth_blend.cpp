@@ -415,13 +415,14 @@ void solve_block(Block& block, const SmoothBlendOptions& options, const Layers& 
     report.ms_solve += ms_since(t0);
 }
 
-/// A block's slice at per-vertex progress `at` (its vertices), with the details added back.
-void evaluate(const Block& block, const SmoothBlendOptions& options, const std::vector<double>& at, RowMatrixX3d& out) {
+/// A blended surface's slice at per-vertex progress `at` (its vertices), with the details added back.
+void evaluate(const SmoothPlan::Surface& s, const SmoothBlendOptions& options, const std::vector<double>& at,
+              RowMatrixX3d& out) {
     RowMatrixX3d base, detail;
-    slice(block.imesh, at, base);
+    slice(s.imesh, at, base);
     if (!options.detail_transfer) return void(out = std::move(base));
-    slice(block.detail_mesh, at, detail);
-    add_detail(*block.frames, base, detail, out);
+    slice(s.detail_mesh, at, detail);
+    add_detail(*s.frames, base, detail, out);
 }
 
 /// A part that one key has and the other lacks (§7): shown on its side of w = 0.5, else collapsed to
@@ -634,8 +635,7 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
     sequence.vertex_count = V;
 
     // §2.4.4 warp argument: each vertex's mean position over the blend, in the I-mesh's tight box.
-    RowMatrixX3d& normalized = result.warp_coordinates;
-    normalized = RowMatrixX3d::Zero(V, 3);
+    RowMatrixX3d normalized = RowMatrixX3d::Zero(V, 3);
     if (!options.warp.control.empty() && !blocks.empty()) {
         Eigen::RowVector3d lo = Eigen::RowVector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
         for (const Block& block : blocks) {
@@ -652,40 +652,35 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
         }
     }
 
+    // What the slices need, kept as the plan (the live preview slices it at any T).
+    SmoothPlan& plan = result.plan;
+    plan.key_times = report.key_times;
+    plan.warp = options.warp;
+    plan.detail_transfer = options.detail_transfer;
+    plan.warp_coordinates = std::move(normalized);
+    plan.vertex_count = V;
+    for (Block& block : blocks)
+        plan.surfaces.push_back({std::move(block.imesh), std::move(block.detail_mesh), std::move(block.frames),
+                                 std::move(block.P), block.first, static_cast<int>(block.surface.sphere.rows())});
+    for (LoosePart& l : loose)
+        plan.kept.push_back({l.shape, std::move(l.output), l.centroid, l.first, l.carrier, l.carrier_at_key});
+
     // §2.2 step 4: the slices.
     sequence.weights = options.weights;
     sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(V));
-    RowMatrixX3d X;
     for (std::size_t w = 0; w < options.weights.size(); ++w) {
-        const double T = options.weights[w];
-        Eigen::Map<RowMatrixX3f> out(sequence.keys.data() + 3 * static_cast<std::size_t>(V) * w, V, 3);
-        std::vector<float> progressed(static_cast<std::size_t>(V), static_cast<float>(T));
-        const auto key = std::find(report.key_times.begin(), report.key_times.end(), T);
-        for (const Block& block : blocks) {
-            const Eigen::Index count = block.surface.sphere.rows();
-            const std::vector<double> at = vertex_progress(options.warp, normalized.middleRows(block.first, count), T);
-            if (options.warp.control.empty() && key != report.key_times.end()) X = block.P[key - report.key_times.begin()];
-            else evaluate(block, options, at, X);
-            out.middleRows(block.first, count) = X.cast<float>();
-            std::copy(at.begin(), at.end(), progressed.begin() + block.first);
-        }
-        for (const LoosePart& l : loose) {  // §7: each side of w = 0.5 shows its own, carried along
-            const bool shown = (l.shape == 0) == (T <= 0.5);
-            const Eigen::RowVector3d moved =  // (none on its own key: that key stays bit for bit)
-                l.carrier < 0 || T == report.key_times[static_cast<std::size_t>(l.shape)] ? Eigen::RowVector3d::Zero()
-                              : Eigen::RowVector3d(out.row(l.carrier).cast<double>() - l.carrier_at_key.transpose());
-            auto rows = out.middleRows(l.first, static_cast<Eigen::Index>(l.vertices.size()));
-            if (shown) rows = (l.output.rowwise() + moved).cast<float>();
-            else rows.rowwise() = (l.centroid.transpose() + moved).cast<float>();
-        }
+        std::vector<float> progressed(static_cast<std::size_t>(V));
+        plan.slice(options.weights[w], sequence.keys.data() + 3 * static_cast<std::size_t>(V) * w, progressed.data());
         result.progress.push_back(std::move(progressed));
         progress.report(0.8 + 0.15 * static_cast<double>(w + 1) / static_cast<double>(options.weights.size()), "write keys");
     }
-    for (const Block& block : blocks)  // how well the I-mesh's own slices reproduce the keys (no shortcut)
+    RowMatrixX3d X;
+    for (const SmoothPlan::Surface& s : plan.surfaces)  // how well the I-mesh's own slices reproduce the keys (no shortcut)
         for (int k = 0; k < n; ++k) {
-            evaluate(block, options, std::vector<double>(static_cast<std::size_t>(block.surface.sphere.rows()), report.key_times[k]), X);
-            report.max_key_error = std::max(report.max_key_error, (X - block.P[k]).rowwise().norm().maxCoeff());
+            evaluate(s, options, std::vector<double>(static_cast<std::size_t>(s.count), report.key_times[k]), X);
+            report.max_key_error = std::max(report.max_key_error, (X - s.keys[k]).rowwise().norm().maxCoeff());
         }
+    result.warp_coordinates = plan.warp_coordinates;
     report.ms_keys = ms_since(t0);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

@@ -22,6 +22,7 @@
 #include "matching/part_matching.h"
 #include "morph/morph_sequence.h"
 #include "smooth/interpolator.h"
+#include "smooth/smooth_plan.h"
 #include "spherical/hole_filling.h"
 #include "spherical/spherical_overlay.h"
 #include "spherical/spherical_parameterization.h"
@@ -111,6 +112,9 @@ struct SmoothBlendResult {
     /// #V×3: each vertex's argument of the warp (its mean I-mesh position in the I-mesh's box, [0, 1]³;
     /// zeros without a warp).
     RowMatrixX3d warp_coordinates;
+    /// The I-meshes and the rest of what the slices need: the slice at any weight (the keys are its
+    /// slices at options.weights).
+    SmoothPlan plan;
 };
 
 /// The smooth blend through `keys`: n ≥ 2 shapes of one part each, every one a closed genus-0

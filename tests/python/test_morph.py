@@ -54,8 +54,10 @@ def test_weights_default_to_key_count_evenly_spaced(box, moved, box_mesh, key_co
 
 def test_explicit_weights_are_used_as_given(table, table3):
     w = [0.0, 0.05, 0.5, 0.93]
-    seq = shapeblend.morph(table, table3, weights=np.array(w, np.float32), key_count=99)
+    seq = shapeblend.morph(table, table3, weights=np.array(w, np.float32))
     np.testing.assert_array_equal(seq.weights, np.array(w, np.float32).astype(np.float64))
+    with pytest.raises(shapeblend.InvalidInputError, match="either weights or key_count"):
+        shapeblend.morph(table, table3, weights=w, key_count=4)
     assert shapeblend.morph(table, table3, weights=(x for x in w)).weights.tolist() == w
     assert seq.keys.shape[0] == 4
 
@@ -498,7 +500,7 @@ def test_bad_weights_are_invalid_input(table, table3, weights, match):
         shapeblend.morph(table, table3, weights=weights)
 
 
-@pytest.mark.parametrize("key_count", [1, 0, -3, 2.0, True, "6", None])
+@pytest.mark.parametrize("key_count", [1, 0, -3, 2.0, True, "6"])
 def test_bad_key_count_is_invalid_input(table, table3, key_count):
     with pytest.raises(shapeblend.InvalidInputError, match="key_count"):
         shapeblend.morph(table, table3, key_count=key_count)
@@ -610,3 +612,38 @@ def test_an_exception_inside_the_callback_propagates(table, table3):
     with pytest.raises(TypeError):  # a callback of the wrong arity is a TypeError from the call
         shapeblend.morph(table, table3, progress=lambda: None)
     assert shapeblend.morph(table, table3).keys.shape[0] == 6  # the engine is still usable
+
+
+# ---------------------------------------------------------------------- the options table
+
+def test_the_options_table_and_the_signature_name_the_same_options():
+    import inspect
+    from shapeblend.morph import OPTIONS
+    keyword_only = [name for name, p in inspect.signature(shapeblend.morph).parameters.items()
+                    if p.kind is inspect.Parameter.KEYWORD_ONLY]
+    assert keyword_only == [*OPTIONS, "progress"]
+    for name, option in OPTIONS.items():
+        assert inspect.signature(shapeblend.morph).parameters[name].default is None, name
+        assert option.methods and option.methods <= set(shapeblend.METHODS) and option.description, name
+        assert name in shapeblend.morph.__doc__  # the docstring lists the table
+
+
+@pytest.mark.parametrize("method, option, value", [
+    ("vertex_blend", "order", "largest_first"), ("vertex_blend", "fill_holes", True), ("vertex_blend", "layers", 9),
+    ("spherical", "brush", [0]), ("recombine", "relink", False), ("recombine", "similarity_threshold", 0.3),
+    ("smooth", "relink", True), ("smooth", "normalize_parts", False), ("recombine", "landmarks", [[0, 0]]),
+])
+def test_an_option_of_another_method_is_refused(table, table3, method, option, value):
+    from shapeblend.morph import OPTIONS
+    owners = ", ".join(m for m in shapeblend.METHODS if m in OPTIONS[option].methods)
+    with pytest.raises(shapeblend.InvalidInputError, match=f"option {option} belongs to methods? {owners}, not to "
+                                                          f"'{method}'"):
+        shapeblend.morph(table, table3, method=method, **{option: value})
+
+
+def test_options_left_at_none_take_the_table_defaults(table, table3):
+    from shapeblend.morph import OPTIONS
+    explicit = {name: OPTIONS[name].default for name in shapeblend.morph.__globals__["options_of"]("vertex_blend")}
+    a = shapeblend.morph(table, table3, **explicit)
+    b = shapeblend.morph(table, table3, relink=None, order=None, layers=None)  # None: not given, whatever the method
+    np.testing.assert_array_equal(a.keys, b.keys)

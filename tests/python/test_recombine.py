@@ -131,3 +131,46 @@ def test_every_order_gives_a_valid_schedule(tables, analyses, order):
     sequence = shapeblend.morph(*tables, method="recombine", analyses=analyses, key_count=3, order=order)
     weights = sorted(s["switch_weight"] for s in sequence.report["slots"])
     assert 0 < weights[0] and weights[-1] < 1
+
+
+# ---- the plan: the in-between at any weight (live preview) ------------------------------
+
+def test_the_plan_evaluates_the_keys_exactly_and_reuses_out(tables, blend):
+    plan = blend.plan
+    assert isinstance(plan, shapeblend._core.RecombinePlan) and plan.vertex_count == blend.vertex_count
+    out = np.zeros((plan.vertex_count, 3), np.float32)
+    for key, w in enumerate(blend.weights):
+        assert plan.evaluate(w, out) is out
+        np.testing.assert_array_equal(out, blend.keys[key])
+        np.testing.assert_array_equal(blend.evaluate(w), blend.keys[key])
+
+
+def test_between_keys_the_plan_swaps_nodes_where_the_key_mix_only_shrinks_them():
+    four = samples.table(legs=4).to_shape("four legs")
+    six = samples.table(legs=6, top_size=(1.8, 0.05, 0.8), height=0.9).to_shape("six legs")
+    coarse = shapeblend.morph(four, six, method="recombine", key_count=3)  # keys at 0, 0.5, 1 only
+    fine = shapeblend.morph(four, six, method="recombine", weights=np.linspace(0, 1, 41))
+    switch = sorted({s["switch_weight"] for s in coarse.report["slots"]})
+    w = 0.5 * (switch[0] + switch[1])  # between the first two switches (and between coarse keys 0 and 1)
+    assert 0 < w < 0.5
+    key = int(np.argmin(np.abs(fine.weights - w)))
+    assert abs(fine.weights[key] - w) < 1e-12 or switch[0] < fine.weights[key] < switch[1]
+    np.testing.assert_array_equal(coarse.evaluate(w), fine.keys[key])  # one plan, any weight: the same in-between
+    assert np.abs(coarse.at(w) - coarse.evaluate(w)).max() > 0.05  # the linear mix of the keys is another shape
+
+
+def test_a_chain_plan_spans_the_chain(tables):
+    three = samples.table(legs=3, top_size=(1.0, 0.05, 1.0)).to_shape("three legs")
+    chain = shapeblend.morph(tables[0], [tables[1], three], method="recombine", key_count=5)
+    assert chain.plan.blend_count == 2
+    for key, w in enumerate(chain.weights):
+        np.testing.assert_array_equal(chain.plan.evaluate(w), chain.keys[key])
+
+
+def test_the_plan_refuses_bad_weights_and_buffers(blend):
+    with pytest.raises(shapeblend.InvalidInputError, match="outside"):
+        blend.plan.evaluate(1.5)
+    with pytest.raises(shapeblend.InvalidInputError, match="shape"):
+        blend.plan.evaluate(0.5, np.zeros((3, 3), np.float32))
+    with pytest.raises(TypeError):
+        blend.plan.evaluate(0.5, np.zeros((blend.vertex_count, 3), np.float64))  # never a silent copy

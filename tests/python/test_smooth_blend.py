@@ -218,3 +218,33 @@ def test_real_models_hand_to_spool():
     elk = shapeblend.read_mesh(str(ORGANIC / "elk.off"))
     with pytest.raises(shapeblend.UnsupportedError, match="genus"):
         shapeblend.morph(hand, elk, method="smooth")
+
+
+# ---- the plan: the slice at any weight (live preview) -----------------------------------------
+
+@pytest.mark.parametrize("warp", [None, ("sweep", "z", 0.6)])
+def test_the_plan_slices_the_keys_exactly_and_any_weight_as_a_finer_sequence_would(three, warp):
+    coarse = shapeblend.morph(three[0], list(three[1:]), method="smooth", key_count=3, warp=warp)
+    fine = shapeblend.morph(three[0], list(three[1:]), method="smooth", weights=[0, 0.3, 0.5, 0.8, 1], warp=warp)
+    plan = coarse.plan
+    assert isinstance(plan, shapeblend._core.SmoothPlan) and plan.key_times == [0.0, 0.5, 1.0]
+    for key, w in enumerate(coarse.weights):
+        np.testing.assert_array_equal(plan.evaluate(w), coarse.keys[key])
+    for key, w in enumerate(fine.weights):  # the same I-mesh, sliced where the coarse keys have none
+        np.testing.assert_array_equal(coarse.evaluate(w), fine.keys[key])
+    # off the keys the slice is not the linear mix of the neighbouring keys: paths bend through the middle one
+    assert np.abs(coarse.evaluate(0.3) - coarse.at(0.3)).max() > 1e-3
+
+
+def test_the_plan_of_parts_shows_each_unmatched_part_on_its_side_of_one_half():
+    source = _shape(samples.combine(samples.uv_sphere(center=(-2, 0, 0), radius=0.8, segments=16, rings=8),
+                                    samples.box(center=(2, 0, 0), size=(1.4, 1.4, 1.4), subdivisions=3)), "pair")
+    target = _shape(samples.combine(samples.ellipsoid(center=(-2, 0, 0), radii=(1.1, 0.7, 0.7), segments=12, rings=6),
+                                    samples.box(center=(2, 0, 0), size=(1.2, 1.2, 2.0), subdivisions=4),
+                                    samples.uv_sphere(center=(0, 0, 2.0), radius=0.3)), "trio")
+    seq = shapeblend.morph(source, target, method="smooth", weights=[0, 0.49, 0.51, 1], alignment="world")
+    extra = (seq.vertex_shape == 1) & (np.asarray(target.vertices)[np.maximum(seq.vertex_index, 0)][:, 2] > 1.5)
+    for key, w in enumerate(seq.weights):
+        positions = seq.plan.evaluate(w)
+        np.testing.assert_array_equal(positions, seq.keys[key])
+        assert (np.ptp(positions[extra], axis=0).max() > 0.3) == (w > 0.5)  # collapsed before one half

@@ -1,0 +1,176 @@
+"""Typing stubs of shapeblend._core, the native engine (bindings/*.cpp). Use the `shapeblend` package,
+which validates input first; tests/python/test_stubs.py checks these names and signatures against the
+built module."""
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+Progress = Optional[Callable[[float, str], Optional[bool]]]
+Float64Array = npt.NDArray[np.float64]
+Float32Array = npt.NDArray[np.float32]
+Int32Array = npt.NDArray[np.int32]
+Int64Array = npt.NDArray[np.int64]
+
+
+class Error(Exception):
+    """Base class of shapeblend's errors."""
+
+
+class InvalidInputError(Error, ValueError):
+    """Bad input values: the message says what was received and what to do."""
+
+
+class UnsupportedError(Error, RuntimeError):
+    """Valid input that the chosen method cannot handle."""
+
+
+class CancelledError(Error):
+    """The work was cancelled through the progress callback."""
+
+
+class Shape:
+    """A validated polygon mesh with per-face parts (engine side of shapeblend.Shape)."""
+
+    def __init__(self, name: str, vertices: Float64Array, face_indices: Int64Array, face_offsets: Int64Array,
+                 parts: Optional[Int64Array] = None) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def vertices(self) -> Float64Array: ...
+    @property
+    def face_indices(self) -> Int32Array: ...
+    @property
+    def face_offsets(self) -> Int32Array: ...
+    @property
+    def face_parts(self) -> Int32Array: ...
+    @property
+    def part_labels(self) -> Int64Array: ...
+    @property
+    def vertex_count(self) -> int: ...
+    @property
+    def face_count(self) -> int: ...
+    @property
+    def part_count(self) -> int: ...
+
+
+class ShapeAnalysis:
+    """The offline analysis of one shape (Jain et al. 2012 §3.1); every property returns a copy."""
+
+    def to_bytes(self) -> bytes: ...
+    @property
+    def face_parts(self) -> Int32Array: ...
+    @property
+    def part_labels(self) -> Int64Array: ...
+    @property
+    def part_count(self) -> int: ...
+    @property
+    def triangle_count(self) -> int: ...
+    @property
+    def diagonal(self) -> float: ...
+    @property
+    def areas(self) -> Float64Array: ...
+    @property
+    def samples(self) -> list[Float64Array]: ...
+    @property
+    def sample_triangles(self) -> list[Int32Array]: ...
+    @property
+    def sample_spacing(self) -> Float64Array: ...
+    @property
+    def frames(self) -> list[dict[str, Any]]: ...
+    @property
+    def contacts(self) -> list[tuple[int, int, Int32Array]]: ...
+    @property
+    def adjacency(self) -> list[list[int]]: ...
+    @property
+    def symmetry(self) -> dict[str, Any]: ...
+    @property
+    def hierarchy(self) -> list[list[dict[str, Any]]]: ...
+    @property
+    def mesh_hash(self) -> int: ...
+    @property
+    def timings_ms(self) -> dict[str, float]: ...
+    @property
+    def options(self) -> dict[str, Any]: ...
+
+
+class RecombinePlan:
+    """A planned recombination (Jain et al. 2012 §3.2): the in-between at any weight in milliseconds."""
+
+    def evaluate(self, w: float, out: Optional[Float32Array] = None) -> Float32Array:
+        """(N, 3) float32 positions at weight w in [0, 1]; out: an (N, 3) float32 array to write into."""
+    @property
+    def vertex_count(self) -> int: ...
+    @property
+    def blend_count(self) -> int: ...
+
+
+class SmoothPlan:
+    """A planned smooth blend (seed 002): the I-mesh's slice at any blend value in one pass."""
+
+    def evaluate(self, w: float, out: Optional[Float32Array] = None) -> Float32Array:
+        """(N, 3) float32: the slice at blend value w in [0, 1]; out: an (N, 3) float32 array to write into."""
+    @property
+    def vertex_count(self) -> int: ...
+    @property
+    def key_times(self) -> list[float]: ...
+
+
+def read_mesh_file(path: str) -> dict[str, Any]: ...
+
+
+def shape_hash(shape: Shape) -> int: ...
+
+
+def analyze(shape: Shape, *, segmentation: str = 'given', part_count: int = 6, smoothing: float = 0.26,
+            spacing: float = 0.01, min_samples: int = 32, max_samples: int = 4096, contact_distance: float = 0.001,
+            symmetry_support: float = 0.8, symmetry_trials: int = 400, seed: int = 0,
+            progress: Progress = None) -> ShapeAnalysis: ...
+
+
+def analysis_from_bytes(data: bytes, shape: Shape) -> ShapeAnalysis: ...
+
+
+def hausdorff_distance(X: Float64Array, Y: Float64Array) -> float: ...
+
+
+def match_parts(source: Sequence[npt.ArrayLike], target: Sequence[npt.ArrayLike],
+                similarity_threshold: float) -> list[tuple[int, int, float]]: ...
+
+
+def morph_vertex_blend(source: Shape, target: Shape, weights: Sequence[float], *, alignment: str = 'pca',
+                       max_rotation: float = 45.0, similarity_threshold: float = 0.25, samples_per_part: int = 400,
+                       blend_parts: Optional[Sequence[int]] = None, relink: bool = True, basic_part: str = 'largest',
+                       set_tolerance: float = 0.01, seed: int = 0, progress: Progress = None) -> dict[str, Any]: ...
+
+
+def morph_recombine(shapes: Sequence[Shape], analyses: Sequence[ShapeAnalysis], weights: Sequence[float], *,
+                    alignment: str = 'pca', max_rotation: float = 45.0, order: str = 'centred_by_size',
+                    symmetric_switch: bool = True, brush: Sequence[int] = [], enforce_contacts: bool = True,
+                    seed: int = 0, progress: Progress = None) -> dict[str, Any]: ...
+
+
+def morph_spherical(source: Shape, target: Shape, weights: Sequence[float], *, alignment: str = 'pca',
+                    max_rotation: float = 45.0, similarity_threshold: float = 0.25, samples_per_part: int = 400,
+                    blend_parts: Optional[Sequence[int]] = None, relink: bool = True, basic_part: str = 'largest',
+                    set_tolerance: float = 0.01, normalize_parts: bool = True, fill_holes: bool = True,
+                    vertex_blend_fallback: bool = False, relaxation_sweeps: int = 50, seed: int = 0,
+                    progress: Progress = None) -> dict[str, Any]: ...
+
+
+def spherical_parameterization(vertices: npt.ArrayLike, triangles: npt.ArrayLike,
+                               relaxation_sweeps: int = 50) -> dict[str, Any]: ...
+
+
+def morph_smooth(keys: Sequence[Shape], weights: Sequence[float], *, key_times: Sequence[float] = [],
+                 alignment: str = 'pca', max_rotation: float = 45.0, similarity_threshold: float = 0.25,
+                 layers: int = 41, surface_smoothness: float = 200.0, detail_transfer: bool = True,
+                 detail_smoothing: float = -1.0, landmarks: Sequence[Sequence[int]] = [],
+                 landmark_bulges: Sequence[Sequence[npt.ArrayLike]] = [], landmark_level: int = -1,
+                 align_landmarks: bool = True, pulls: Sequence[tuple[int, int, float, npt.ArrayLike, int]] = [],
+                 sharp_edges: Optional[Sequence[Any]] = None, warp: Sequence[float] = [], sweep_axis: int = -1,
+                 sweep_strength: float = 0.5, fill_holes: bool = True, relaxation_sweeps: int = 50, seed: int = 0,
+                 progress: Progress = None) -> dict[str, Any]: ...

@@ -1,0 +1,236 @@
+"""Live preview: while `morph` is dragged or frames play, a recombination or smooth result shows the
+in-between its method computes for that weight (MorphSequence.plan.evaluate: the node swaps and the
+contact enforcement at w, the I-mesh's slice at w), not only Blender's linear mix of the baked keys.
+
+How: the plan stays in memory (this session only); the result gets one more shape key, LIVE_KEY,
+after its baked keys, shown alone (the object's shape-key pin, `show_only_shape_key`). After every
+depsgraph update and frame change a handler compares each live object's `morph` with the weight it
+shows, evaluates the plan into that key when they differ and tags the mesh, so that Blender's second
+evaluation pass of the same update shows it. Saving removes the live key and the pin first (save_pre)
+and puts them back afterwards (save_post), so a saved file holds only the baked keys and the driver:
+it shows them when reopened, with or without the add-on. Loading a file ends every live preview of
+the objects in it (their plans are not saved).
+"""
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass
+from typing import Any
+
+import bpy
+import numpy as np
+from bpy.app.handlers import persistent
+
+from . import compat
+
+#: The custom property naming a live object's plan (this session's token; not written to files).
+LIVE_PROPERTY = "shapeblend_live"
+#: The shape key a live object shows (pinned), after its baked keys.
+LIVE_KEY = "shapeblend live"
+MORPH_PROPERTY = "morph"
+
+
+@dataclass
+class _Live:
+    plan: Any                   # _core.RecombinePlan or _core.SmoothPlan: evaluate(w, out) -> (N, 3) float32, world
+    name: str                   # the object's name when it was made live (found again by token if renamed)
+    rotation: np.ndarray        # (3, 3) float32 and (3,) float32: world -> the object's local frame, as its keys
+    translation: np.ndarray
+    world: np.ndarray           # (N, 3) float32 buffers
+    local: np.ndarray
+    shown: float = math.nan     # the weight the live key holds
+    saving: bool = False        # save_pre took the live key out
+    was_showing: bool = False   # ... while it was shown
+
+
+_PLANS: dict[int, _Live] = {}
+_next_token = [random.randrange(1, 2**30)]  # IDProperty ints are 32-bit; random: autosaved files carry old tokens
+
+
+def attach(ob, plan) -> bool:
+    """Makes `ob`, a result written by shape_keys from the sequence of `plan`, show plan's in-betweens.
+    Its keys are in the local frame of its world matrix now. Returns False (nothing changed) without a
+    plan or shape keys."""
+    if plan is None or ob.data.shape_keys is None:
+        return False
+    count = len(ob.data.vertices)
+    if plan.vertex_count != count:
+        raise RuntimeError(f"the plan has {plan.vertex_count} vertices, '{ob.name}' {count}")
+    forget(ob)
+    local_from_world = np.linalg.inv(np.array(ob.matrix_world, dtype=np.float64))
+    live = _Live(plan, ob.name, np.ascontiguousarray(local_from_world[:3, :3].T, dtype=np.float32),
+                 local_from_world[:3, 3].astype(np.float32), np.empty((count, 3), np.float32),
+                 np.empty((count, 3), np.float32))
+    token = _next_token[0]
+    _next_token[0] = token % (2**31 - 2) + 1
+    _forget_unused()
+    _PLANS[token] = live
+    ob[LIVE_PROPERTY] = token
+    set_showing(ob, True)
+    return True
+
+
+def set_showing(ob, on: bool):
+    """Shows the plan's in-betweens on `ob` (on) or its baked keys (off); the plan stays available."""
+    if on and plan_of(ob) is None:
+        raise RuntimeError(f"'{ob.name}' has no plan in memory")
+    if on:
+        _add_live_key(ob)
+        _PLANS[ob[LIVE_PROPERTY]].shown = math.nan
+        show(ob, _weight(ob))
+    else:
+        _remove_live_key(ob)
+
+
+def forget(ob) -> bool:
+    """Ends the live preview of `ob` for good (it shows its baked keys; the plan is dropped)."""
+    token = ob.get(LIVE_PROPERTY)
+    if token is None:
+        return False
+    _remove_live_key(ob)
+    del ob[LIVE_PROPERTY]
+    _PLANS.pop(token, None)
+    return True
+
+
+def plan_of(ob):
+    """The plan of `ob`, or None (not a live result, or its plan is not in memory: a reopened file)."""
+    live = _PLANS.get(ob.get(LIVE_PROPERTY, -1))
+    return None if live is None else live.plan
+
+
+def is_showing(ob) -> bool:
+    """Whether `ob` shows its plan's in-betweens now."""
+    return plan_of(ob) is not None and _live_key(ob) is not None
+
+
+def show(ob, w: float):
+    """Writes the plan's in-between at w (clamped to [0, 1]) into the live key and tags the mesh."""
+    live = _PLANS[ob[LIVE_PROPERTY]]
+    w = min(max(float(w), 0.0), 1.0)
+    compat.write_key_positions(_live_key(ob), local_positions(ob, w))
+    ob.data.update_tag()
+    live.shown = w
+
+
+def local_positions(ob, w: float) -> np.ndarray:
+    """(N, 3) float32: the plan's in-between at w in `ob`'s local frame, as its keys (a buffer reused by
+    the next call)."""
+    live = _PLANS[ob[LIVE_PROPERTY]]
+    live.plan.evaluate(w, live.world)
+    np.matmul(live.world, live.rotation, out=live.local)
+    live.local += live.translation
+    return live.local
+
+
+def _weight(ob, depsgraph=None) -> float:
+    source = ob.evaluated_get(depsgraph) if depsgraph is not None else ob
+    value = source.get(MORPH_PROPERTY, ob.get(MORPH_PROPERTY, 0.0))
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return 0.0
+
+
+def _live_key(ob):
+    key = ob.data.shape_keys
+    return None if key is None else key.key_blocks.get(LIVE_KEY)
+
+
+def _add_live_key(ob):
+    block = _live_key(ob) or compat.add_shape_key(ob, LIVE_KEY)  # holds the mesh's positions until written
+    ob.active_shape_key_index = list(ob.data.shape_keys.key_blocks).index(block)
+    ob.show_only_shape_key = True
+
+
+def _remove_live_key(ob):
+    block = _live_key(ob)
+    if block is not None:
+        ob.shape_key_remove(block)
+    ob.show_only_shape_key = False
+    ob.active_shape_key_index = 0
+
+
+def _objects():
+    """(object, live) of every live object in this file (found by its token when renamed)."""
+    found = []
+    for token, live in list(_PLANS.items()):
+        ob = bpy.data.objects.get(live.name)
+        if ob is None or ob.get(LIVE_PROPERTY) != token:
+            ob = next((o for o in bpy.data.objects if o.get(LIVE_PROPERTY) == token), None)
+            if ob is None:
+                continue  # deleted, or undone (undo may bring it back)
+            live.name = ob.name
+        found.append((ob, live))
+    return found
+
+
+def _forget_unused():
+    """Drops the plans of objects that no longer exist (keeping memory bounded)."""
+    used = {ob.get(LIVE_PROPERTY) for ob in bpy.data.objects if LIVE_PROPERTY in ob}
+    for token in [t for t in _PLANS if t not in used]:
+        del _PLANS[token]
+
+
+@persistent
+def _on_update(scene, depsgraph=None):
+    """depsgraph_update_post, frame_change_post: show each live object's current weight."""
+    for ob, live in _objects():
+        if live.saving or ob.mode == 'EDIT' or _live_key(ob) is None:
+            continue
+        if len(ob.data.vertices) != live.world.shape[0]:
+            forget(ob)  # its mesh was edited: the plan no longer fits
+            continue
+        w = min(max(_weight(ob, depsgraph), 0.0), 1.0)
+        if w != live.shown:
+            show(ob, w)
+
+
+@persistent
+def _on_save_pre(*_args):
+    for ob, live in _objects():
+        live.saving, live.was_showing = True, _live_key(ob) is not None
+        _remove_live_key(ob)
+        del ob[LIVE_PROPERTY]
+
+
+@persistent
+def _on_save_post(*_args):
+    for token, live in _PLANS.items():
+        if live.saving:
+            live.saving = False
+            ob = bpy.data.objects.get(live.name)
+            if ob is not None and LIVE_PROPERTY not in ob:
+                ob[LIVE_PROPERTY] = token
+                if live.was_showing:
+                    set_showing(ob, True)
+
+
+@persistent
+def _on_load_post(*_args):
+    """A file was opened: its objects' plans are not in memory (and old tokens may come from an autosave)."""
+    _PLANS.clear()
+    for ob in bpy.data.objects:
+        if LIVE_PROPERTY in ob:
+            if ob.type == 'MESH':
+                _remove_live_key(ob)
+            del ob[LIVE_PROPERTY]
+
+
+HANDLERS = (("depsgraph_update_post", _on_update), ("frame_change_post", _on_update),
+            ("save_pre", _on_save_pre), ("save_post", _on_save_post), ("load_post", _on_load_post))
+
+
+def register():
+    for name, handler in HANDLERS:
+        handlers = getattr(bpy.app.handlers, name)
+        if handler not in handlers:
+            handlers.append(handler)
+
+
+def unregister():
+    for name, handler in HANDLERS:
+        handlers = getattr(bpy.app.handlers, name)
+        if handler in handlers:
+            handlers.remove(handler)

@@ -1,0 +1,51 @@
+#pragma once
+/// A planned smooth blend (seed 002): what morph_smooth keeps of its work so that the slice at any
+/// blend value T (§2.2 step 4, after the §2.4.4 warp) costs one pass over the output vertices — the
+/// I-mesh and the details' interpolation of every blended surface, the keys on the shared surface, and
+/// the parts kept as seed 000 §7 shows. The keys of a MorphSequence are these slices at its weights.
+#include <optional>
+#include <vector>
+
+#include "core/types.h"
+#include "smooth/detail_transfer.h"
+#include "smooth/interpolator.h"
+
+namespace shapeblend {
+
+struct SmoothPlan {
+    /// One blended surface (the whole key shapes, or one matched part pair): output vertices
+    /// [first, first + count).
+    struct Surface {
+        IMesh imesh;                         ///< §2.3: the smooth bases (or the keys themselves) along t
+        IMesh detail_mesh;                   ///< the details' interpolation along t (detail transfer only)
+        std::optional<SurfaceFrames> frames; ///< the frames the details are expressed in (detail transfer only)
+        std::vector<RowMatrixX3d> keys;      ///< per key: the shared vertices on it (output coordinates)
+        int first = 0, count = 0;
+    };
+    /// A part one key has and the other lacks (§7): shown on its side of T = 0.5, else collapsed to its
+    /// centroid; either way moved as the output vertex `carrier` of the nearest blended surface moves
+    /// from its place on this part's key.
+    struct KeptPart {
+        int shape = 0;                       ///< 0 source-only, 1 target-only
+        RowMatrixX3d output;                 ///< its vertices' output positions
+        Vector3 centroid = Vector3::Zero();
+        int first = 0;
+        int carrier = -1;                    ///< −1: none
+        Vector3 carrier_at_key = Vector3::Zero();
+    };
+
+    std::vector<Surface> surfaces;
+    std::vector<KeptPart> kept;
+    std::vector<double> key_times;           ///< t of each key shape
+    Warp warp;                               ///< §2.4.4; empty = uniform
+    bool detail_transfer = true;
+    RowMatrixX3d warp_coordinates;           ///< #V×3: each vertex's argument of the warp (zeros without one)
+    int vertex_count = 0;
+
+    /// The slice at T in [0, 1] (\throws InvalidInput otherwise): out #V×3 float32 output positions; a
+    /// key's time without a warp gives that key's positions exactly. progress (may be null): #V, the t
+    /// each vertex's slice took.
+    void slice(double T, float* out, float* progress = nullptr) const;
+};
+
+}  // namespace shapeblend
