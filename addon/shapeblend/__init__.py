@@ -21,12 +21,17 @@ bl_info = {
 }
 
 try:
-    from . import _core
-except ImportError as error:  # pragma: no cover - depends on the installation
-    raise ImportError(
-        f"shapeblend's native engine (shapeblend._core) could not be loaded: {error}. It is built for "
-        "CPython 3.11 on 64-bit Linux; rebuild it with `./dev.sh demo` from the project's folder."
-    ) from error
+    from . import _core  # the Python package and the legacy add-on: the engine lies beside this file
+except ImportError as error:  # the Blender extension (bl_ext.<repo>.shapeblend): its bundled wheel's engine
+    try:
+        from shapeblend_engine import _core
+    except ImportError:
+        raise ImportError(
+            f"shapeblend's native engine could not be loaded: {error}. It is built for CPython 3.11 and 3.13 on "
+            "64-bit Linux (glibc 2.36 or later); rebuild it with `./dev.sh demo` from the project's folder."
+        ) from error
+    import sys
+    sys.modules[f"{__name__}._core"] = _core  # so that every `from ._core import ...` finds it
 
 from ._core import CancelledError, Error, InvalidInputError, UnsupportedError
 from .analysis import ShapeAnalysis, analyze, load_analysis

@@ -37,9 +37,6 @@ class SHAPEBLEND_OT_morph(EngineOperator, bpy.types.Operator):
         if context.mode not in {'OBJECT', 'EDIT_MESH'}:
             poll_message(cls, "Switch to Object Mode to create a morph")
             return False
-        if not any(ob.type == 'MESH' for ob in bpy.data.objects):
-            poll_message(cls, "There are no mesh objects to morph: add or import two models first")
-            return False
         return cls.poll_engine(context)
 
     def draw(self, context):
@@ -181,11 +178,8 @@ class SHAPEBLEND_OT_analyze(EngineOperator, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if context.mode != 'OBJECT':
+        if context.mode not in {'OBJECT', 'EDIT_MESH'}:
             poll_message(cls, "Switch to Object Mode to analyse models")
-            return False
-        if not any(ob.type == 'MESH' for ob in bpy.data.objects):
-            poll_message(cls, "There are no mesh objects to analyse")
             return False
         return cls.poll_engine(context)
 

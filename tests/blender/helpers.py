@@ -2,11 +2,20 @@
 positions back. Importing this module enables the add-on (and raises if that fails)."""
 from __future__ import annotations
 
+import importlib
+import os
+import pkgutil
+import sys
+
 import bpy  # first: in the bpy-module host, importing bpy is what makes addon_utils importable
 import addon_utils
 import numpy as np
 
-ADDON = "shapeblend"
+#: The add-on's module: "shapeblend" (the legacy add-on of Blender 3.4, or the package on sys.path), or the
+#: extension's "bl_ext.user_default.shapeblend" (run_in_extension_host.py sets SHAPEBLEND_ADDON).
+ADDON = os.environ.get("SHAPEBLEND_ADDON", "shapeblend")
+#: The built extension file when the tests run in an extension host (None otherwise).
+EXTENSION = os.environ.get("SHAPEBLEND_EXTENSION") if ADDON != "shapeblend" else None
 
 
 def enable_addon():
@@ -22,7 +31,18 @@ def enable_addon():
     return module
 
 
+def _alias_as_shapeblend(real: str):
+    """Makes `import shapeblend[.x]` give the extension's own modules (bl_ext.<repo>.shapeblend[.x]): the
+    tests import the add-on by its package name, and must reach the very modules Blender runs."""
+    package = importlib.import_module(real)
+    sys.modules["shapeblend"] = package
+    for info in pkgutil.iter_modules(package.__path__):
+        sys.modules[f"shapeblend.{info.name}"] = importlib.import_module(f"{real}.{info.name}")
+
+
 enable_addon()
+if ADDON != "shapeblend":
+    _alias_as_shapeblend(ADDON)
 
 from shapeblend import mesh_io  # noqa: E402  (imported by enabling the add-on)
 from shapeblend.shape_keys import MORPH_PROPERTY  # noqa: E402

@@ -46,7 +46,7 @@ def recombine(**options):
 
 def world_keys(ob) -> list[np.ndarray]:
     m = helpers.matrix(ob)
-    return [helpers.to_world(helpers.key_vertices(block), m) for block in ob.data.shape_keys.key_blocks]
+    return [helpers.to_world(helpers.key_vertices(block), m) for block in shape_keys.baked_key_blocks(ob)]
 
 
 def face_origin(ob):
@@ -77,7 +77,7 @@ def test_result_holds_both_models_with_materials_uvs_and_the_slider(tables):
         own = model.data.polygons[int(face[f])]
         result = ob.data.polygons[f]
         assert sorted(uv[result.loop_start:result.loop_start + result.loop_total, 1]) == sorted(own.vertices)
-    assert len(ob.data.shape_keys.key_blocks) == 5 and ob.get("morph") == 0.0
+    assert len(shape_keys.baked_key_blocks(ob)) == 5 and ob.get("morph") == 0.0
     assert ob["shapeblend"]["chain"] == ["Four", "Six"]
 
 

@@ -174,7 +174,16 @@ def blender_command(script, *args):
     return [sys.executable, script, *args]
 
 
-def test_install_from_zip_through_the_preferences(tmp_path):
+def test_install_from_the_file_users_get(tmp_path):
+    """Blender 3.4: the legacy add-on zip through the preferences; 4.2+: the built extension file through
+    Install from Disk (each host tests the file its users install)."""
+    if helpers.EXTENSION:
+        install_extension_in_a_new_profile(tmp_path)
+    else:
+        install_legacy_zip_through_the_preferences(tmp_path)
+
+
+def install_legacy_zip_through_the_preferences(tmp_path):
     package = os.path.dirname(shapeblend.__file__)
     archive = build_zip(package, str(tmp_path / "shapeblend.zip"))
     with zipfile.ZipFile(archive) as z:
@@ -206,3 +215,59 @@ def test_install_from_zip_through_the_preferences(tmp_path):
     assert report["check"] == [False, True]  # loaded, not saved as a default in the preferences
     assert (report["morph"], report["keys"]) == (["FINISHED"], 4)
     assert folder_digest(real_scripts) == real_before  # the real user folder was not touched
+
+
+EXTENSION_SCRIPT = textwrap.dedent('''
+    """Runs in a fresh bpy process whose user profile (BLENDER_USER_RESOURCES) is a new, empty folder."""
+    import json, os, sys
+    import bpy
+    import addon_utils
+
+    zip_path, out_path = sys.argv[-2:]
+    report = {"resources": bpy.utils.resource_path('USER')}
+    result = bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default", enable_on_install=True)
+    report["install"] = sorted(result)
+    module = sys.modules.get("bl_ext.user_default.shapeblend")
+    report["module_file"] = getattr(module, "__file__", None)
+    report["check"] = list(addon_utils.check("bl_ext.user_default.shapeblend"))
+    if module is not None:
+        report["core_file"] = module._core.__file__
+        report["manifest_version"] = module.bl_info["version"] if hasattr(module, "bl_info") else None
+        import importlib
+        mesh_io = importlib.import_module("bl_ext.user_default.shapeblend.mesh_io")
+        samples = importlib.import_module("bl_ext.user_default.shapeblend.samples")
+        for name, sample, x in (("Box", samples.box(), 0.0), ("Ball", samples.uv_sphere(), 3.0)):
+            ob = bpy.data.objects.new(name, mesh_io.new_mesh(name, sample.vertices, sample.face_indices,
+                                                             sample.face_offsets))
+            ob.location.x = x
+            bpy.context.scene.collection.objects.link(ob)
+        report["morph"] = sorted(bpy.ops.shapeblend.morph(source="Box", target="Ball", key_count=4))
+        report["keys"] = len(bpy.data.objects["Box_to_Ball"].data.shape_keys.key_blocks)
+    with open(out_path, "w") as f:
+        json.dump(report, f)
+''')
+
+
+def install_extension_in_a_new_profile(tmp_path):
+    with zipfile.ZipFile(helpers.EXTENSION) as z:
+        names = set(z.namelist())
+    assert {"blender_manifest.toml", "__init__.py", "ops.py"} <= names
+    assert not any(n.endswith(".so") for n in names)  # the engine comes only as the bundled wheels
+    wheels = sorted(n for n in names if n.startswith("wheels/"))
+    assert wheels and all("manylinux" in n and n.endswith(".whl") for n in wheels), wheels
+    profile = tmp_path / "profile"
+    profile.mkdir()
+    script, out = tmp_path / "install.py", tmp_path / "report.json"
+    script.write_text(EXTENSION_SCRIPT)
+    env = dict(os.environ, BLENDER_USER_RESOURCES=str(profile))
+    process = subprocess.run([sys.executable, str(script), helpers.EXTENSION, str(out)], env=env,
+                             capture_output=True, text=True, timeout=300)
+    assert process.returncode == 0, process.stdout[-3000:] + process.stderr[-3000:]
+    report = json.loads(out.read_text())
+    assert report["install"] == ["FINISHED"]
+    installed = profile / "extensions" / "user_default" / "shapeblend"
+    assert report["module_file"] == str(installed / "__init__.py"), report
+    assert report["check"][1], report  # loaded
+    site = profile / "extensions" / ".local" / "lib" / f"python{sys.version_info[0]}.{sys.version_info[1]}" / "site-packages"
+    assert report["core_file"].startswith(str(site / "shapeblend_engine")), report  # the bundled wheel's engine
+    assert (report["morph"], report["keys"]) == (["FINISHED"], 4)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import helpers
-from shapeblend import samples, smooth_ops
+from shapeblend import samples, shape_keys, smooth_ops
 from shapeblend.ui import SHAPEBLEND_PT_morph
 
 
@@ -25,7 +25,7 @@ def _smooth(**options):
 
 
 def _keys(ob):
-    return [helpers.to_world(helpers.key_vertices(block), helpers.matrix(ob)) for block in ob.data.shape_keys.key_blocks]
+    return [helpers.to_world(helpers.key_vertices(block), helpers.matrix(ob)) for block in shape_keys.baked_key_blocks(ob)]
 
 
 def _nearest(points, others):
@@ -57,7 +57,7 @@ def test_a_chain_of_keys_on_one_mesh_with_every_keys_uvs(chain):
         world = helpers.to_world(helpers.mesh_vertices(model.data), helpers.matrix(model))
         assert _nearest(world, key).max() < 1e-4
     helpers.set_morph(ob, 1.0)
-    np.testing.assert_allclose(helpers.evaluated_vertices(ob), helpers.key_vertices(ob.data.shape_keys.key_blocks[-1]),
+    np.testing.assert_allclose(helpers.evaluated_vertices(ob), helpers.key_vertices(shape_keys.baked_key_blocks(ob)[-1]),
                                atol=1e-5)
 
 
