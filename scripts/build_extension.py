@@ -1,14 +1,18 @@
 """Builds the Blender extension (4.2 and later) from built `shapeblend` wheels (run by ./dev.sh):
 
-    python scripts/build_extension.py OUT.zip shapeblend-<v>-cp311-cp311-linux_x86_64.whl [more wheels, e.g. cp313]
+    python scripts/build_extension.py engine shapeblend-<v>-cp311-cp311-linux_x86_64.whl OUT_FOLDER
+    python scripts/build_extension.py zip OUT.zip shapeblend-<v>-...whl ENGINE_WHEEL [ENGINE_WHEEL ...]
 
-For every wheel: its compiled engine (shapeblend/_core*.so with the typing stub and py.typed) becomes a wheel
-of its own, `shapeblend_engine` (the add-on's Python files are the extension itself, so the engine is
-all the wheel carries), which `auditwheel repair` makes self-contained: the Debian libraries it links
-(OpenMesh, GMP, MPFR, ...) are copied into it and it is tagged manylinux for the glibc it needs. The
-extension: extension/blender_manifest.toml (its `wheels` list filled in), the add-on's Python files
-from the first wheel, and wheels/*.whl. The layout is the one `blender --command extension build`
-makes (files at the zip's root); `blender --command extension validate OUT.zip` checks it.
+engine: the wheel's compiled engine (shapeblend/_core*.so with the typing stub and py.typed) becomes a
+wheel of its own, `shapeblend_engine` (the add-on's Python files are the extension itself, so the engine
+is all the wheel carries), which `auditwheel repair` makes self-contained in OUT_FOLDER: the Debian
+libraries it links (OpenMesh, GMP) are copied into it and it is tagged manylinux for the glibc it needs.
+Run it where the wheel was built (its libraries are that system's).
+
+zip: extension/blender_manifest.toml with its `wheels` list filled in, the add-on's Python files from
+the shapeblend wheel, and the engine wheels (one per CPython version: Blender installs the one that
+fits its Python) under wheels/. The layout is the one `blender --command extension build` makes (files at
+the zip's root); `blender --command extension validate OUT.zip` checks it.
 """
 from __future__ import annotations
 
@@ -103,14 +107,16 @@ def add_on_files(wheel: Path) -> dict[str, bytes]:
 
 
 def main(argv: list[str]) -> int:
-    if len(argv) < 2 or not argv[0].endswith(".zip"):
-        sys.exit(__doc__)
-    out, wheels = Path(argv[0]), [Path(p) for p in argv[1:]]
-    with tempfile.TemporaryDirectory() as temporary:
-        folder = Path(temporary)
-        (folder / "repaired").mkdir()
-        engines = [repaired(engine_wheel(wheel, folder), folder / "repaired") for wheel in wheels]
-        files = add_on_files(wheels[0])
+    if len(argv) == 3 and argv[0] == "engine":
+        folder = Path(argv[2])
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory() as temporary:
+            engine = repaired(engine_wheel(Path(argv[1]), Path(temporary)), folder)
+        print(f"built {engine}")
+        return 0
+    if len(argv) >= 4 and argv[0] == "zip" and argv[1].endswith(".zip"):
+        out, package, engines = Path(argv[1]), Path(argv[2]), [Path(p) for p in argv[3:]]
+        files = add_on_files(package)
         files["blender_manifest.toml"] = manifest_text([engine.name for engine in engines]).encode()
         for engine in engines:
             files[f"wheels/{engine.name}"] = engine.read_bytes()
@@ -120,8 +126,9 @@ def main(argv: list[str]) -> int:
             for name in sorted(files):
                 archive.writestr(name, files[name])
         os.replace(partial, out)
-    print(f"built {out} ({out.stat().st_size // 1024} KiB): {', '.join(engine.name for engine in engines)}")
-    return 0
+        print(f"built {out} ({out.stat().st_size // 1024} KiB): {', '.join(engine.name for engine in engines)}")
+        return 0
+    sys.exit(__doc__)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,6 @@ execute), the same three steps run one after the other, synchronously.
 from __future__ import annotations
 
 import threading
-import time
 from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
@@ -25,7 +24,15 @@ _ALIVE: list[threading.Thread] = []
 #: Events a running job lets through so that the view can still be navigated; everything else (edits,
 #: undo, deleting the models being read) waits until the job has ended.
 NAVIGATION = {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE', 'MIDDLEMOUSE', 'WHEELUPMOUSE', 'WHEELDOWNMOUSE', 'TRACKPADPAN',
-              'TRACKPADZOOM', 'MOUSEROTATE', 'NDOF_MOTION', 'TIMER', 'TIMER_REPORT', 'WINDOW_DEACTIVATE'}
+              'TRACKPADZOOM', 'MOUSEROTATE', 'NDOF_MOTION', 'TIMER_REPORT', 'WINDOW_DEACTIVATE'}
+
+
+_LAST: list = [None]
+
+
+def last_job():
+    """The last job started in a window (its progress, whether it was cancelled, its error): for tests."""
+    return _LAST[0]
 
 
 def busy() -> bool:
@@ -123,12 +130,11 @@ class EngineOperator:
         except Error as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
-        self._job = _Job(work)
+        self._job = _LAST[0] = _Job(work)
         self._job.start()
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.1, window=context.window)
         wm.modal_handler_add(self)
-        self._started = time.perf_counter()
         self._status(context)
         return {'RUNNING_MODAL'}
 
@@ -140,7 +146,7 @@ class EngineOperator:
             job.work.release()
             self.report({'WARNING'}, f"{job.work.label}: cancelled; nothing was created")
             return {'CANCELLED'}
-        if event.type != 'TIMER' or event.timer is not self._timer:
+        if event.type != 'TIMER':
             return {'PASS_THROUGH'} if event.type in NAVIGATION else {'RUNNING_MODAL'}
         if not job.done:
             self._status(context)
@@ -158,12 +164,12 @@ class EngineOperator:
         return job.work.finish(job.result)
 
     def _status(self, context):
+        """The status bar's text, rewritten only when it changes (each change redraws the status bar)."""
         job = self._job
-        seconds = time.perf_counter() - self._started
-        text = f"Shapeblend: {job.work.label}, {job.stage} {100 * job.fraction:.0f} % ({seconds:.0f} s) — Esc to cancel"
-        if context.workspace is not None:
+        text = f"Shapeblend: {job.work.label} — {job.stage}, {100 * job.fraction:.0f} % — Esc to cancel"
+        if text != getattr(self, "_shown", None) and context.workspace is not None:
             context.workspace.status_text_set(text)
-        context.window_manager.progress_update(int(100 * job.fraction))
+            self._shown = text
 
     def _end(self, context):
         wm = context.window_manager

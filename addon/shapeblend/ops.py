@@ -207,11 +207,13 @@ class SHAPEBLEND_OT_analyze(EngineOperator, bpy.types.Operator):
 
         failed: list = []  # lookups whose analysis failed: their read copies are removed on the main thread
 
+        models_read = tuple(lookups)  # (release() may empty `lookups` while the worker still runs)
+
         def compute(progress):
             analysed = []
-            for number, lookup in enumerate(lookups):
+            for number, lookup in enumerate(models_read):
                 def step(fraction, stage, number=number):
-                    return progress((number + fraction) / len(lookups), stage)
+                    return progress((number + fraction) / len(models_read), stage)
                 try:
                     analysed.append(analysis_cache.analyze_missing(lookup, step))
                 except CancelledError:

@@ -114,7 +114,7 @@ private:
 
     /// Two or three part sets if a plane splits the node (at least two non-empty), else the node whole.
     std::vector<std::vector<int>> split(const HierarchyNode& node) const {
-        if (node.parts.size() < 2) return {node.parts};
+        if (node.parts.size() < 2) return std::vector<std::vector<int>>(1, node.parts);  // (GCC 14 misreads {parts})
         const double near = options_.near_plane * node.frame.singular_values(0);
         for (const Plane& plane : planes(node)) {
             std::vector<int> positive, negative, on_plane;
@@ -127,7 +127,7 @@ private:
                 if (!set->empty()) sets.push_back(std::move(*set));
             if (sets.size() >= 2) return sets;
         }
-        return {node.parts};
+        return std::vector<std::vector<int>>(1, node.parts);
     }
 
     /// The separating and merging steps for the children of one parent: split every child into

@@ -1,8 +1,8 @@
 #include "core/spatial.h"
 
-#include <CGAL/AABB_traits.h>
+#include "core/cgal_compat.h"
+
 #include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Orthogonal_k_neighbor_search.h>
@@ -96,8 +96,8 @@ void PointIndex::within(const Vector3& query, double radius, std::vector<int>& o
 
 // ---- SurfaceIndex: AABB tree over triangles ----------------------------------------------
 struct SurfaceIndex::Impl {
-    using Primitive = CGAL::AABB_triangle_primitive<Kernel, std::vector<Triangle>::const_iterator>;
-    using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+    using Primitive = cgal::AABBTrianglePrimitive<Kernel, std::vector<Triangle>::const_iterator>;
+    using Tree = CGAL::AABB_tree<cgal::AABBTraits<Kernel, Primitive>>;
 
     std::vector<Triangle> triangles;
     std::unique_ptr<Tree> tree;
@@ -141,9 +141,9 @@ double SurfaceIndex::ray_distance(const Vector3& origin, const Vector3& directio
     const Kernel::Ray_3 ray(to_point(origin), Kernel::Vector_3(direction.x(), direction.y(), direction.z()));
     const auto hit = impl_->tree->first_intersection(ray);
     if (!hit) return std::numeric_limits<double>::infinity();
-    if (const Point* p = boost::get<Point>(&hit->first))
+    if (const Point* p = cgal::get_if<Point>(hit->first))
         return (Vector3(p->x(), p->y(), p->z()) - origin).norm() / length;
-    const Kernel::Segment_3* s = boost::get<Kernel::Segment_3>(&hit->first);  // the ray runs in the triangle's plane
+    const Kernel::Segment_3* s = cgal::get_if<Kernel::Segment_3>(hit->first);  // the ray runs in the triangle's plane
     const auto along = [&](const Point& q) { return (Vector3(q.x(), q.y(), q.z()) - origin).norm() / length; };
     return std::min(along(s->source()), along(s->target()));
 }

@@ -91,7 +91,7 @@ public:
     void point(const Vector3& d, std::vector<int>& vertices, std::vector<double>& weights) const {
         const int near = points_.nearest(d).index;
         int best = -1;
-        Vector3 best_w;
+        Vector3 best_w = Vector3::Zero();
         double best_min = -std::numeric_limits<double>::infinity();
         const auto test = [&](int t) {
             Matrix3 A;
@@ -104,9 +104,10 @@ public:
         for (const int t : triangles_of_[near]) test(t);
         if (best_min < -1e-9)  // not in the nearest vertex's ring (a long sliver): every triangle
             for (Eigen::Index t = 0; t < s_.triangles.rows(); ++t) test(static_cast<int>(t));
+        vertices.clear(), weights.clear();
+        if (best < 0) return;  // no triangle faces d (a degenerate shared sphere): no basis
         best_w = best_w.cwiseMax(0.0);
         best_w /= best_w.sum();
-        vertices.clear(), weights.clear();
         for (int k = 0; k < 3; ++k)
             if (best_w[k] > 0) vertices.push_back(s_.triangles(best, k)), weights.push_back(best_w[k]);
     }

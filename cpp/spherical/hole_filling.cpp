@@ -4,6 +4,7 @@
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/exceptions.h>
+#include <CGAL/version.h>
 
 #include <algorithm>
 #include <array>
@@ -198,11 +199,19 @@ ClosedMesh close_holes(const RowMatrixX3d& V, const RowMatrixX3i& T, const HoleF
         std::vector<FaceIndex> patch;
         std::vector<VertexIndex> added;
         try {
+#if CGAL_VERSION_MAJOR >= 6  // the output iterators became named parameters (the old overloads are deprecated)
+            const auto outputs = PMP::parameters::face_output_iterator(std::back_inserter(patch));
+            if (options.refine)
+                PMP::triangulate_and_refine_hole(mesh, loop.halfedge, outputs.vertex_output_iterator(std::back_inserter(added)));
+            else
+                PMP::triangulate_hole(mesh, loop.halfedge, outputs);
+#else
             if (options.refine)
                 PMP::triangulate_and_refine_hole(mesh, loop.halfedge, std::back_inserter(patch),
                                                  std::back_inserter(added));
             else
                 PMP::triangulate_hole(mesh, loop.halfedge, std::back_inserter(patch));
+#endif
         } catch (const CGAL::Failure_exception& e) {
             throw Unsupported(which + ": CGAL's triangulate_hole failed (" + e.message() +
                               "); fill that hole by hand (Blender: select its edges, Face ▸ Fill) or remove "

@@ -262,6 +262,13 @@ class FakeLayout:
         self.log.append(("operator", idname))
         return FakeOperatorProperties(self.log, idname)
 
+    def separator(self, **_):
+        pass
+
+    def menu(self, menu_id, **_):
+        assert hasattr(bpy.types, menu_id), menu_id
+        self.log.append(("menu", menu_id))
+
 
 def operator_properties(idname: str) -> dict:
     module, name = idname.split(".")

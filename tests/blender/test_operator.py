@@ -235,23 +235,8 @@ def test_operator_is_registered_with_undo():
     assert bpy.ops.shapeblend.morph.get_rna_type().identifier == "SHAPEBLEND_OT_morph"
 
 
-def test_undo_removes_the_result_and_redo_brings_it_back(box_and_sphere):
-    bpy.ops.ed.undo_push(message="models")
-    bpy.ops.ed.undo_push(message="before morph")
-    if not bpy.ops.ed.undo.poll():
-        pytest.skip("this host has no undo stack in background mode (bpy.ops.ed.undo.poll() is False "
-                    "after two undo pushes)")
-    # called as the UI calls it (undo=True): the operator's UNDO flag pushes its own step
-    assert bpy.ops.shapeblend.morph('EXEC_DEFAULT', True, source="Box", target="Sphere") == {'FINISHED'}
-    assert "Box_to_Sphere" in bpy.data.objects
-    meshes = len(bpy.data.meshes)
-    assert bpy.ops.ed.undo() == {'FINISHED'}
-    assert "Box_to_Sphere" not in bpy.data.objects  # (object references are invalid after undo: names only)
-    assert sorted(bpy.data.objects.keys()) == ["Box", "Sphere"]
-    assert len(bpy.data.meshes) == meshes - 1
-    assert bpy.ops.ed.redo() == {'FINISHED'}  # only a step pushed by the operator brings it back
-    ob = bpy.data.objects["Box_to_Sphere"]
-    assert len(ob.data.shape_keys.key_blocks) == 6
+# Undo and redo of every method's result, and of Analyze, are tested where they really happen: in windowed
+# Blender (tests/blender_windowed/run_windowed.py, Ctrl+Z and Ctrl+Shift+Z by event simulation).
 
 
 # ---- animation ------------------------------------------------------------------------

@@ -182,7 +182,7 @@ def test_the_brush_needs_selected_faces(tables):
         bpy.ops.shapeblend.swap_parts()
 
 
-def test_the_user_models_are_unchanged_and_undo_removes_the_result(tables):
+def test_the_user_models_are_unchanged(tables):
     four, six = tables
     before = [helpers.mesh_vertices(ob.data).copy() for ob in tables]
     recombine(key_count=3)

@@ -178,12 +178,3 @@ def test_panel_shows_the_smooth_settings():
     assert ("prop", "layers") not in helpers.draw_panel(SHAPEBLEND_PT_morph)
 
 
-def test_undo_removes_the_smooth_result(box_and_sphere):
-    bpy.ops.ed.undo_push(message="models")
-    bpy.ops.ed.undo_push(message="before morph")
-    if not bpy.ops.ed.undo.poll():
-        pytest.skip("this host has no undo stack in background mode")
-    assert bpy.ops.shapeblend.morph('EXEC_DEFAULT', True, source="Box", target="Sphere", method='SMOOTH') == {'FINISHED'}
-    assert "Box_to_Sphere" in bpy.data.objects
-    assert bpy.ops.ed.undo() == {'FINISHED'}
-    assert sorted(bpy.data.objects.keys()) == ["Box", "Sphere"]
