@@ -1,20 +1,27 @@
-"""Blender end-to-end benchmark of the recombination morph at the paper's size (seed 001 §5: two
-≈ 2.5 M-polygon robots): bpy.ops.shapeblend.morph(method='RECOMBINE') on two fleets of the sample
-planes, the analyses cached in the .blend.
+"""Blender end-to-end benchmark at the paper's size (seed 001 §5: two ≈ 2.5 M-polygon robots): Analyze and
+bpy.ops.shapeblend.morph(method='RECOMBINE') on two fleets of the sample planes, each operator beside its
+engine time, and the live preview's latency on a 1 M-vertex result.
 
-    blender -b --factory-startup --python-exit-code 1 --python bench/bench_blender_recombine.py -- [--runs N] [--json PATH]
+    blender -b --factory-startup --python-exit-code 1 --python bench/bench_blender_recombine.py -- [options]
+    python bench/bench_blender_recombine.py --extension build/dist/shapeblend-<v>.zip [options]   (PyPI bpy)
 
-Models: 204 copies of samples.airliner() (11 parts, 12 388 triangles each: 2.53 M triangles) and
-250 copies of samples.light_plane() (7 parts, 9 980 triangles each: 2.50 M triangles), each one mesh
-object whose loose parts are the parts. First each model is analysed once (bpy.ops.shapeblend.analyze,
-timed and shown apart); then the operator runs N times (default 3) with key_count=6, the analyses
-coming from the cache. Per run, ms:
-    read     mesh_io.read_model of both models (evaluated meshes -> Shape) and the cache look-up
-             (hash, load) — analysis_cache.get_or_analyze
-    engine   the engine's call (Algorithm 1, schedule, contact enforcement, six keys)
-    write    shape_keys.write_recombined_object: the new mesh of both models' parts, materials,
-             UVs, six shape keys of N vertices, the driver
-    operator the whole bpy.ops call
+options: --runs N (default 3), --json PATH, --extension ZIP (the bpy module: the extension installed into a
+fresh profile first, as users install it).
+
+Models: 204 copies of samples.airliner() (11 parts, 12 388 triangles each: 2.53 M triangles) and 250 copies
+of samples.light_plane() (7 parts, 9 980 triangles each: 2.50 M triangles), one mesh object each whose
+loose parts are the parts. Printed, ms:
+  Analyze   the operator on each model (first run: the engine analyses; the analysis' own total beside it;
+            second run: from the cache)
+  read      reading both models and the cache look-up (hash, load): analysis_cache.look_up
+  engine    the C++ engine's own total (sequence.report["timings_ms"]["total"])
+  morph     the Python call shapeblend.morph around it
+  write     the result object: its mesh of both models' parts, materials, UVs, six keys, the driver
+  live      making the result live (its plan's in-between in one more shape key)
+  operator  the whole bpy.ops call, and operator / engine
+  live preview   the median time from setting ob["morph"] (then update_tag, view_layer.update) to the
+            evaluated positions, on a result of about 1 M vertices (82 airliners into 100 light planes), and
+            the check that they are the plan's.
 """
 from __future__ import annotations
 
@@ -23,21 +30,41 @@ import math
 import os
 import statistics
 import sys
+import tempfile
 import time
 
-import addon_utils
-import bpy
-import numpy as np
+HERE = os.path.dirname(os.path.abspath(__file__))
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_blender import Probe  # noqa: E402  (bench/ is not a package)
 
-PAPER = {"match": 720.0, "frame": 200.0, "analysis": 10000.0}  # ms: §5, two ≈ 2.5 M-polygon robots
+def options(argv):
+    argv = argv[argv.index("--") + 1:] if "--" in argv else argv[1:]
+    runs = int(argv[argv.index("--runs") + 1]) if "--runs" in argv else 3
+    out = argv[argv.index("--json") + 1] if "--json" in argv else None
+    extension = argv[argv.index("--extension") + 1] if "--extension" in argv else None
+    return runs, out, extension
+
+
+def start_blender(extension):
+    """Imports bpy (with the extension installed into a fresh profile when given) and enables the add-on;
+    returns its module name."""
+    if extension:
+        os.environ["BLENDER_USER_RESOURCES"] = tempfile.mkdtemp(prefix="shapeblend-bench-")
+    import bpy
+    import addon_utils
+    if extension:
+        if bpy.ops.extensions.package_install_files(filepath=os.path.abspath(extension), repo="user_default",
+                                                    enable_on_install=True) != {'FINISHED'}:
+            sys.exit(f"installing {extension} failed")
+        return "bl_ext.user_default.shapeblend"
+    addon_utils.enable("shapeblend", default_set=False)
+    return "shapeblend"
 
 
 def fleet(sample, copies: int, name: str):
     """`copies` of `sample` in rows of 16, one mesh object `name`."""
-    from shapeblend import mesh_io
+    import bpy
+    import numpy as np
+    mesh_io = addon("mesh_io")
     n = len(sample.vertices)
     grid = np.array([(60.0 * (c % 16), 0.0, 60.0 * (c // 16)) for c in range(copies)])
     vertices = (sample.vertices[None, :, :] + grid[:, None, :]).reshape(-1, 3)
@@ -50,31 +77,53 @@ def fleet(sample, copies: int, name: str):
     return ob
 
 
-def main():
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    runs = int(argv[argv.index("--runs") + 1]) if "--runs" in argv else 3
-    out = argv[argv.index("--json") + 1] if "--json" in argv else None
-    addon_utils.enable("shapeblend", default_set=False)
-    from shapeblend import analysis_cache, recombine_ops, samples, shape_keys
-    for ob in list(bpy.data.objects):
-        bpy.data.objects.remove(ob)
-    light_plane, airliner = samples.plane_pair()
-    source, target = fleet(airliner, 204, "Airliners"), fleet(light_plane, 250, "LightPlanes")
-    triangles = [int((np.diff(s.face_offsets) - 2).sum()) * c for s, c in ((airliner, 204), (light_plane, 250))]
-    analysis_ms = {}
-    for ob in (source, target):
-        bpy.ops.object.select_all(action='DESELECT')
-        ob.select_set(True)
-        bpy.context.view_layer.objects.active = ob
-        start = time.perf_counter()
-        if bpy.ops.shapeblend.analyze() != {'FINISHED'}:
-            sys.exit(f"analysing {ob.name} failed")
-        analysis_ms[ob.name] = 1000.0 * (time.perf_counter() - start)
+ADDON = "shapeblend"
+
+
+def addon(name: str):
+    import importlib
+    return importlib.import_module(f"{ADDON}.{name}")
+
+
+def select(ob):
+    import bpy
+    for other in bpy.context.scene.objects:
+        other.select_set(False)
+    ob.select_set(True)
+    bpy.context.view_layer.objects.active = ob
+
+
+def analyze_models(models) -> dict:
+    """Analyze on each model twice (analysed, then from the cache), with the engine's own total."""
+    import bpy
+    from bench_blender import Probe
+    analysis_cache = addon("analysis_cache")
+    out = {}
+    for ob in models:
+        select(ob)
+        times = []
+        for _ in range(2):
+            with Probe([(analysis_cache, "analyze_missing", "engine")]) as probe:
+                start = time.perf_counter()
+                if bpy.ops.shapeblend.analyze() != {'FINISHED'}:
+                    sys.exit(f"analysing {ob.name} failed")
+                times.append(1000.0 * (time.perf_counter() - start))
+            if len(times) == 1:
+                engine = probe.results["engine"][0].analysis.timings_ms["total"]
+        out[ob.name] = {"operator": times[0], "engine": engine, "cached": times[1]}
+    return out
+
+
+def recombine_runs(source, target, runs: int) -> tuple[dict, int]:
+    import bpy
+    from bench_blender import Probe
+    analysis_cache, recombine_ops, shape_keys, live_preview = (addon(n) for n in ("analysis_cache", "recombine_ops",
+                                                                                   "shape_keys", "live_preview"))
     records = []
     for _run in range(runs):
         before = set(bpy.data.objects)
-        with Probe([(analysis_cache, "get_or_analyze", "read"), (recombine_ops, "recombine_sequence", "engine"),
-                    (shape_keys, "write_recombined_object", "write")]) as probe:
+        with Probe([(analysis_cache, "look_up", "read"), (recombine_ops, "recombine_sequence", "morph"),
+                    (shape_keys, "write_recombined_object", "write"), (live_preview, "attach", "live")]) as probe:
             start = time.perf_counter()
             result = bpy.ops.shapeblend.morph(method='RECOMBINE', source=source.name, target=target.name, key_count=6)
             operator = 1000.0 * (time.perf_counter() - start)
@@ -82,21 +131,86 @@ def main():
             sys.exit(f"the operator returned {result}")
         created = [ob for ob in bpy.data.objects if ob not in before]
         vertices = len(created[0].data.vertices)
-        records.append(dict(probe.record, operator=operator))
+        engine = float(probe.results["morph"][0].report["timings_ms"]["total"])
+        records.append(dict(probe.record, operator=operator, engine=engine))
         mesh = created[0].data
         bpy.data.objects.remove(created[0])
         bpy.data.meshes.remove(mesh)
-    stages = ("read", "engine", "write", "operator")
-    summary = {s: {"median": statistics.median(r[s] for r in records), "min": min(r[s] for r in records)} for s in stages}
-    print(f"\nRecombine in Blender {bpy.app.version_string}: {triangles[0]} → {triangles[1]} triangles, "
-          f"{vertices} result vertices, 6 keys; analyses (once, then cached): "
-          + ", ".join(f"{k} {v:.0f} ms" for k, v in analysis_ms.items()))
-    for s in stages:
-        print(f"  {s:<9} median {summary[s]['median']:8.0f} ms   min {summary[s]['min']:8.0f} ms")
+    stages = ("read", "engine", "morph", "write", "live", "operator")
+    return {s: {"median": statistics.median(r[s] for r in records), "min": min(r[s] for r in records)}
+            for s in stages}, vertices
+
+
+def live_latency(repeats: int = 20) -> dict:
+    """ms from ob["morph"] = w to the evaluated positions (view_layer.update), on a ~1 M-vertex result."""
+    import bpy
+    import numpy as np
+    samples, live_preview = addon("samples"), addon("live_preview")
+    light, airliner = samples.plane_pair()
+    a, b = fleet(airliner, 82, "LiveAirliners"), fleet(light, 100, "LiveLightPlanes")
+    for ob in (a, b):
+        select(ob)
+        bpy.ops.shapeblend.analyze()
+    bpy.ops.shapeblend.morph(method='RECOMBINE', source=a.name, target=b.name, key_count=6)
+    ob = bpy.data.objects[f"{a.name}_to_{b.name}"]
+    if not live_preview.is_showing(ob):
+        sys.exit("the result is not live")
+    view_layer = bpy.context.view_layer
+    times = []
+    rng = np.random.default_rng(0)
+    for w in rng.uniform(0.0, 1.0, repeats):
+        start = time.perf_counter()
+        ob["morph"] = float(w)
+        ob.update_tag()
+        view_layer.update()
+        times.append(1000.0 * (time.perf_counter() - start))
+    evaluated = ob.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    co = np.empty(3 * len(evaluated.data.vertices), np.float32)
+    evaluated.data.vertices.foreach_get("co", co)
+    matrix = np.array(ob.matrix_world)
+    expected = live_preview.plan_of(ob).evaluate(float(w)) @ np.linalg.inv(matrix)[:3, :3].T.astype(np.float32) \
+        + np.linalg.inv(matrix)[:3, 3].astype(np.float32)
+    error = float(np.abs(co.reshape(-1, 3) - expected).max())
+    return {"vertices": len(ob.data.vertices), "median_ms": statistics.median(times), "min_ms": min(times),
+            "max_ms": max(times), "max_error": error}
+
+
+def main():
+    global ADDON
+    runs, out, extension = options(sys.argv)
+    ADDON = start_blender(extension)
+    import bpy
+    sys.path.insert(0, HERE)
+    samples = addon("samples")
+    for ob in list(bpy.data.objects):
+        bpy.data.objects.remove(ob)
+    light_plane, airliner = samples.plane_pair()
+    source, target = fleet(airliner, 204, "Airliners"), fleet(light_plane, 250, "LightPlanes")
+    triangles = [int((samples_triangles(s)) * c) for s, c in ((airliner, 204), (light_plane, 250))]
+    analysis = analyze_models((source, target))
+    summary, vertices = recombine_runs(source, target, runs)
+    live = live_latency()
+    print(f"\nBlender {bpy.app.version_string}: {triangles[0]} → {triangles[1]} triangles, {vertices} result vertices")
+    for name, a in analysis.items():
+        print(f"  Analyze {name:<12} operator {a['operator']:7.0f} ms   engine {a['engine']:7.0f} ms   "
+              f"ratio {a['operator'] / a['engine']:.2f}   (again, from the cache: {a['cached']:.0f} ms)")
+    print("  Recombine (6 keys), median / min of", runs, "runs:")
+    for s in ("read", "engine", "morph", "write", "live", "operator"):
+        print(f"    {s:<9} {summary[s]['median']:8.0f} {summary[s]['min']:8.0f} ms")
+    print(f"    operator / engine: {summary['operator']['median'] / summary['engine']['median']:.2f}")
+    print(f"  Live preview on {live['vertices']} vertices: ob['morph'] → evaluated positions median "
+          f"{live['median_ms']:.1f} ms (min {live['min_ms']:.1f}, max {live['max_ms']:.1f}); the plan's positions "
+          f"within {live['max_error']:.1e}")
     if out:
         with open(out, "w") as fh:
             json.dump({"blender": bpy.app.version_string, "triangles": triangles, "result_vertices": vertices,
-                       "runs": runs, "analysis_ms": analysis_ms, "times_ms": summary, "paper_ms": PAPER}, fh, indent=1)
+                       "runs": runs, "analysis_ms": analysis, "times_ms": summary, "live_preview": live,
+                       "paper_ms": {"match": 720.0, "frame": 200.0, "analysis": 10000.0}}, fh, indent=1)
+
+
+def samples_triangles(sample) -> int:
+    import numpy as np
+    return int((np.diff(sample.face_offsets) - 2).sum())
 
 
 if __name__ == "__main__":

@@ -176,8 +176,13 @@ def recombine_table(path: str | None, blender_path: str | None) -> list[str]:
         out.append(f"| Blender {b['blender']}: the operator with the analyses cached (read + cache "
                    f"{fmt(t['read']['median'])}, engine {fmt(t['engine']['median'])}, writing the object and six keys "
                    f"{fmt(t['write']['median'])}) | {fmt(t['operator']['median'])} ms | — | — |")
-        out.append(f"| Blender: analysing both models once | "
-                   f"{' + '.join(fmt(v) for v in b['analysis_ms'].values())} ms | ≈ 10 000 ms each | — |")
+        out.append(f"| Blender: Analyze on each model (the engine's analysis inside it) | "
+                   f"{' + '.join(fmt(v['operator']) + ' (' + fmt(v['engine']) + ')' for v in b['analysis_ms'].values())}"
+                   f" ms | ≈ 10 000 ms each | — |")
+        if "live_preview" in b:
+            live = b["live_preview"]
+            out.append(f"| Blender: live preview, ob['morph'] to the evaluated in-between ({live['vertices']} vertices) | "
+                       f"{live['median_ms']:.1f} ms | 200 ms (5 fps) | — |")
     return out
 
 

@@ -85,12 +85,14 @@ void bind_recombine(py::module_& m) {
                                "consecutive blends of the chain (1 for two shapes)")
         .def(
             "evaluate",
-            [](const ChainPlan& plan, double w, std::optional<py::array_t<float, py::array::c_style>> out) {
-                return evaluate_into(plan.vertex_count(), out, [&](float* data) { evaluate_chain(plan, w, data); });
+            [](const ChainPlan& plan, double w, std::optional<py::array_t<float, py::array::c_style>> out,
+               std::optional<Eigen::Matrix4d> matrix) {
+                return evaluate_into(plan.vertex_count(), out, matrix, [&](float* data) { evaluate_chain(plan, w, data); });
             },
-            py::arg("w"), py::arg("out").noconvert() = py::none(),
+            py::arg("w"), py::arg("out").noconvert() = py::none(), py::arg("matrix") = py::none(),
             "(N, 3) float32 positions at weight w in [0, 1] (w spans the whole chain), as the keys are computed;\n"
-            "out: an (N, 3) C-contiguous float32 array to write into instead of a new one. Releases the GIL.");
+            "out: an (N, 3) C-contiguous float32 array to write into instead of a new one; matrix: a 4x4 transform\n"
+            "applied to them (e.g. world -> an object's local frame). Releases the GIL.");
     m.def(
         "morph_recombine",
         [](const std::vector<const Shape*>& shapes, const std::vector<const BoundAnalysis*>& analyses,

@@ -103,13 +103,14 @@ void bind_smooth(py::module_& m) {
                                "the blend value of each key shape")
         .def(
             "evaluate",
-            [](const SmoothPlan& plan, double w, std::optional<py::array_t<float, py::array::c_style>> out) {
-                return evaluate_into(plan.vertex_count, out, [&](float* data) { plan.slice(w, data); });
+            [](const SmoothPlan& plan, double w, std::optional<py::array_t<float, py::array::c_style>> out,
+               std::optional<Eigen::Matrix4d> matrix) {
+                return evaluate_into(plan.vertex_count, out, matrix, [&](float* data) { plan.slice(w, data); });
             },
-            py::arg("w"), py::arg("out").noconvert() = py::none(),
+            py::arg("w"), py::arg("out").noconvert() = py::none(), py::arg("matrix") = py::none(),
             "(N, 3) float32: the I-mesh's slice at blend value w in [0, 1], as the keys are computed (a key's own\n"
-            "time gives that key); out: an (N, 3) C-contiguous float32 array to write into instead of a new one.\n"
-            "Releases the GIL.");
+            "time gives that key); out: an (N, 3) C-contiguous float32 array to write into instead of a new one; matrix: a 4x4\n"
+            "transform applied to them (e.g. world -> an object's local frame). Releases the GIL.");
     m.def(
         "morph_smooth",
         [](const std::vector<const Shape*>& keys, std::vector<double> weights, std::vector<double> key_times,

@@ -159,11 +159,12 @@ inline py::dict pair_report_dict(const Shape& source, const Shape& target, const
 }
 
 /// `write(data)` fills N×3 float32 values: into `out` when given (checked to be (N, 3) and writable),
-/// else into a new array; the GIL is released while it writes. Returns the array.
+/// else into a new array, then transforms them by the 4×4 `matrix` when given (x ↦ R x + t); the GIL is
+/// released meanwhile. Returns the array.
 template <typename Write>
 py::array_t<float, py::array::c_style> evaluate_into(int vertex_count,
                                                      std::optional<py::array_t<float, py::array::c_style>>& out,
-                                                     Write&& write) {
+                                                     const std::optional<Eigen::Matrix4d>& matrix, Write&& write) {
     const auto N = static_cast<py::ssize_t>(vertex_count);
     if (out && (out->ndim() != 2 || out->shape(0) != N || out->shape(1) != 3 || !out->writeable()))
         throw InvalidInput("out must be a writable C-contiguous float32 array of shape (" + std::to_string(N) +
@@ -178,6 +179,12 @@ py::array_t<float, py::array::c_style> evaluate_into(int vertex_count,
     {
         py::gil_scoped_release release;
         write(data);
+        if (matrix) {  // x -> M x in the same pass over memory (numpy's matmul of (N, 3) by (3, 3) is slower)
+            const Eigen::Matrix<float, 3, 3> R = matrix->topLeftCorner<3, 3>().cast<float>();
+            const Eigen::Vector3f t = matrix->topRightCorner<3, 1>().cast<float>();
+            Eigen::Map<Eigen::Matrix<float, 3, Eigen::Dynamic>> points(data, 3, N);
+            points = (R * points).colwise() + t;
+        }
     }
     return result;
 }

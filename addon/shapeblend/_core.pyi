@@ -100,8 +100,10 @@ class ShapeAnalysis:
 class RecombinePlan:
     """A planned recombination (Jain et al. 2012 §3.2): the in-between at any weight in milliseconds."""
 
-    def evaluate(self, w: float, out: Optional[Float32Array] = None) -> Float32Array:
-        """(N, 3) float32 positions at weight w in [0, 1]; out: an (N, 3) float32 array to write into."""
+    def evaluate(self, w: float, out: Optional[Float32Array] = None,
+                 matrix: Optional[npt.ArrayLike] = None) -> Float32Array:
+        """(N, 3) float32 positions at weight w in [0, 1]; out: an (N, 3) float32 array to write into;
+        matrix: a 4x4 transform applied to them."""
     @property
     def vertex_count(self) -> int: ...
     @property
@@ -111,8 +113,10 @@ class RecombinePlan:
 class SmoothPlan:
     """A planned smooth blend (seed 002): the I-mesh's slice at any blend value in one pass."""
 
-    def evaluate(self, w: float, out: Optional[Float32Array] = None) -> Float32Array:
-        """(N, 3) float32: the slice at blend value w in [0, 1]; out: an (N, 3) float32 array to write into."""
+    def evaluate(self, w: float, out: Optional[Float32Array] = None,
+                 matrix: Optional[npt.ArrayLike] = None) -> Float32Array:
+        """(N, 3) float32: the slice at blend value w in [0, 1]; out: an (N, 3) float32 array to write into;
+        matrix: a 4x4 transform applied to them."""
     @property
     def vertex_count(self) -> int: ...
     @property

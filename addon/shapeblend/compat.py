@@ -3,6 +3,7 @@ written once for all of them."""
 from __future__ import annotations
 
 import bpy
+import numpy as np
 
 VERSION = bpy.app.version
 
@@ -64,3 +65,117 @@ def poll_message(cls, message: str):
     """The reason a poll() failed, shown on the disabled button and in F3 search (Blender 3.0+)."""
     if hasattr(cls, "poll_message_set"):
         cls.poll_message_set(message)
+
+
+# ---- mesh arrays: the generic attribute (raw, fast) where the version has it, the legacy RNA path else ----
+# Measured at 1.2 M faces / 5 M corners in bpy 4.5: `.corner_vert` 7 ms against `loops.vertex_index` 1.3 s,
+# `position` 3 ms against `vertices.co` 0.2 s, a UV map written as its FLOAT2 attribute 6 ms against 0.8 s.
+
+def _attribute(mesh, name: str, data_type: str | None = None):
+    attribute = mesh.attributes.get(name)
+    return attribute if attribute is not None and (data_type is None or attribute.data_type == data_type) else None
+
+
+def positions(mesh) -> "np.ndarray":
+    """(V, 3) float32 vertex positions."""
+    out = np.empty(3 * len(mesh.vertices), dtype=np.float32)
+    attribute = _attribute(mesh, "position", 'FLOAT_VECTOR')  # 3.5+
+    if attribute is not None:
+        attribute.data.foreach_get("vector", out)
+    else:
+        mesh.vertices.foreach_get("co", out)
+    return out.reshape(-1, 3)
+
+
+def set_positions(mesh, values):
+    flat = np.ascontiguousarray(values, dtype=np.float32).reshape(-1)
+    attribute = _attribute(mesh, "position", 'FLOAT_VECTOR')
+    if attribute is not None:
+        attribute.data.foreach_set("vector", flat)
+    else:
+        mesh.vertices.foreach_set("co", flat)
+
+
+def corner_vertices(mesh) -> "np.ndarray":
+    """(corners,) int32: the vertex of every face corner (loop)."""
+    out = np.empty(len(mesh.loops), dtype=np.int32)
+    attribute = _attribute(mesh, ".corner_vert", 'INT')  # 3.6+
+    if attribute is not None:
+        attribute.data.foreach_get("value", out)
+    else:
+        mesh.loops.foreach_get("vertex_index", out)
+    return out
+
+
+def set_corner_vertices(mesh, values):
+    values = np.ascontiguousarray(values, dtype=np.int32)
+    attribute = _attribute(mesh, ".corner_vert", 'INT')
+    if attribute is not None:
+        attribute.data.foreach_set("value", values)
+    else:
+        mesh.loops.foreach_set("vertex_index", values)
+
+
+def face_ints(mesh, name: str) -> "np.ndarray":
+    """(F,) int32 of a face property that became an attribute (material_index: 3.4+)."""
+    out = np.zeros(len(mesh.polygons), dtype=np.int32)
+    attribute = _attribute(mesh, name, 'INT')
+    if attribute is not None and attribute.domain == 'FACE':
+        attribute.data.foreach_get("value", out)
+    elif len(out):
+        mesh.polygons.foreach_get(name, out)  # absent attribute: 0 everywhere, which RNA reports too
+    return out
+
+
+def set_face_ints(mesh, name: str, values):
+    values = np.ascontiguousarray(values, dtype=np.int32)
+    attribute = _attribute(mesh, name, 'INT')
+    if attribute is None and VERSION >= (4, 0, 0):
+        attribute = mesh.attributes.new(name, 'INT', 'FACE')
+    if attribute is not None:
+        attribute.data.foreach_set("value", values)
+    else:
+        mesh.polygons.foreach_set(name, values)
+
+
+def smooth_faces(mesh) -> "np.ndarray":
+    """(F,) bool: smooth shading of every face (the `sharp_face` attribute from 4.1, use_smooth before)."""
+    sharp = _attribute(mesh, "sharp_face", 'BOOLEAN')
+    out = np.empty(len(mesh.polygons), dtype=bool)
+    if sharp is not None:
+        sharp.data.foreach_get("value", out)
+        return ~out
+    mesh.polygons.foreach_get("use_smooth", out)
+    return out
+
+
+def set_smooth_faces(mesh, smooth):
+    smooth = np.ascontiguousarray(smooth, dtype=bool)
+    if VERSION >= (4, 1, 0):
+        sharp = _attribute(mesh, "sharp_face", 'BOOLEAN') or mesh.attributes.new("sharp_face", 'BOOLEAN', 'FACE')
+        sharp.data.foreach_set("value", ~smooth)
+    else:
+        mesh.polygons.foreach_set("use_smooth", smooth)
+
+
+def uv_values(mesh, layer) -> "np.ndarray":
+    """(corners, 2) float32 of a UV map (its FLOAT2 attribute from 3.5, MeshUVLoopLayer.data before)."""
+    out = np.empty(2 * len(mesh.loops), dtype=np.float32)
+    attribute = _attribute(mesh, layer.name, 'FLOAT2')
+    if attribute is not None and attribute.domain == 'CORNER':
+        attribute.data.foreach_get("vector", out)
+    else:
+        layer.data.foreach_get("uv", out)
+    return out.reshape(-1, 2)
+
+
+def new_uv_map(mesh, name: str, values):
+    """A new UV map `name` holding (corners, 2) values."""
+    flat = np.ascontiguousarray(values, dtype=np.float32).reshape(-1)
+    layer = mesh.uv_layers.new(name=name)
+    attribute = _attribute(mesh, layer.name, 'FLOAT2')
+    if attribute is not None and attribute.domain == 'CORNER':
+        attribute.data.foreach_set("vector", flat)
+    else:
+        layer.data.foreach_set("uv", flat)
+    return layer

@@ -33,12 +33,10 @@ MORPH_PROPERTY = "morph"
 
 @dataclass
 class _Live:
-    plan: Any                   # _core.RecombinePlan or _core.SmoothPlan: evaluate(w, out) -> (N, 3) float32, world
+    plan: Any                   # _core.RecombinePlan or _core.SmoothPlan: evaluate(w, out, matrix) -> (N, 3) float32
     name: str                   # the object's name when it was made live (found again by token if renamed)
-    rotation: np.ndarray        # (3, 3) float32 and (3,) float32: world -> the object's local frame, as its keys
-    translation: np.ndarray
-    world: np.ndarray           # (N, 3) float32 buffers
-    local: np.ndarray
+    local_from_world: np.ndarray  # (4, 4): world -> the object's local frame, as its keys were written
+    local: np.ndarray           # (N, 3) float32 buffer
     shown: float = math.nan     # the weight the live key holds
     saving: bool = False        # save_pre took the live key out
     was_showing: bool = False   # ... while it was shown
@@ -58,9 +56,7 @@ def attach(ob, plan) -> bool:
     if plan.vertex_count != count:
         raise RuntimeError(f"the plan has {plan.vertex_count} vertices, '{ob.name}' {count}")
     forget(ob)
-    local_from_world = np.linalg.inv(np.array(ob.matrix_world, dtype=np.float64))
-    live = _Live(plan, ob.name, np.ascontiguousarray(local_from_world[:3, :3].T, dtype=np.float32),
-                 local_from_world[:3, 3].astype(np.float32), np.empty((count, 3), np.float32),
+    live = _Live(plan, ob.name, np.linalg.inv(np.array(ob.matrix_world, dtype=np.float64)),
                  np.empty((count, 3), np.float32))
     token = _next_token[0]
     _next_token[0] = token % (2**31 - 2) + 1
@@ -118,10 +114,7 @@ def local_positions(ob, w: float) -> np.ndarray:
     """(N, 3) float32: the plan's in-between at w in `ob`'s local frame, as its keys (a buffer reused by
     the next call)."""
     live = _PLANS[ob[LIVE_PROPERTY]]
-    live.plan.evaluate(w, live.world)
-    np.matmul(live.world, live.rotation, out=live.local)
-    live.local += live.translation
-    return live.local
+    return live.plan.evaluate(w, live.local, live.local_from_world)
 
 
 def _weight(ob, depsgraph=None) -> float:
@@ -179,7 +172,7 @@ def _on_update(scene, depsgraph=None):
     for ob, live in _objects():
         if live.saving or ob.mode == 'EDIT' or _live_key(ob) is None:
             continue
-        if len(ob.data.vertices) != live.world.shape[0]:
+        if len(ob.data.vertices) != live.local.shape[0]:
             forget(ob)  # its mesh was edited: the plan no longer fits
             continue
         w = min(max(_weight(ob, depsgraph), 0.0), 1.0)

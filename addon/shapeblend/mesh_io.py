@@ -13,6 +13,7 @@ import bmesh
 import bpy
 import numpy as np
 
+from . import compat
 from ._core import InvalidInputError
 from .shape import Shape
 
@@ -131,14 +132,17 @@ def _new_mesh(ob, depsgraph, evaluated: bool):
 
 def polygon_arrays(mesh):
     """(V, 3) float64 positions, flat int64 polygon indices and (F+1,) offsets of `mesh`."""
-    co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
-    mesh.vertices.foreach_get("co", co)
-    return (co.reshape(-1, 3).astype(np.float64), *polygons_of(mesh))
+    return (compat.positions(mesh).astype(np.float64), *polygons_of(mesh))
 
 
 def polygons_of(mesh):
-    """Flat int64 polygon indices and (F+1,) offsets of `mesh` (no positions)."""
-    sizes = np.empty(len(mesh.polygons), dtype=np.int32)
+    """Flat int64 polygon indices and (F+1,) offsets of `mesh` (no positions), in corner order."""
+    offsets = np.empty(len(mesh.polygons) + 1, dtype=np.int32)
+    mesh.polygons.foreach_get("loop_start", offsets[:-1])
+    offsets[-1] = len(mesh.loops)
+    if np.all(np.diff(offsets) >= 3):  # faces store their corners one after the other (4.0+: always)
+        return compat.corner_vertices(mesh).astype(np.int64), offsets.astype(np.int64)
+    sizes = np.empty(len(mesh.polygons), dtype=np.int32)  # (3.x meshes may order their corners otherwise)
     mesh.polygons.foreach_get("loop_total", sizes)
     indices = np.empty(int(sizes.sum()), dtype=np.int32)
     mesh.polygons.foreach_get("vertices", indices)
@@ -162,8 +166,7 @@ def reversed_corners(offsets) -> np.ndarray:
 
 
 def _material_labels(mesh, ob):
-    labels = np.empty(len(mesh.polygons), dtype=np.int32)
-    mesh.polygons.foreach_get("material_index", labels)
+    labels = compat.face_ints(mesh, "material_index")
     names = {i: (slot.material.name if slot.material else f"slot {i}") for i, slot in enumerate(ob.material_slots)}
     return labels.astype(np.int64), names
 
@@ -268,9 +271,7 @@ def _joined(model: Model, meshes: list):
         mesh.transform(m)
         if m.determinant() < 0:
             mesh.flip_normals()
-        index = np.empty(len(mesh.polygons), dtype=np.int32)
-        mesh.polygons.foreach_get("material_index", index)
-        material_index.append(index + len(materials))
+        material_index.append(compat.face_ints(mesh, "material_index") + len(materials))
         materials.extend(mesh.materials[:] or [None])
         bm.from_mesh(mesh)
     joined = bpy.data.meshes.new(model.name)
@@ -278,7 +279,7 @@ def _joined(model: Model, meshes: list):
     bm.free()
     for material in materials:
         joined.materials.append(material)
-    joined.polygons.foreach_set("material_index", np.concatenate(material_index))
+    compat.set_face_ints(joined, "material_index", np.concatenate(material_index))
     for mesh in meshes:
         bpy.data.meshes.remove(mesh)
     return joined
@@ -306,9 +307,9 @@ def new_mesh(name: str, vertices, face_indices, face_offsets, validate: bool = T
     face_offsets = np.asarray(face_offsets, dtype=np.int64)
     mesh = bpy.data.meshes.new(name)
     mesh.vertices.add(len(vertices))
-    mesh.vertices.foreach_set("co", vertices.ravel())
+    compat.set_positions(mesh, vertices)
     mesh.loops.add(len(face_indices))
-    mesh.loops.foreach_set("vertex_index", face_indices)
+    compat.set_corner_vertices(mesh, face_indices)
     mesh.polygons.add(len(face_offsets) - 1)
     mesh.polygons.foreach_set("loop_start", face_offsets[:-1].astype(np.int32))
     if bpy.app.version < (3, 6, 0):  # loop_total became read-only (derived from loop_start) in 3.6

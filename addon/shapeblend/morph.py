@@ -159,7 +159,8 @@ class MorphSequence:
         """(N, 3) float32 positions at weight w as the method itself computes them: recombination's
         node swaps and contact enforcement at w, the smooth interpolator's slice of the I-mesh at w
         (equal to the keys at their weights); the linear mix of the keys (at) for the methods without a
-        plan. out: an (N, 3) C-contiguous float32 array to write into (no allocation)."""
+        plan. out: an (N, 3) C-contiguous float32 array to write into (no allocation; plan.evaluate
+        also takes a 4x4 `matrix` to transform the positions in the same pass)."""
         w = _weight(w)
         if self.plan is None:
             positions = self.at(w)

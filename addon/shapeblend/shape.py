@@ -100,8 +100,10 @@ def _real_matrix(values, name: str) -> np.ndarray:
         raise InvalidInputError(f"{name}: vertices must have shape (V, 3), got {_describe(array)}")
     with np.errstate(over="ignore", invalid="ignore"):
         result = np.ascontiguousarray(array, dtype=np.float64)
-        finite = np.isfinite(result)
-        largest = float(np.abs(result[finite]).max()) if finite.any() else 0.0
+        largest = max(float(result.max(initial=0.0)), -float(result.min(initial=0.0)))  # NaN/inf: look closer
+        if not np.isfinite(largest):
+            finite = np.isfinite(result)
+            largest = float(np.abs(result[finite]).max()) if finite.any() else 0.0
     if largest > MAX_COORDINATE:
         raise InvalidInputError(f"{name}: a vertex coordinate is {largest:.3g}; shape keys store float32, so "
                                 f"coordinates must lie within +-{MAX_COORDINATE:.0e}: scale the model down")

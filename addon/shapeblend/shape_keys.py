@@ -91,20 +91,14 @@ def _carry_attributes(mesh, sequence, reads, indices, offsets):
         base = len(mesh.materials)
         for slot in read.mesh.materials[:] or [None]:
             mesh.materials.append(slot)
-        values = np.empty(len(read.mesh.polygons), dtype=np.int32)
-        read.mesh.polygons.foreach_get("material_index", values)
-        material[f0:f1] = base + values[face_index[f0:f1]]
-        flags = np.empty(len(read.mesh.polygons), dtype=bool)
-        read.mesh.polygons.foreach_get("use_smooth", flags)
-        smooth[f0:f1] = flags[face_index[f0:f1]]
+        material[f0:f1] = base + compat.face_ints(read.mesh, "material_index")[face_index[f0:f1]]
+        smooth[f0:f1] = compat.smooth_faces(read.mesh)[face_index[f0:f1]]
         for layer in read.mesh.uv_layers:
-            values = np.empty(2 * len(read.mesh.loops), dtype=np.float32)
-            layer.data.foreach_get("uv", values)
-            uv[layer.name][l0:l1] = values.reshape(-1, 2)[found]
-    mesh.polygons.foreach_set("material_index", material)
-    mesh.polygons.foreach_set("use_smooth", smooth)
+            uv[layer.name][l0:l1] = compat.uv_values(read.mesh, layer)[found]
+    compat.set_face_ints(mesh, "material_index", material)
+    compat.set_smooth_faces(mesh, smooth)
     for name, values in uv.items():
-        mesh.uv_layers.new(name=name).data.foreach_set("uv", values.ravel())
+        compat.new_uv_map(mesh, name, values)
     for attribute, values in ((SHAPE_ATTRIBUTE, face_shape), (FACE_ATTRIBUTE, face_index)):
         mesh.attributes.new(attribute, 'INT', 'FACE').data.foreach_set("value", values.astype(np.int32))
 
@@ -137,19 +131,14 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
             mesh.materials.append(slot)
         face_of_face = face[first_corner]  # a face's corners all lie in one input face
         here = (face_of_face >= 0) & ~decided
-        slots = np.empty(len(read.mesh.polygons), dtype=np.int32)
-        read.mesh.polygons.foreach_get("material_index", slots)
+        slots = compat.face_ints(read.mesh, "material_index")
         material[here] = base + slots[face_of_face[here]]
-        flags = np.empty(len(read.mesh.polygons), dtype=bool)
-        read.mesh.polygons.foreach_get("use_smooth", flags)
-        smooth[here] = flags[face_of_face[here]]
+        smooth[here] = compat.smooth_faces(read.mesh)[face_of_face[here]]
         decided |= here
         known = face >= 0
         loops = np.where(known[:, None], in_offsets[np.maximum(face, 0)][:, None] + corner, 0)
         for layer in read.mesh.uv_layers:
-            values = np.empty(2 * len(read.mesh.loops), dtype=np.float32)
-            layer.data.foreach_get("uv", values)
-            uv = np.einsum("ck,ckd->cd", weight, values.reshape(-1, 2)[loops])
+            uv = np.einsum("ck,ckd->cd", weight, compat.uv_values(read.mesh, layer)[loops])
             uv[~known] = 0.0
             uv_maps.setdefault(layer.name if s == 0 else f"{layer.name}.target" if s == 1 else f"{layer.name}.key{s}", uv)
         if s == 1:  # where each face lies in the target, and that face's material (a slot of the result)
@@ -158,10 +147,10 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
             target_material = np.where(face_of_face >= 0, base + slots[np.maximum(face_of_face, 0)], -1)
             mesh.attributes.new(TARGET_MATERIAL_ATTRIBUTE, 'INT', 'FACE').data.foreach_set(
                 "value", target_material.astype(np.int32))
-    mesh.polygons.foreach_set("material_index", material)
-    mesh.polygons.foreach_set("use_smooth", smooth)
+    compat.set_face_ints(mesh, "material_index", material)
+    compat.set_smooth_faces(mesh, smooth)
     for name, values in list(uv_maps.items())[:MAX_UV_MAPS]:
-        mesh.uv_layers.new(name=name).data.foreach_set("uv", values.astype(np.float32).ravel())
+        compat.new_uv_map(mesh, name, values)
     for attribute, values in ((SHAPE_ATTRIBUTE, sequence.face_shape), (FACE_ATTRIBUTE, sequence.face_index)):
         mesh.attributes.new(attribute, 'INT', 'FACE').data.foreach_set("value", np.asarray(values, dtype=np.int32))
 
@@ -217,8 +206,8 @@ def rewrite_keys(ob, sequence: MorphSequence):
                            f"sequence {len(sequence.weights)} and {sequence.vertex_count}")
     local = _to_local(sequence.keys, np.asarray(ob.matrix_world, dtype=np.float64))
     for k in range(len(blocks)):
-        blocks[k].data.foreach_set("co", local[k].ravel())
-    ob.data.vertices.foreach_set("co", local[0].ravel())
+        compat.write_key_positions(blocks[k], local[k])
+    compat.set_positions(ob.data, local[0])
     ob.data.update()
 
 
@@ -237,14 +226,13 @@ def write_keys(ob, local: np.ndarray, weights):
     mesh = ob.data
     if mesh.shape_keys is not None:
         ob.shape_key_clear()
-    basis = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
-    mesh.vertices.foreach_get("co", basis)
-    local[0] = basis.reshape(-1, 3)
+    basis = compat.positions(mesh)
+    local[0] = basis
     compat.add_shape_key(ob, "Basis")
-    for k in range(1, len(weights)):  # the fast path: set positions, then add the key
-        mesh.vertices.foreach_set("co", local[k].ravel())
+    for k in range(1, len(weights)):  # the fast path: set positions, then add the key (it copies them)
+        compat.set_positions(mesh, local[k])
         compat.add_shape_key(ob, f"w {weights[k]:.3f}")
-    mesh.vertices.foreach_set("co", basis)
+    compat.set_positions(mesh, basis)
     mesh.update()
 
     key = mesh.shape_keys

@@ -174,3 +174,10 @@ def test_the_plan_refuses_bad_weights_and_buffers(blend):
         blend.plan.evaluate(0.5, np.zeros((3, 3), np.float32))
     with pytest.raises(TypeError):
         blend.plan.evaluate(0.5, np.zeros((blend.vertex_count, 3), np.float64))  # never a silent copy
+
+
+def test_the_plan_transforms_its_positions_by_a_matrix(blend):
+    matrix = np.array([[0.0, 1.0, 0.0, 2.0], [-1.0, 0.0, 0.0, 3.0], [0.0, 0.0, 2.0, 1.0], [0.0, 0.0, 0.0, 1.0]])
+    world = blend.plan.evaluate(0.3)
+    np.testing.assert_allclose(blend.plan.evaluate(0.3, matrix=matrix), world @ matrix[:3, :3].T + matrix[:3, 3],
+                               atol=1e-5)
