@@ -122,9 +122,7 @@ def face_ints(mesh, name: str) -> "np.ndarray":
     attribute = _attribute(mesh, name, 'INT')
     if attribute is not None and attribute.domain == 'FACE':
         attribute.data.foreach_get("value", out)
-    elif len(out):
-        mesh.polygons.foreach_get(name, out)  # absent attribute: 0 everywhere, which RNA reports too
-    return out
+    return out  # (absent: 0 everywhere, as RNA reports too)
 
 
 def set_face_ints(mesh, name: str, values):
@@ -145,6 +143,9 @@ def smooth_faces(mesh) -> "np.ndarray":
     if sharp is not None:
         sharp.data.foreach_get("value", out)
         return ~out
+    if VERSION >= (4, 1, 0):  # no sharp_face attribute: every face smooth
+        out[:] = True
+        return out
     mesh.polygons.foreach_get("use_smooth", out)
     return out
 
@@ -179,3 +180,22 @@ def new_uv_map(mesh, name: str, values):
     else:
         layer.data.foreach_set("uv", flat)
     return layer
+
+
+def edges_of(mesh):
+    """((E, 2) int32 vertex pairs, (corners,) int32 edge of each corner), or None before 3.6 (no generic
+    edge attributes: the legacy paths are slower than letting Blender find the edges)."""
+    pairs, corners = _attribute(mesh, ".edge_verts", 'INT32_2D'), _attribute(mesh, ".corner_edge", 'INT')
+    if pairs is None or corners is None:
+        return None
+    out_pairs = np.empty(2 * len(mesh.edges), dtype=np.int32)
+    pairs.data.foreach_get("value", out_pairs)
+    out_corners = np.empty(len(mesh.loops), dtype=np.int32)
+    corners.data.foreach_get("value", out_corners)
+    return out_pairs.reshape(-1, 2), out_corners
+
+
+def set_edges(mesh, pairs, corner_edges):
+    """Writes edges_of's arrays into a mesh whose edges were just added (3.6+)."""
+    _attribute(mesh, ".edge_verts", 'INT32_2D').data.foreach_set("value", np.ascontiguousarray(pairs, np.int32).ravel())
+    _attribute(mesh, ".corner_edge", 'INT').data.foreach_set("value", np.ascontiguousarray(corner_edges, np.int32))

@@ -43,6 +43,13 @@ class ReadModel:
     mesh: bpy.types.Mesh  # a new mesh (local coordinates of `matrix_world`); remove it when unused
     matrix_world: np.ndarray  # (4, 4) local -> world of the result object
     part_names: dict = field(default_factory=dict)  # label -> name
+    corners: tuple | None = None  # polygons_of(mesh), once read (the writers use it again)
+
+    def polygons(self):
+        """polygons_of(self.mesh): flat corner vertices and (F+1,) offsets, read once."""
+        if self.corners is None:
+            self.corners = polygons_of(self.mesh)
+        return self.corners
 
 
 # ---- picking --------------------------------------------------------------------------
@@ -116,6 +123,23 @@ def pick_models(context, source: str = "", target: str = "") -> tuple[Model, Mod
 
 def _matrix(m) -> np.ndarray:
     return np.array(m, dtype=np.float64).reshape(4, 4)
+
+
+def transformed(points: np.ndarray, matrix: np.ndarray, dtype=np.float32) -> np.ndarray:
+    """(..., 3) points with the 4x4 `matrix` applied (x -> R x + t), in `dtype`, one coordinate at a time:
+    numpy's (N, 3) @ (3, 3) goes through BLAS, whose threads cost more than they give for 3x3 products
+    (13x slower for six 2.5 M-vertex keys on a busy 2-core machine)."""
+    R = np.asarray(matrix, dtype=np.float64)[:3, :3].astype(dtype)
+    t = np.asarray(matrix, dtype=np.float64)[:3, 3].astype(dtype)
+    out = np.empty(points.shape, dtype=dtype)
+    column = np.empty(points.shape[:-1], dtype=dtype)
+    for i in range(3):
+        np.multiply(points[..., 0], R[i, 0], out=column, casting="unsafe")
+        for j in (1, 2):
+            np.multiply(points[..., j], R[i, j], out=out[..., i], casting="unsafe")
+            np.add(column, out[..., i], out=column)
+        np.add(column, t[i], out=out[..., i])
+    return out
 
 
 def _new_mesh(ob, depsgraph, evaluated: bool):
@@ -231,6 +255,7 @@ def _read(model: Model, meshes: list, part_source: str) -> ReadModel:
             raise InvalidInputError(f"'{ob.name}' has no faces ({len(mesh.vertices)} vertices, "
                                     f"{len(mesh.edges)} edges); morphing needs polygons")
         co, idx, off = polygon_arrays(mesh)
+        read_corners = (idx, off)
         m = _matrix(ob.matrix_world)
         if np.linalg.det(m[:3, :3]) < 0:  # mirrored: keep the polygons facing outwards in world space
             idx = reversed_polygons(idx, off)
@@ -245,19 +270,23 @@ def _read(model: Model, meshes: list, part_source: str) -> ReadModel:
         elif part_source == 'VERTEX_GROUPS':
             labels.append(_vertex_group_labels(mesh, ob, idx, off, group_ids))
         with np.errstate(invalid="ignore", over="ignore"):  # NaN/inf: the engine names the first bad vertex
-            vertices.append(co @ m[:3, :3].T + m[:3, 3])
-        indices.append(idx + start)
+            vertices.append(co if np.array_equal(m, np.eye(4)) else transformed(co, m, np.float64))
+        indices.append(idx + start if start else idx)
         sizes.append(np.diff(off))
         start += len(co)
     if part_source == 'VERTEX_GROUPS':
         names = {i: n for n, i in group_ids.items()}
         names[-1] = "(no group)"
-    offsets = np.zeros(sum(len(s) for s in sizes) + 1, dtype=np.int64)
-    np.cumsum(np.concatenate(sizes), out=offsets[1:])
-    shape = Shape.from_polygons(np.concatenate(vertices), np.concatenate(indices), offsets,
-                                np.concatenate(labels) if labels else None, name=model.name, part_names=names)
+    if len(meshes) == 1:  # (no copies to join)
+        vertices, indices, offsets, labels = vertices[0], indices[0], read_corners[1], labels[0] if labels else None
+    else:
+        offsets = np.zeros(sum(len(s) for s in sizes) + 1, dtype=np.int64)
+        np.cumsum(np.concatenate(sizes), out=offsets[1:])
+        vertices, indices = np.concatenate(vertices), np.concatenate(indices)
+        labels = np.concatenate(labels) if labels else None
+    shape = Shape.from_polygons(vertices, indices, offsets, labels, name=model.name, part_names=names)
     if len(meshes) == 1:
-        return ReadModel(model, shape, meshes[0], _matrix(model.objects[0].matrix_world), names)
+        return ReadModel(model, shape, meshes[0], _matrix(model.objects[0].matrix_world), names, read_corners)
     return ReadModel(model, shape, _joined(model, meshes), np.eye(4), names)
 
 
@@ -298,10 +327,12 @@ def part_labels_named(read: ReadModel, names: str) -> list[int] | None:
     return [by_name[n] for n in wanted]
 
 
-def new_mesh(name: str, vertices, face_indices, face_offsets, validate: bool = True):
+def new_mesh(name: str, vertices, face_indices, face_offsets, validate: bool = True, edges=None):
     """A new Blender mesh from (V, 3) positions and polygons as flat indices + (F+1,) offsets.
     validate: let Blender repair invalid polygons (off: the polygons are kept as given, for
-    topologies that must stay index for index what the engine wrote)."""
+    topologies that must stay index for index what the engine wrote). edges: None (Blender finds
+    them: the slowest step for large meshes), or (E, 2) vertex pairs and (corners,) the edge of each
+    corner (Blender 3.6+: generic attributes), known to be the mesh's edges."""
     vertices = np.ascontiguousarray(vertices, dtype=np.float32).reshape(-1, 3)
     face_indices = np.ascontiguousarray(face_indices, dtype=np.int32)
     face_offsets = np.asarray(face_offsets, dtype=np.int64)
@@ -314,7 +345,11 @@ def new_mesh(name: str, vertices, face_indices, face_offsets, validate: bool = T
     mesh.polygons.foreach_set("loop_start", face_offsets[:-1].astype(np.int32))
     if bpy.app.version < (3, 6, 0):  # loop_total became read-only (derived from loop_start) in 3.6
         mesh.polygons.foreach_set("loop_total", np.diff(face_offsets).astype(np.int32))
-    mesh.update(calc_edges=True)
+    if edges is not None:
+        pairs, corner_edges = edges
+        mesh.edges.add(len(pairs))
+        compat.set_edges(mesh, pairs, corner_edges)
+    mesh.update(calc_edges=edges is None)
     if validate:
         mesh.validate()
     return mesh

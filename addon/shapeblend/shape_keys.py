@@ -44,13 +44,15 @@ def write_recombined_object(context, sequence: MorphSequence, reads: list, name:
     FACE_ATTRIBUTE, placed like the source, with the keys of write_morph_object. The reads' meshes
     stay the caller's. If writing fails, nothing is left behind."""
     matrix = np.asarray(reads[0].matrix_world, dtype=np.float64)
-    indices, offsets = sequence.face_indices.astype(np.int64), sequence.face_offsets.astype(np.int64)
-    corners = np.arange(len(indices))  # output corner -> the sequence's corner
-    if np.linalg.det(matrix[:3, :3]) < 0:  # the polygons face outwards in the world: so in a mirrored frame
+    indices, offsets = np.asarray(sequence.face_indices), np.asarray(sequence.face_offsets, dtype=np.int64)
+    corners = None  # output corner -> the sequence's corner (None: the same)
+    mirrored = np.linalg.det(matrix[:3, :3]) < 0
+    if mirrored:  # the polygons face outwards in the world: so in a mirrored frame
         corners = mesh_io.reversed_corners(offsets)
         indices = indices[corners]
     local = _to_local(sequence.keys[:1], matrix)[0]
-    mesh = mesh_io.new_mesh(name, local, indices, offsets, validate=False)
+    edges = None if sequence.corner_maps or mirrored else _copied_edges(sequence, reads, indices, offsets)
+    mesh = mesh_io.new_mesh(name, local, indices, offsets, validate=False, edges=edges)
     ob = None
     try:
         if sequence.corner_maps:
@@ -67,14 +69,52 @@ def write_recombined_object(context, sequence: MorphSequence, reads: list, name:
     return ob
 
 
+def _copied_edges(sequence, reads, indices, offsets):
+    """The output's edges taken from the models' own (no edge search): when the output holds each model's
+    polygons in its own corner order and every output vertex is one model vertex (no vertex split
+    between parts). ((E, 2) pairs, (corners,) corner edges), or None when that does not hold or the
+    version lacks generic edge attributes."""
+    face_shape, vertex_shape = np.asarray(sequence.face_shape), np.asarray(sequence.vertex_shape)
+    vertex_index = np.asarray(sequence.vertex_index)
+    if np.any(np.diff(vertex_shape) < 0) or np.any(np.diff(face_shape) < 0):
+        return None
+    face_bounds = np.searchsorted(face_shape, np.arange(len(reads) + 1))
+    pairs, corner_edges, edge_base = [], [], 0
+    for s, read in enumerate(reads):
+        found = compat.edges_of(read.mesh)
+        if found is None:
+            return None
+        in_pairs, in_corner_edges = found
+        f0, f1 = int(face_bounds[s]), int(face_bounds[s + 1])
+        l0, l1 = int(offsets[f0]), int(offsets[f1])
+        in_indices, in_offsets = read.polygons()
+        if not (np.array_equal(offsets[f0:f1 + 1] - l0, in_offsets) and
+                np.array_equal(sequence.face_index[f0:f1], np.arange(f1 - f0, dtype=np.int32))):
+            return None  # not the model's own polygons in its own order
+        inverse = np.full(len(read.mesh.vertices), -1, dtype=np.int32)
+        v0, v1 = np.searchsorted(vertex_shape, (s, s + 1))  # (the output vertices are grouped by shape)
+        mine = np.arange(v0, v1, dtype=np.int32)
+        inverse[vertex_index[v0:v1]] = mine
+        if not np.array_equal(inverse[vertex_index[v0:v1]], mine):
+            return None  # a vertex split between parts (it appears twice): edges change
+        if not np.array_equal(inverse[in_indices], indices[l0:l1]):
+            return None
+        mapped = inverse[in_pairs]
+        if (mapped < 0).any():
+            return None  # an edge at a vertex no face uses (the output leaves it out)
+        pairs.append(mapped)
+        corner_edges.append(in_corner_edges + np.int32(edge_base))
+        edge_base += len(in_pairs)
+    return np.concatenate(pairs), np.concatenate(corner_edges)
+
+
 def _carry_attributes(mesh, sequence, reads, indices, offsets):
     """Materials, UV maps, smooth shading and the origin attributes of every output face from the
     face of `reads` it comes from; loops are matched by vertex (the winding may differ)."""
-    face_shape = np.asarray(sequence.face_shape, dtype=np.int64)
-    face_index = np.asarray(sequence.face_index, dtype=np.int64)
+    face_shape, face_index = np.asarray(sequence.face_shape), np.asarray(sequence.face_index)
     if np.any(np.diff(face_shape) < 0):
         raise RuntimeError("the sequence's faces are not grouped by input shape")
-    loop_vertex = np.asarray(sequence.vertex_index, dtype=np.int64)[indices]  # the input vertex of each loop
+    loop_vertex = np.asarray(sequence.vertex_index)[indices]  # the input vertex of each loop
     material = np.zeros(len(face_shape), dtype=np.int32)
     smooth = np.zeros(len(face_shape), dtype=bool)
     uv_names = []
@@ -123,8 +163,9 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
     decided = np.zeros(len(first_corner), dtype=bool)
     uv_maps = {}
     for s, (read, (face, corner, weight)) in enumerate(zip(reads, sequence.corner_maps)):
-        face, corner, weight = face[corners], corner[corners], weight[corners]
-        in_indices, in_offsets = mesh_io.polygons_of(read.mesh)
+        if corners is not None:
+            face, corner, weight = face[corners], corner[corners], weight[corners]
+        in_indices, in_offsets = read.polygons()
         corner = _mesh_corners(read, in_indices, in_offsets, face, corner)
         base = len(mesh.materials)
         for slot in read.mesh.materials[:] or [None]:
@@ -167,13 +208,14 @@ def _mesh_corners(read, in_indices, in_offsets, face, corner) -> np.ndarray:
     raise RuntimeError(f"'{read.model.name}': the model's polygons differ from the ones the engine received")
 
 
-def _source_loops(read, faces, offsets, wanted) -> np.ndarray:
+def _source_loops(read, faces, offsets, wanted):
     """For output polygons that are `faces` of read.mesh (their loops at `offsets`, relative), the
-    read.mesh loop of each output loop: the one of its face holding the same vertex (`wanted`)."""
-    in_indices, in_offsets = mesh_io.polygons_of(read.mesh)  # topology only: no 2.5 M-vertex position copy
-    if (len(faces) == len(in_offsets) - 1 and np.array_equal(faces, np.arange(len(faces)))
+    read.mesh loop of each output loop: the one of its face holding the same vertex (`wanted`); an
+    index array, or slice(None) when they are read.mesh's loops in order."""
+    in_indices, in_offsets = read.polygons()  # topology only: no 2.5 M-vertex position copy
+    if (len(faces) == len(in_offsets) - 1 and np.array_equal(faces, np.arange(len(faces), dtype=faces.dtype))
             and np.array_equal(offsets, in_offsets) and np.array_equal(in_indices, wanted)):
-        return np.arange(len(wanted))  # the usual case: the same polygons in the same order
+        return slice(None)  # the usual case: the same polygons in the same order (every loop as it is)
     sizes = np.diff(offsets)
     loop_face = np.repeat(np.arange(len(sizes)), sizes)
     corner = np.arange(len(wanted)) - offsets[loop_face]
@@ -214,7 +256,14 @@ def rewrite_keys(ob, sequence: MorphSequence):
 def _write(context, ob, mesh, sequence, matrix_world, collection, info):
     matrix = _placement(ob, mesh, matrix_world)
     (collection or context.collection).objects.link(ob)
-    write_keys(ob, _to_local(sequence.keys, matrix), sequence.weights)
+    if sequence.plan is not None:  # the plan writes each key in the object's frame in one pass (no numpy matmul)
+        inverse = np.linalg.inv(matrix)
+        local = np.empty(sequence.keys.shape, dtype=np.float32)
+        for k, w in enumerate(sequence.weights):
+            sequence.plan.evaluate(float(w), local[k], inverse)
+    else:
+        local = _to_local(sequence.keys, matrix)
+    write_keys(ob, local, sequence.weights)
     if info:
         ob["shapeblend"] = info
 
@@ -280,10 +329,7 @@ def _to_local(keys: np.ndarray, matrix_world: np.ndarray) -> np.ndarray:
     inverse = np.linalg.inv(matrix_world)
     if np.array_equal(inverse, np.eye(4)):
         return keys.astype(np.float32, copy=True)
-    # 2-D and float32: one BLAS call (10x faster than float64 at 2.5 M vertices; keys are float32 anyway)
-    flat = np.asarray(keys, dtype=np.float32).reshape(-1, 3) @ inverse[:3, :3].T.astype(np.float32)
-    flat += inverse[:3, 3].astype(np.float32)
-    return flat.reshape(keys.shape)
+    return mesh_io.transformed(keys, inverse, np.float32)  # float32: the keys are
 
 
 def _drive_timeline(ob, key, weights: np.ndarray):

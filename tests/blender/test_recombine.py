@@ -240,3 +240,19 @@ def test_a_mirrored_source_gives_outward_faces_and_its_uvs():
         for k, position in enumerate(corners):
             v = int(uv[result.loop_start + k, 1])
             assert np.allclose(original[v], position, atol=1e-5) and v in own.vertices
+
+
+def test_the_result_is_a_valid_mesh_with_the_edges_of_its_polygons(tables):
+    ob = recombine(key_count=3)
+    mesh = ob.data
+    corners = np.array([loop.vertex_index for loop in mesh.loops])
+    starts, sizes = (np.array([getattr(p, a) for p in mesh.polygons]) for a in ("loop_start", "loop_total"))
+    following = np.arange(len(corners)) + 1
+    ends = starts + sizes
+    following[ends - 1] = starts  # each polygon's last corner is followed by its first
+    pairs = np.sort(np.stack([corners, corners[following]], axis=1), axis=1)
+    edges = np.sort(np.array([e.vertices[:] for e in mesh.edges]), axis=1)
+    assert {tuple(p) for p in pairs} == {tuple(e) for e in edges}  # (the edges Blender would find)
+    edge_of_corner = np.array([loop.edge_index for loop in mesh.loops])
+    assert np.array_equal(edges[edge_of_corner], pairs)
+    assert not mesh.validate(verbose=False)  # nothing to repair

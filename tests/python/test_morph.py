@@ -647,3 +647,14 @@ def test_options_left_at_none_take_the_table_defaults(table, table3):
     a = shapeblend.morph(table, table3, **explicit)
     b = shapeblend.morph(table, table3, relink=None, order=None, layers=None)  # None: not given, whatever the method
     np.testing.assert_array_equal(a.keys, b.keys)
+
+
+def test_the_readme_shows_every_row_of_the_options_table():
+    from pathlib import Path
+    from shapeblend.morph import OPTIONS
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    for name, option in OPTIONS.items():
+        row = next((line for line in readme.splitlines() if line.startswith(f"| `{name}` |")), None)
+        assert row is not None, f"README's options table has no row for {name}"
+        marks = [cell.strip() == "✓" for cell in row.split("|")[2:2 + len(shapeblend.METHODS)]]
+        assert marks == [m in option.methods for m in shapeblend.METHODS], name
