@@ -51,14 +51,15 @@ def write_recombined_object(context, sequence: MorphSequence, reads: list, name:
         corners = mesh_io.reversed_corners(offsets)
         indices = indices[corners]
     local = _to_local(sequence.keys[:1], matrix)[0]
-    edges = None if sequence.corner_maps or mirrored else _copied_edges(sequence, reads, indices, offsets)
+    loop_vertex = None if sequence.corner_maps else np.asarray(sequence.vertex_index)[indices]  # input vertex per loop
+    edges = None if sequence.corner_maps or mirrored else _copied_edges(sequence, reads, offsets, loop_vertex)
     mesh = mesh_io.new_mesh(name, local, indices, offsets, validate=False, edges=edges)
     ob = None
     try:
         if sequence.corner_maps:
             _interpolate_attributes(mesh, sequence, reads, corners)
         else:
-            _carry_attributes(mesh, sequence, reads, indices, offsets)
+            _carry_attributes(mesh, sequence, reads, loop_vertex, offsets)
         ob = bpy.data.objects.new(name, mesh)
         _write(context, ob, mesh, sequence, matrix, collection, info)
     except BaseException:
@@ -69,7 +70,7 @@ def write_recombined_object(context, sequence: MorphSequence, reads: list, name:
     return ob
 
 
-def _copied_edges(sequence, reads, indices, offsets):
+def _copied_edges(sequence, reads, offsets, loop_vertex):
     """The output's edges taken from the models' own (no edge search): when the output holds each model's
     polygons in its own corner order and every output vertex is one model vertex (no vertex split
     between parts). ((E, 2) pairs, (corners,) corner edges), or None when that does not hold or the
@@ -91,14 +92,14 @@ def _copied_edges(sequence, reads, indices, offsets):
         if not (np.array_equal(offsets[f0:f1 + 1] - l0, in_offsets) and
                 np.array_equal(sequence.face_index[f0:f1], np.arange(f1 - f0, dtype=np.int32))):
             return None  # not the model's own polygons in its own order
+        if not np.array_equal(loop_vertex[l0:l1], in_indices):
+            return None  # another corner order
         inverse = np.full(len(read.mesh.vertices), -1, dtype=np.int32)
         v0, v1 = np.searchsorted(vertex_shape, (s, s + 1))  # (the output vertices are grouped by shape)
         mine = np.arange(v0, v1, dtype=np.int32)
         inverse[vertex_index[v0:v1]] = mine
         if not np.array_equal(inverse[vertex_index[v0:v1]], mine):
             return None  # a vertex split between parts (it appears twice): edges change
-        if not np.array_equal(inverse[in_indices], indices[l0:l1]):
-            return None
         mapped = inverse[in_pairs]
         if (mapped < 0).any():
             return None  # an edge at a vertex no face uses (the output leaves it out)
@@ -108,19 +109,19 @@ def _copied_edges(sequence, reads, indices, offsets):
     return np.concatenate(pairs), np.concatenate(corner_edges)
 
 
-def _carry_attributes(mesh, sequence, reads, indices, offsets):
+def _carry_attributes(mesh, sequence, reads, loop_vertex, offsets):
     """Materials, UV maps, smooth shading and the origin attributes of every output face from the
-    face of `reads` it comes from; loops are matched by vertex (the winding may differ)."""
+    face of `reads` it comes from; loops are matched by vertex (the winding may differ). loop_vertex:
+    the input vertex of each output loop."""
     face_shape, face_index = np.asarray(sequence.face_shape), np.asarray(sequence.face_index)
     if np.any(np.diff(face_shape) < 0):
         raise RuntimeError("the sequence's faces are not grouped by input shape")
-    loop_vertex = np.asarray(sequence.vertex_index)[indices]  # the input vertex of each loop
     material = np.zeros(len(face_shape), dtype=np.int32)
     smooth = np.zeros(len(face_shape), dtype=bool)
     uv_names = []
     for read in reads:
         uv_names += [layer.name for layer in read.mesh.uv_layers if layer.name not in uv_names]
-    uv = {name: np.zeros((len(indices), 2), dtype=np.float32) for name in uv_names}
+    uv = {name: np.zeros((len(loop_vertex), 2), dtype=np.float32) for name in uv_names}
     bounds = np.searchsorted(face_shape, np.arange(len(reads) + 1))
     for s, read in enumerate(reads):
         f0, f1 = int(bounds[s]), int(bounds[s + 1])
@@ -256,14 +257,7 @@ def rewrite_keys(ob, sequence: MorphSequence):
 def _write(context, ob, mesh, sequence, matrix_world, collection, info):
     matrix = _placement(ob, mesh, matrix_world)
     (collection or context.collection).objects.link(ob)
-    if sequence.plan is not None:  # the plan writes each key in the object's frame in one pass (no numpy matmul)
-        inverse = np.linalg.inv(matrix)
-        local = np.empty(sequence.keys.shape, dtype=np.float32)
-        for k, w in enumerate(sequence.weights):
-            sequence.plan.evaluate(float(w), local[k], inverse)
-    else:
-        local = _to_local(sequence.keys, matrix)
-    write_keys(ob, local, sequence.weights)
+    write_keys(ob, _to_local(sequence.keys, matrix), sequence.weights)
     if info:
         ob["shapeblend"] = info
 
