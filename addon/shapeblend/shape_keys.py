@@ -344,6 +344,8 @@ def _drive_timeline(ob, key, weights: np.ndarray):
     variable.targets[0].data_path = f'["{MORPH_PROPERTY}"]'
     while curve.modifiers:
         curve.modifiers.remove(curve.modifiers[0])
+    while curve.keyframe_points:  # (5.0's new driver curves come with keyframes of their own)
+        curve.keyframe_points.remove(curve.keyframe_points[0])
     frames = [block.frame for block in key.key_blocks]
     curve.keyframe_points.add(len(weights))
     for point, w, frame in zip(curve.keyframe_points, weights, frames):

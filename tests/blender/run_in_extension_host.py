@@ -28,9 +28,12 @@ def main() -> int:
     for name in ("shapeblend", "shapeblend_engine"):
         if name in sys.modules or any(os.path.isdir(os.path.join(p, name)) for p in sys.path if p):
             sys.exit(f"this environment already provides a '{name}' package; the extension must bring its own")
+    if not os.path.isfile(extension):
+        sys.exit(f"there is no extension file {extension}; build it first (./dev.sh setup)")
     result = bpy.ops.extensions.package_install_files(filepath=extension, repo=REPOSITORY, enable_on_install=True)
-    if result != {'FINISHED'}:
-        sys.exit(f"installing {extension} returned {result}")
+    installed = os.path.join(bpy.utils.user_resource('EXTENSIONS'), REPOSITORY, "shapeblend", "blender_manifest.toml")
+    if result != {'FINISHED'} or not os.path.isfile(installed):  # (FINISHED also when extracting failed)
+        sys.exit(f"installing {extension} returned {result}; {installed} is {'there' if os.path.isfile(installed) else 'missing'}")
     os.environ["SHAPEBLEND_ADDON"] = f"bl_ext.{REPOSITORY}.shapeblend"
     print(f"installed {os.path.basename(extension)} into the fresh profile {profile} (bpy {bpy.app.version_string})")
     import pytest
