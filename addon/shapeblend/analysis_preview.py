@@ -112,7 +112,7 @@ def _preview_object(mesh, matrix_world, analysis, name, collection, created, col
             mesh.flip_normals()
     mesh.materials.clear()
     mesh.materials.append(_parts_material())
-    mesh.polygons.foreach_set("material_index", np.zeros(len(mesh.polygons), dtype=np.int32))
+    compat.set_face_ints(mesh, "material_index", np.zeros(len(mesh.polygons), dtype=np.int32))
     for attribute in (PART_ATTRIBUTE, COLOUR_ATTRIBUTE):
         if attribute in mesh.attributes:
             mesh.attributes.remove(mesh.attributes[attribute])
@@ -328,10 +328,11 @@ def _write_colours(mesh, face_parts, highlighted):
         chosen = np.asarray([p for p in highlighted if 0 <= p < count], dtype=np.int64)
         in_node[chosen] = True
         palette[~in_node] = DIMMED
-        mesh.polygons.foreach_set("select", in_node[face_parts])
-    sizes = np.empty(len(mesh.polygons), dtype=np.int32)
-    mesh.polygons.foreach_get("loop_total", sizes)
-    corners = palette[np.repeat(face_parts, sizes)]
+        compat.set_face_selection(mesh, in_node[face_parts])
+    offsets = np.empty(len(mesh.polygons) + 1, dtype=np.int32)
+    mesh.polygons.foreach_get("loop_start", offsets[:-1])
+    offsets[-1] = len(mesh.loops)
+    corners = palette[np.repeat(face_parts, np.diff(offsets))]
     mesh.color_attributes[COLOUR_ATTRIBUTE].data.foreach_set("color", corners.ravel())
     mesh.update()
 

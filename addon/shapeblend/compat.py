@@ -199,3 +199,13 @@ def set_edges(mesh, pairs, corner_edges):
     """Writes edges_of's arrays into a mesh whose edges were just added (3.6+)."""
     _attribute(mesh, ".edge_verts", 'INT32_2D').data.foreach_set("value", np.ascontiguousarray(pairs, np.int32).ravel())
     _attribute(mesh, ".corner_edge", 'INT').data.foreach_set("value", np.ascontiguousarray(corner_edges, np.int32))
+
+
+def set_face_selection(mesh, selected):
+    """Selects exactly the faces `selected` ((F,) bool): the `.select_poly` attribute (3.4+) or RNA."""
+    selected = np.ascontiguousarray(selected, dtype=bool)
+    attribute = _attribute(mesh, ".select_poly", 'BOOLEAN')
+    if attribute is not None:
+        attribute.data.foreach_set("value", selected)
+    else:
+        mesh.polygons.foreach_set("select", selected)

@@ -248,8 +248,9 @@ class SHAPEBLEND_OT_analyze(EngineOperator, bpy.types.Operator):
                 for later in results[number + 1:]:
                     bpy.data.meshes.remove(later.read.mesh)
                 raise
-            line = analysis_summary(name, cached)
-            record_analysis(settings, name, cached, preview, line, time.perf_counter() - start)
+            levels = cached.analysis.hierarchy  # (a copy of every node: fetched once)
+            line = analysis_summary(name, cached, len(levels))
+            record_analysis(settings, name, cached, preview, line, time.perf_counter() - start, levels)
             lines.append(line)
         settings.active_model = settings.models.find(results[0].read.model.name)  # the active object's model
         for failure in failures:
@@ -356,7 +357,7 @@ def _distinct(models):
     return out
 
 
-def analysis_summary(name: str, cached) -> str:
+def analysis_summary(name: str, cached, level_count: int | None = None) -> str:
     """One line per model: parts, contacts, symmetry, hierarchy, where the analysis came from."""
     a = cached.analysis
     symmetry = a.symmetry
@@ -371,11 +372,11 @@ def analysis_summary(name: str, cached) -> str:
                   f"{1000 * cached.seconds:.0f} ms; analysed in {timings['total']:.0f} ms: {engine})")
     else:
         source = f"analysed in {timings['total']:.0f} ms ({engine})"
-    return (f"'{name}': {a.part_count} parts, {pairs} contacts, {sym}, {len(a.hierarchy)} hierarchy levels, "
+    return (f"'{name}': {a.part_count} parts, {pairs} contacts, {sym}, {len(a.hierarchy) if level_count is None else level_count} hierarchy levels, "
             f"{source}")
 
 
-def record_analysis(settings, name: str, cached, preview, summary_line: str, seconds: float):
+def record_analysis(settings, name: str, cached, preview, summary_line: str, seconds: float, levels=None):
     """Fills the panel's browsing state (props.ShapeblendAnalysedModel) for the model `name`."""
     a = cached.analysis
     item = settings.models.get(name)
@@ -395,7 +396,7 @@ def record_analysis(settings, name: str, cached, preview, summary_line: str, sec
     item.symmetry = _symmetry_label(symmetry)
     names = part_display_names(a)
     item.nodes.clear()
-    levels = a.hierarchy
+    levels = a.hierarchy if levels is None else levels
     for level, nodes in enumerate(levels):
         for index, node in enumerate(nodes):
             row = item.nodes.add()

@@ -3,6 +3,8 @@
 // plan's slices (SmoothPlan::slice), so a slice between two keys is what a finer sequence would hold.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "analysis/shape_analysis.h"
@@ -41,7 +43,7 @@ TEST(Plans, ARecombinationPlanEvaluatesItsKeysAndAnyWeightInBetween) {
     // the plan's in-between at 0.3 is not the halfway mix of the keys at 0 and 0.5 (parts swap, not fade)
     const std::vector<float> k0 = key_of(coarse_keys, 0), k1 = key_of(coarse_keys, 1);
     double largest = 0.0;
-    for (std::size_t i = 0; i < out.size(); ++i) largest = std::max(largest, std::abs(out[i] - (0.4f * k0[i] + 0.6f * k1[i])));
+    for (std::size_t i = 0; i < out.size(); ++i) largest = std::max(largest, static_cast<double>(std::abs(out[i] - (0.4f * k0[i] + 0.6f * k1[i]))));
     EXPECT_GT(largest, 0.05);
     EXPECT_THROW(chain_sequence(chain, {&four}, options.weights), InvalidInput);
 }
