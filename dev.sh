@@ -200,8 +200,10 @@ run_trixie_tests() {
   as_root find "$TRIXIE/project" -mindepth 1 -maxdepth 1 ! -name build -exec rm -rf {} +
   git ls-files -co --exclude-standard | grep -v '^\.venv' | tar -cf - -T - | as_root tar -xf - -C "$TRIXIE/project"
   step "Debian 13: the C++ tests (CGAL 6, OpenMesh 11, GCC 14)"
+  local failed=()  # the later stages run even when the C++ tests fail; the command fails at the end
   timed "Debian 13 C++ build and tests" in_trixie "cd /project && cmake -S . -B build/t -G Ninja -DCMAKE_BUILD_TYPE=Release \
-      -DSHAPEBLEND_BUILD_PYTHON=OFF -DSHAPEBLEND_BUILD_TESTS=ON >/dev/null && ninja -C build/t && ctest --test-dir build/t -j2 --output-on-failure"
+      -DSHAPEBLEND_BUILD_PYTHON=OFF -DSHAPEBLEND_BUILD_TESTS=ON >/dev/null && ninja -C build/t && ctest --test-dir build/t -j2 --output-on-failure" ||
+    failed+=("the C++ tests on Debian 13")
   step "Debian 13: the CPython 3.13 wheel (Debian's pybind11 2.13) and its engine wheel (auditwheel)"
   timed "Debian 13 wheel" in_trixie "cd /project && rm -f build/dist/*.whl build/dist/wheels/*.whl &&
       /opt/venv/bin/pip wheel -q --no-deps --no-build-isolation -w build/dist . &&
@@ -215,6 +217,7 @@ run_trixie_tests() {
   step "Debian 13: the add-on tests in bpy $TRIXIE_BPY with the extension installed"
   timed "bpy $TRIXIE_BPY extension tests" in_trixie "cd /project && /opt/bpy/bin/python tests/blender/run_in_extension_host.py $EXTENSION tests/blender -q"
   summary
+  [ ${#failed[@]} -eq 0 ] || { echo "failed: ${failed[*]}"; return 1; }
 }
 
 demo() {

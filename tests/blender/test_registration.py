@@ -105,7 +105,19 @@ def test_disable_and_enable_round_trip(box_and_sphere):
 
 # ---- installing from a zip ----------------------------------------------------------
 
-INSTALL_SCRIPT = textwrap.dedent('''
+#: Put before the install scripts: a box and a ball as objects, morphed (the add-on's modules given).
+MORPH_BOX_AND_BALL = textwrap.dedent('''
+    def morph_box_and_ball(mesh_io, samples):
+        for name, sample, x in (("Box", samples.box(), 0.0), ("Ball", samples.uv_sphere(), 3.0)):
+            ob = bpy.data.objects.new(name, mesh_io.new_mesh(name, sample.vertices, sample.face_indices,
+                                                             sample.face_offsets))
+            ob.location.x = x
+            bpy.context.scene.collection.objects.link(ob)
+        morphed = sorted(bpy.ops.shapeblend.morph(source="Box", target="Ball", key_count=4))
+        return morphed, len(bpy.data.objects["Box_to_Ball"].data.shape_keys.key_blocks)
+''')
+
+INSTALL_SCRIPT = MORPH_BOX_AND_BALL + textwrap.dedent('''
     """Runs in a fresh Blender process whose user scripts folder is a temporary one."""
     import importlib.util, json, os, sys
     import bpy
@@ -127,13 +139,7 @@ INSTALL_SCRIPT = textwrap.dedent('''
     report["check"] = list(addon_utils.check("shapeblend"))
     if module is not None:
         from shapeblend import mesh_io, samples
-        for name, sample, x in (("Box", samples.box(), 0.0), ("Ball", samples.uv_sphere(), 3.0)):
-            ob = bpy.data.objects.new(name, mesh_io.new_mesh(name, sample.vertices, sample.face_indices,
-                                                             sample.face_offsets))
-            ob.location.x = x
-            bpy.context.scene.collection.objects.link(ob)
-        report["morph"] = sorted(bpy.ops.shapeblend.morph(source="Box", target="Ball", key_count=4))
-        report["keys"] = len(bpy.data.objects["Box_to_Ball"].data.shape_keys.key_blocks)
+        report["morph"], report["keys"] = morph_box_and_ball(mesh_io, samples)
     with open(out_path, "w") as f:
         json.dump(report, f)
 ''')
@@ -217,7 +223,7 @@ def install_legacy_zip_through_the_preferences(tmp_path):
     assert folder_digest(real_scripts) == real_before  # the real user folder was not touched
 
 
-EXTENSION_SCRIPT = textwrap.dedent('''
+EXTENSION_SCRIPT = MORPH_BOX_AND_BALL + textwrap.dedent('''
     """Runs in a fresh bpy process whose user profile (BLENDER_USER_RESOURCES) is a new, empty folder."""
     import json, os, sys
     import bpy
@@ -234,15 +240,8 @@ EXTENSION_SCRIPT = textwrap.dedent('''
         report["core_file"] = module._core.__file__
         report["manifest_version"] = module.bl_info["version"] if hasattr(module, "bl_info") else None
         import importlib
-        mesh_io = importlib.import_module("bl_ext.user_default.shapeblend.mesh_io")
-        samples = importlib.import_module("bl_ext.user_default.shapeblend.samples")
-        for name, sample, x in (("Box", samples.box(), 0.0), ("Ball", samples.uv_sphere(), 3.0)):
-            ob = bpy.data.objects.new(name, mesh_io.new_mesh(name, sample.vertices, sample.face_indices,
-                                                             sample.face_offsets))
-            ob.location.x = x
-            bpy.context.scene.collection.objects.link(ob)
-        report["morph"] = sorted(bpy.ops.shapeblend.morph(source="Box", target="Ball", key_count=4))
-        report["keys"] = len(bpy.data.objects["Box_to_Ball"].data.shape_keys.key_blocks)
+        report["morph"], report["keys"] = morph_box_and_ball(
+            *(importlib.import_module(f"bl_ext.user_default.shapeblend.{name}") for name in ("mesh_io", "samples")))
     with open(out_path, "w") as f:
         json.dump(report, f)
 ''')

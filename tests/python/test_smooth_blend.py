@@ -150,12 +150,18 @@ def test_a_chain_may_return_to_its_first_shape(three):
     np.testing.assert_array_equal(seq.keys[0], seq.keys[2])
 
 
-def test_two_shapes_of_several_parts_blend_their_matched_pairs():
+def pair_and_trio():
+    """Two shapes of several parts: a ball and a box, then an ellipsoid, a taller box and a small ball above."""
     source = _shape(samples.combine(samples.uv_sphere(center=(-2, 0, 0), radius=0.8, segments=16, rings=8),
                                     samples.box(center=(2, 0, 0), size=(1.4, 1.4, 1.4), subdivisions=3)), "pair")
     target = _shape(samples.combine(samples.ellipsoid(center=(-2, 0, 0), radii=(1.1, 0.7, 0.7), segments=12, rings=6),
                                     samples.box(center=(2, 0, 0), size=(1.2, 1.2, 2.0), subdivisions=4),
                                     samples.uv_sphere(center=(0, 0, 2.0), radius=0.3)), "trio")
+    return source, target
+
+
+def test_two_shapes_of_several_parts_blend_their_matched_pairs():
+    source, target = pair_and_trio()
     seq = shapeblend.morph(source, target, method="smooth", weights=[0, 0.25, 0.75, 1], alignment="world")
     r = seq.report
     assert r["by_parts"] and sorted(r["part_pairs"]) == [(0, 0), (1, 1)] and r["target_only"] == [2]
@@ -237,11 +243,7 @@ def test_the_plan_slices_the_keys_exactly_and_any_weight_as_a_finer_sequence_wou
 
 
 def test_the_plan_of_parts_shows_each_unmatched_part_on_its_side_of_one_half():
-    source = _shape(samples.combine(samples.uv_sphere(center=(-2, 0, 0), radius=0.8, segments=16, rings=8),
-                                    samples.box(center=(2, 0, 0), size=(1.4, 1.4, 1.4), subdivisions=3)), "pair")
-    target = _shape(samples.combine(samples.ellipsoid(center=(-2, 0, 0), radii=(1.1, 0.7, 0.7), segments=12, rings=6),
-                                    samples.box(center=(2, 0, 0), size=(1.2, 1.2, 2.0), subdivisions=4),
-                                    samples.uv_sphere(center=(0, 0, 2.0), radius=0.3)), "trio")
+    source, target = pair_and_trio()
     seq = shapeblend.morph(source, target, method="smooth", weights=[0, 0.49, 0.51, 1], alignment="world")
     extra = (seq.vertex_shape == 1) & (np.asarray(target.vertices)[np.maximum(seq.vertex_index, 0)][:, 2] > 1.5)
     for key, w in enumerate(seq.weights):
