@@ -35,10 +35,11 @@ as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 # timed NAME COMMAND...: runs COMMAND and records its wall time for the summary.
 TIMES=()
 timed() {
-  local name=$1 start=$SECONDS
+  local name=$1 start=$SECONDS status=0
   shift
-  "$@"
-  TIMES+=("$(printf '%5d s  %s' $((SECONDS - start)) "$name")")
+  "$@" || status=$?
+  TIMES+=("$(printf '%5d s  %s%s' $((SECONDS - start)) "$name" "$([ $status -eq 0 ] || echo " (FAILED)")")")
+  return $status
 }
 summary() {
   step "time per part (wall clock)"
