@@ -49,6 +49,8 @@ def start_blender(extension):
     returns its module name."""
     if extension:
         os.environ["BLENDER_USER_RESOURCES"] = tempfile.mkdtemp(prefix="shapeblend-bench-")
+        for part in ("SCRIPTS", "CONFIG", "DATAFILES", "EXTENSIONS"):  # (they would override parts of it)
+            os.environ.pop(f"BLENDER_USER_{part}", None)
     import bpy
     import addon_utils
     if extension:

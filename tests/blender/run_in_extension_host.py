@@ -23,6 +23,8 @@ def main() -> int:
     extension, args = os.path.abspath(sys.argv[1]), sys.argv[2:]
     profile = tempfile.mkdtemp(prefix="shapeblend-profile-")
     os.environ["BLENDER_USER_RESOURCES"] = profile  # read when bpy starts: a fresh user profile
+    for part in ("SCRIPTS", "CONFIG", "DATAFILES", "EXTENSIONS"):  # (these would override parts of it)
+        os.environ.pop(f"BLENDER_USER_{part}", None)
     os.environ["SHAPEBLEND_EXTENSION"] = extension  # for the tests that install it again in a new process
     import bpy
     for name in ("shapeblend", "shapeblend_engine"):
