@@ -141,9 +141,9 @@ cmake_asan() {
   ninja -C build/asan
 }
 
-windowed_tests() {
-  xvfb-run -a -s "-screen 0 1280x800x24" blender --factory-startup --enable-event-simulate \
-    --python tests/blender_windowed/run_windowed.py
+windowed_tests() {  # (a small window and one llvmpipe thread: software OpenGL redraws are the slow part here)
+  LP_NUM_THREADS=1 xvfb-run -a -s "-screen 0 1280x800x24" blender --factory-startup --enable-event-simulate \
+    -p 0 0 640 480 --python tests/blender_windowed/run_windowed.py
 }
 
 # ---- Debian 13 (trixie): CGAL 6, OpenMesh 11, CPython 3.13, bpy 5.2 -------------------------------

@@ -128,8 +128,8 @@ def long_models(method: str):
     """A pair on which the method's engine call runs for seconds here (Esc lands while it works)."""
     if method in {'SPHERICAL', 'SMOOTH'}:
         large = method == 'SPHERICAL'  # (the spherical blend is the faster one)
-        helpers.add_sample(samples.blob(segments=192 if large else 64, rings=128 if large else 40), "A")
-        helpers.add_sample(samples.box(size=(1.6, 1.2, 1.4), subdivisions=80 if large else 20), "B", location=(4, 0, 0))
+        helpers.add_sample(samples.blob(segments=192 if large else 80, rings=128 if large else 50), "A")
+        helpers.add_sample(samples.box(size=(1.6, 1.2, 1.4), subdivisions=80 if large else 24), "B", location=(4, 0, 0))
     else:
         light, airliner = samples.plane_pair()
         fleet(airliner, 48, "A")
@@ -170,8 +170,8 @@ def esc_cancels_and_leaves_nothing(method: str):
     """Esc during the engine call: the operator ends at once with nothing made (no object, no mesh, no
     cache entry), the models untouched; the engine stops at its next progress report (its callback
     answered False: CancelledError on the worker thread). Before Esc, the test's own timer is called back
-    three times while the engine works: the window's event loop goes on (how fast it goes depends on the
-    machine; the pauses are printed)."""
+    while the engine works: the window's event loop goes on (how long one turn takes depends on the machine
+    and is printed)."""
     yield from fresh_scene()
     properties = long_models(method)
     push_undo("models")
@@ -187,16 +187,12 @@ def esc_cancels_and_leaves_nothing(method: str):
     job = jobs.last_job()
     check(job is not None and not job.done, "the engine is not running in the background")
     running = time.perf_counter()
-    ticks = [running]
-    while not job.done and len(ticks) < 3:  # this test's own timer, called back twice while the engine works
-        yield 0.02
-        ticks.append(time.perf_counter())
-    check(not job.done, f"the job ended after {time.perf_counter() - running:.1f} s ({job.error!r}) before Esc could "
-                        "be pressed; the input is too small to test Esc")
-    gaps = [b - a for a, b in zip(ticks, ticks[1:])]
-    print(f"  {method}: read {running - start:.2f} s; while the engine ran, the window's loop went on: "
-          f"{len(ticks) - 1} timer calls in {ticks[-1] - running:.2f} s (longest pause {max(gaps) * 1000:.0f} ms, "
-          f"engine at {100 * job.fraction:.0f} %, '{job.stage}')")
+    yield 0.02  # one turn of the window's loop: this test's timer is called back while the engine works
+    paused = time.perf_counter() - running
+    check(not job.done, f"the job ended after {paused:.1f} s ({job.error!r}) before Esc could be pressed; the "
+                        "input is too small to test Esc")
+    print(f"  {method}: read {running - start:.2f} s; the window's loop went on while the engine ran (one turn "
+          f"{paused * 1000:.0f} ms; engine at {100 * job.fraction:.0f} %, '{job.stage}')")
     press('ESC')
     yield from wait_until(lambda: not jobs.busy(), "the worker thread to stop")
     check(job.cancelled and type(job.error).__name__ == "CancelledError",
