@@ -44,19 +44,22 @@ def write_recombined_object(context, sequence: MorphSequence, reads: list, name:
     FACE_ATTRIBUTE, placed like the source, with the keys of write_morph_object. The reads' meshes
     stay the caller's. If writing fails, nothing is left behind."""
     matrix = np.asarray(reads[0].matrix_world, dtype=np.float64)
-    indices, offsets = sequence.face_indices.astype(np.int64), sequence.face_offsets.astype(np.int64)
-    corners = np.arange(len(indices))  # output corner -> the sequence's corner
-    if np.linalg.det(matrix[:3, :3]) < 0:  # the polygons face outwards in the world: so in a mirrored frame
+    indices, offsets = np.asarray(sequence.face_indices), np.asarray(sequence.face_offsets, dtype=np.int64)
+    corners = None  # output corner -> the sequence's corner (None: the same)
+    mirrored = np.linalg.det(matrix[:3, :3]) < 0
+    if mirrored:  # the polygons face outwards in the world: so in a mirrored frame
         corners = mesh_io.reversed_corners(offsets)
         indices = indices[corners]
     local = _to_local(sequence.keys[:1], matrix)[0]
-    mesh = mesh_io.new_mesh(name, local, indices, offsets, validate=False)
+    loop_vertex = None if sequence.corner_maps else np.asarray(sequence.vertex_index)[indices]  # input vertex per loop
+    edges = None if sequence.corner_maps or mirrored else _copied_edges(sequence, reads, offsets, loop_vertex)
+    mesh = mesh_io.new_mesh(name, local, indices, offsets, validate=False, edges=edges)
     ob = None
     try:
         if sequence.corner_maps:
             _interpolate_attributes(mesh, sequence, reads, corners)
         else:
-            _carry_attributes(mesh, sequence, reads, indices, offsets)
+            _carry_attributes(mesh, sequence, reads, loop_vertex, offsets)
         ob = bpy.data.objects.new(name, mesh)
         _write(context, ob, mesh, sequence, matrix, collection, info)
     except BaseException:
@@ -67,20 +70,58 @@ def write_recombined_object(context, sequence: MorphSequence, reads: list, name:
     return ob
 
 
-def _carry_attributes(mesh, sequence, reads, indices, offsets):
+def _copied_edges(sequence, reads, offsets, loop_vertex):
+    """The output's edges taken from the models' own (no edge search): when the output holds each model's
+    polygons in its own corner order and every output vertex is one model vertex (no vertex split
+    between parts). ((E, 2) pairs, (corners,) corner edges), or None when that does not hold or the
+    version lacks generic edge attributes."""
+    face_shape, vertex_shape = np.asarray(sequence.face_shape), np.asarray(sequence.vertex_shape)
+    vertex_index = np.asarray(sequence.vertex_index)
+    if np.any(np.diff(vertex_shape) < 0) or np.any(np.diff(face_shape) < 0):
+        return None
+    face_bounds = np.searchsorted(face_shape, np.arange(len(reads) + 1))
+    pairs, corner_edges, edge_base = [], [], 0
+    for s, read in enumerate(reads):
+        found = compat.edges_of(read.mesh)
+        if found is None:
+            return None
+        in_pairs, in_corner_edges = found
+        f0, f1 = int(face_bounds[s]), int(face_bounds[s + 1])
+        l0, l1 = int(offsets[f0]), int(offsets[f1])
+        in_indices, in_offsets = read.polygons()
+        if not (np.array_equal(offsets[f0:f1 + 1] - l0, in_offsets) and
+                np.array_equal(sequence.face_index[f0:f1], np.arange(f1 - f0, dtype=np.int32))):
+            return None  # not the model's own polygons in its own order
+        if not np.array_equal(loop_vertex[l0:l1], in_indices):
+            return None  # another corner order
+        inverse = np.full(len(read.mesh.vertices), -1, dtype=np.int32)
+        v0, v1 = np.searchsorted(vertex_shape, (s, s + 1))  # (the output vertices are grouped by shape)
+        mine = np.arange(v0, v1, dtype=np.int32)
+        inverse[vertex_index[v0:v1]] = mine
+        if not np.array_equal(inverse[vertex_index[v0:v1]], mine):
+            return None  # a vertex split between parts (it appears twice): edges change
+        mapped = inverse[in_pairs]
+        if (mapped < 0).any():
+            return None  # an edge at a vertex no face uses (the output leaves it out)
+        pairs.append(mapped)
+        corner_edges.append(in_corner_edges + np.int32(edge_base))
+        edge_base += len(in_pairs)
+    return np.concatenate(pairs), np.concatenate(corner_edges)
+
+
+def _carry_attributes(mesh, sequence, reads, loop_vertex, offsets):
     """Materials, UV maps, smooth shading and the origin attributes of every output face from the
-    face of `reads` it comes from; loops are matched by vertex (the winding may differ)."""
-    face_shape = np.asarray(sequence.face_shape, dtype=np.int64)
-    face_index = np.asarray(sequence.face_index, dtype=np.int64)
+    face of `reads` it comes from; loops are matched by vertex (the winding may differ). loop_vertex:
+    the input vertex of each output loop."""
+    face_shape, face_index = np.asarray(sequence.face_shape), np.asarray(sequence.face_index)
     if np.any(np.diff(face_shape) < 0):
         raise RuntimeError("the sequence's faces are not grouped by input shape")
-    loop_vertex = np.asarray(sequence.vertex_index, dtype=np.int64)[indices]  # the input vertex of each loop
     material = np.zeros(len(face_shape), dtype=np.int32)
     smooth = np.zeros(len(face_shape), dtype=bool)
     uv_names = []
     for read in reads:
         uv_names += [layer.name for layer in read.mesh.uv_layers if layer.name not in uv_names]
-    uv = {name: np.zeros((len(indices), 2), dtype=np.float32) for name in uv_names}
+    uv = {name: np.zeros((len(loop_vertex), 2), dtype=np.float32) for name in uv_names}
     bounds = np.searchsorted(face_shape, np.arange(len(reads) + 1))
     for s, read in enumerate(reads):
         f0, f1 = int(bounds[s]), int(bounds[s + 1])
@@ -91,20 +132,14 @@ def _carry_attributes(mesh, sequence, reads, indices, offsets):
         base = len(mesh.materials)
         for slot in read.mesh.materials[:] or [None]:
             mesh.materials.append(slot)
-        values = np.empty(len(read.mesh.polygons), dtype=np.int32)
-        read.mesh.polygons.foreach_get("material_index", values)
-        material[f0:f1] = base + values[face_index[f0:f1]]
-        flags = np.empty(len(read.mesh.polygons), dtype=bool)
-        read.mesh.polygons.foreach_get("use_smooth", flags)
-        smooth[f0:f1] = flags[face_index[f0:f1]]
+        material[f0:f1] = base + compat.face_ints(read.mesh, "material_index")[face_index[f0:f1]]
+        smooth[f0:f1] = compat.smooth_faces(read.mesh)[face_index[f0:f1]]
         for layer in read.mesh.uv_layers:
-            values = np.empty(2 * len(read.mesh.loops), dtype=np.float32)
-            layer.data.foreach_get("uv", values)
-            uv[layer.name][l0:l1] = values.reshape(-1, 2)[found]
-    mesh.polygons.foreach_set("material_index", material)
-    mesh.polygons.foreach_set("use_smooth", smooth)
+            uv[layer.name][l0:l1] = compat.uv_values(read.mesh, layer)[found]
+    compat.set_face_ints(mesh, "material_index", material)
+    compat.set_smooth_faces(mesh, smooth)
     for name, values in uv.items():
-        mesh.uv_layers.new(name=name).data.foreach_set("uv", values.ravel())
+        compat.new_uv_map(mesh, name, values)
     for attribute, values in ((SHAPE_ATTRIBUTE, face_shape), (FACE_ATTRIBUTE, face_index)):
         mesh.attributes.new(attribute, 'INT', 'FACE').data.foreach_set("value", values.astype(np.int32))
 
@@ -129,27 +164,23 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
     decided = np.zeros(len(first_corner), dtype=bool)
     uv_maps = {}
     for s, (read, (face, corner, weight)) in enumerate(zip(reads, sequence.corner_maps)):
-        face, corner, weight = face[corners], corner[corners], weight[corners]
-        in_indices, in_offsets = mesh_io.polygons_of(read.mesh)
+        if corners is not None:
+            face, corner, weight = face[corners], corner[corners], weight[corners]
+        in_indices, in_offsets = read.polygons()
         corner = _mesh_corners(read, in_indices, in_offsets, face, corner)
         base = len(mesh.materials)
         for slot in read.mesh.materials[:] or [None]:
             mesh.materials.append(slot)
         face_of_face = face[first_corner]  # a face's corners all lie in one input face
         here = (face_of_face >= 0) & ~decided
-        slots = np.empty(len(read.mesh.polygons), dtype=np.int32)
-        read.mesh.polygons.foreach_get("material_index", slots)
+        slots = compat.face_ints(read.mesh, "material_index")
         material[here] = base + slots[face_of_face[here]]
-        flags = np.empty(len(read.mesh.polygons), dtype=bool)
-        read.mesh.polygons.foreach_get("use_smooth", flags)
-        smooth[here] = flags[face_of_face[here]]
+        smooth[here] = compat.smooth_faces(read.mesh)[face_of_face[here]]
         decided |= here
         known = face >= 0
         loops = np.where(known[:, None], in_offsets[np.maximum(face, 0)][:, None] + corner, 0)
         for layer in read.mesh.uv_layers:
-            values = np.empty(2 * len(read.mesh.loops), dtype=np.float32)
-            layer.data.foreach_get("uv", values)
-            uv = np.einsum("ck,ckd->cd", weight, values.reshape(-1, 2)[loops])
+            uv = np.einsum("ck,ckd->cd", weight, compat.uv_values(read.mesh, layer)[loops])
             uv[~known] = 0.0
             uv_maps.setdefault(layer.name if s == 0 else f"{layer.name}.target" if s == 1 else f"{layer.name}.key{s}", uv)
         if s == 1:  # where each face lies in the target, and that face's material (a slot of the result)
@@ -158,10 +189,10 @@ def _interpolate_attributes(mesh, sequence, reads, corners):
             target_material = np.where(face_of_face >= 0, base + slots[np.maximum(face_of_face, 0)], -1)
             mesh.attributes.new(TARGET_MATERIAL_ATTRIBUTE, 'INT', 'FACE').data.foreach_set(
                 "value", target_material.astype(np.int32))
-    mesh.polygons.foreach_set("material_index", material)
-    mesh.polygons.foreach_set("use_smooth", smooth)
+    compat.set_face_ints(mesh, "material_index", material)
+    compat.set_smooth_faces(mesh, smooth)
     for name, values in list(uv_maps.items())[:MAX_UV_MAPS]:
-        mesh.uv_layers.new(name=name).data.foreach_set("uv", values.astype(np.float32).ravel())
+        compat.new_uv_map(mesh, name, values)
     for attribute, values in ((SHAPE_ATTRIBUTE, sequence.face_shape), (FACE_ATTRIBUTE, sequence.face_index)):
         mesh.attributes.new(attribute, 'INT', 'FACE').data.foreach_set("value", np.asarray(values, dtype=np.int32))
 
@@ -178,13 +209,14 @@ def _mesh_corners(read, in_indices, in_offsets, face, corner) -> np.ndarray:
     raise RuntimeError(f"'{read.model.name}': the model's polygons differ from the ones the engine received")
 
 
-def _source_loops(read, faces, offsets, wanted) -> np.ndarray:
+def _source_loops(read, faces, offsets, wanted):
     """For output polygons that are `faces` of read.mesh (their loops at `offsets`, relative), the
-    read.mesh loop of each output loop: the one of its face holding the same vertex (`wanted`)."""
-    in_indices, in_offsets = mesh_io.polygons_of(read.mesh)  # topology only: no 2.5 M-vertex position copy
-    if (len(faces) == len(in_offsets) - 1 and np.array_equal(faces, np.arange(len(faces)))
+    read.mesh loop of each output loop: the one of its face holding the same vertex (`wanted`); an
+    index array, or slice(None) when they are read.mesh's loops in order."""
+    in_indices, in_offsets = read.polygons()  # topology only: no 2.5 M-vertex position copy
+    if (len(faces) == len(in_offsets) - 1 and np.array_equal(faces, np.arange(len(faces), dtype=faces.dtype))
             and np.array_equal(offsets, in_offsets) and np.array_equal(in_indices, wanted)):
-        return np.arange(len(wanted))  # the usual case: the same polygons in the same order
+        return slice(None)  # the usual case: the same polygons in the same order (every loop as it is)
     sizes = np.diff(offsets)
     loop_face = np.repeat(np.arange(len(sizes)), sizes)
     corner = np.arange(len(wanted)) - offsets[loop_face]
@@ -217,33 +249,47 @@ def rewrite_keys(ob, sequence: MorphSequence):
                            f"sequence {len(sequence.weights)} and {sequence.vertex_count}")
     local = _to_local(sequence.keys, np.asarray(ob.matrix_world, dtype=np.float64))
     for k in range(len(blocks)):
-        blocks[k].data.foreach_set("co", local[k].ravel())
-    ob.data.vertices.foreach_set("co", local[0].ravel())
+        compat.write_key_positions(blocks[k], local[k])
+    compat.set_positions(ob.data, local[0])
     ob.data.update()
 
 
 def _write(context, ob, mesh, sequence, matrix_world, collection, info):
     matrix = _placement(ob, mesh, matrix_world)
     (collection or context.collection).objects.link(ob)
+    write_keys(ob, _to_local(sequence.keys, matrix), sequence.weights)
+    if info:
+        ob["shapeblend"] = info
 
-    basis = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
-    mesh.vertices.foreach_get("co", basis)
-    local = _to_local(sequence.keys, matrix)
-    local[0] = basis.reshape(-1, 3)  # key 0 is the mesh as it is: the source, bit for bit
+
+def write_keys(ob, local: np.ndarray, weights):
+    """Writes (K, N, 3) float32 local positions as absolute shape keys of `ob` (replacing any it has),
+    key k at weight weights[k], driven by ob["morph"]. Key 0 is the mesh as it is (local[0] is
+    overwritten with it: the source, bit for bit)."""
+    mesh = ob.data
+    if mesh.shape_keys is not None:
+        ob.shape_key_clear()
+    basis = compat.positions(mesh)
+    local[0] = basis
     compat.add_shape_key(ob, "Basis")
-    for k in range(1, len(sequence.weights)):  # the fast path: set positions, then add the key
-        mesh.vertices.foreach_set("co", local[k].ravel())
-        compat.add_shape_key(ob, f"w {sequence.weights[k]:.3f}")
-    mesh.vertices.foreach_set("co", basis)
+    for k in range(1, len(weights)):  # the fast path: set positions, then add the key (it copies them)
+        compat.set_positions(mesh, local[k])
+        compat.add_shape_key(ob, f"w {weights[k]:.3f}")
+    compat.set_positions(mesh, basis)
     mesh.update()
 
     key = mesh.shape_keys
     key.use_relative = False
     for block in key.key_blocks:
         block.interpolation = 'KEY_LINEAR'
-    _drive_timeline(ob, key, sequence.weights)
-    if info:
-        ob["shapeblend"] = info
+    _drive_timeline(ob, key, weights)
+
+
+def baked_key_blocks(ob) -> list:
+    """The baked keys of a result (its shape keys without the live preview's)."""
+    from .live_preview import LIVE_KEY
+    key = ob.data.shape_keys
+    return [] if key is None else [block for block in key.key_blocks if block.name != LIVE_KEY]
 
 
 def _placement(ob, mesh, matrix_world: np.ndarray) -> np.ndarray:
@@ -277,16 +323,14 @@ def _to_local(keys: np.ndarray, matrix_world: np.ndarray) -> np.ndarray:
     inverse = np.linalg.inv(matrix_world)
     if np.array_equal(inverse, np.eye(4)):
         return keys.astype(np.float32, copy=True)
-    # 2-D and float32: one BLAS call (10x faster than float64 at 2.5 M vertices; keys are float32 anyway)
-    flat = np.asarray(keys, dtype=np.float32).reshape(-1, 3) @ inverse[:3, :3].T.astype(np.float32)
-    flat += inverse[:3, 3].astype(np.float32)
-    return flat.reshape(keys.shape)
+    return mesh_io.transformed(keys, inverse, np.float32)  # float32: the keys are
 
 
 def _drive_timeline(ob, key, weights: np.ndarray):
     """eval_time = f(morph): a driver reads ob["morph"]; its F-curve maps each weight w_k to the
     frame of key k (linear in between), so uneven weights scrub correctly."""
-    ob[MORPH_PROPERTY] = 0.0
+    if MORPH_PROPERTY not in ob:  # (baking again keeps the slider where it is)
+        ob[MORPH_PROPERTY] = 0.0
     ui = ob.id_properties_ui(MORPH_PROPERTY)
     ui.update(min=0.0, max=1.0, soft_min=0.0, soft_max=1.0,
               description="Morph: 0 is the source, 1 the end of the sequence")
@@ -300,6 +344,8 @@ def _drive_timeline(ob, key, weights: np.ndarray):
     variable.targets[0].data_path = f'["{MORPH_PROPERTY}"]'
     while curve.modifiers:
         curve.modifiers.remove(curve.modifiers[0])
+    while curve.keyframe_points:  # (5.0's new driver curves come with keyframes of their own)
+        curve.keyframe_points.remove(curve.keyframe_points[0])
     frames = [block.frame for block in key.key_blocks]
     curve.keyframe_points.add(len(weights))
     for point, w, frame in zip(curve.keyframe_points, weights, frames):

@@ -91,7 +91,7 @@ public:
     void point(const Vector3& d, std::vector<int>& vertices, std::vector<double>& weights) const {
         const int near = points_.nearest(d).index;
         int best = -1;
-        Vector3 best_w;
+        Vector3 best_w = Vector3::Zero();
         double best_min = -std::numeric_limits<double>::infinity();
         const auto test = [&](int t) {
             Matrix3 A;
@@ -104,9 +104,10 @@ public:
         for (const int t : triangles_of_[near]) test(t);
         if (best_min < -1e-9)  // not in the nearest vertex's ring (a long sliver): every triangle
             for (Eigen::Index t = 0; t < s_.triangles.rows(); ++t) test(static_cast<int>(t));
+        vertices.clear(), weights.clear();
+        if (best < 0) return;  // no triangle faces d (a degenerate shared sphere): no basis
         best_w = best_w.cwiseMax(0.0);
         best_w /= best_w.sum();
-        vertices.clear(), weights.clear();
         for (int k = 0; k < 3; ++k)
             if (best_w[k] > 0) vertices.push_back(s_.triangles(best, k)), weights.push_back(best_w[k]);
     }
@@ -472,13 +473,14 @@ void solve_block(Block& block, const SmoothBlendOptions& options, const Layers& 
     report.ms_solve += ms_since(t0);
 }
 
-/// A block's slice at per-vertex progress `at` (its vertices), with the details added back.
-void evaluate(const Block& block, const SmoothBlendOptions& options, const std::vector<double>& at, RowMatrixX3d& out) {
+/// A blended surface's slice at per-vertex progress `at` (its vertices), with the details added back.
+void evaluate(const SmoothPlan::Surface& s, const SmoothBlendOptions& options, const std::vector<double>& at,
+              RowMatrixX3d& out) {
     RowMatrixX3d base, detail;
-    slice(block.imesh, at, base);
+    slice(s.imesh, at, base);
     if (!options.detail_transfer) return void(out = std::move(base));
-    slice(block.detail_mesh, at, detail);
-    add_detail(*block.frames, base, detail, out);
+    slice(s.detail_mesh, at, detail);
+    add_detail(*s.frames, base, detail, out);
 }
 
 /// A part that one key has and the other lacks (§7): shown on its side of w = 0.5, else collapsed to
@@ -512,7 +514,7 @@ void find_carrier(LoosePart& l, const std::vector<Block>& blocks) {
 }
 
 /// The blocks and loose parts of a smooth blend, what its stages hand on.
-struct SmoothPlan {
+struct BlendStages {
     std::vector<ShapeMesh> shapes;   ///< per key (the key meshes point into it)
     std::vector<Block> blocks;
     std::vector<LoosePart> loose;
@@ -521,16 +523,16 @@ struct SmoothPlan {
 /// Placement against key 0 (seed 000 §3) and one block of the whole key shapes; a key repeating an
 /// earlier shape takes that shape's data (a chain back to a shape returns to the same positions).
 void prepare_whole_shapes(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
-                          SmoothBlendReport& report, SmoothPlan& plan) {
+                          SmoothBlendReport& report, BlendStages& stages) {
     const int n = static_cast<int>(keys.size());
     std::vector<ShapeFrame> frames(static_cast<std::size_t>(n));
     for (int k = 0; k < n; ++k) {
-        ShapeMesh& shape = plan.shapes[static_cast<std::size_t>(k)];
+        ShapeMesh& shape = stages.shapes[static_cast<std::size_t>(k)];
         shape.triangulation = triangulate(*keys[k]);
         shape.first = first_triangles(shape.triangulation, keys[k]->face_count());
         frames[k] = shape_frame(*keys[k], shape.triangulation);
         if (k > 0)
-            report.keys[k].alignment = align_pair(*keys[0], plan.shapes[0].triangulation, frames[0], *keys[k],
+            report.keys[k].alignment = align_pair(*keys[0], stages.shapes[0].triangulation, frames[0], *keys[k],
                                                   shape.triangulation, frames[k], options.alignment);
     }
     report.keys[0].alignment.source = report.keys[0].alignment.target = report.keys[1].alignment.source;
@@ -538,7 +540,7 @@ void prepare_whole_shapes(const std::vector<const Shape*>& keys, const SmoothBle
     Block block;
     block.same_as.assign(static_cast<std::size_t>(n), -1);
     for (int k = 0; k < n; ++k) {
-        const ShapeMesh& shape = plan.shapes[static_cast<std::size_t>(k)];
+        const ShapeMesh& shape = stages.shapes[static_cast<std::size_t>(k)];
         const Placement& placement = report.keys[k].alignment.target;
         std::vector<int> all(static_cast<std::size_t>(shape.triangulation.triangles.rows()));
         std::iota(all.begin(), all.end(), 0);
@@ -547,7 +549,7 @@ void prepare_whole_shapes(const std::vector<const Shape*>& keys, const SmoothBle
         for (int j = 0; j < k && block.same_as[k] < 0; ++j)
             if (keys[j] == keys[k]) block.same_as[k] = j;
     }
-    plan.blocks.push_back(std::move(block));
+    stages.blocks.push_back(std::move(block));
 }
 
 /// A part of one key (0 or 1) without a partner, at its output position: where it stands in the
@@ -572,7 +574,7 @@ LoosePart loose_part(const std::vector<const Shape*>& keys, const SmoothBlendOpt
 /// Two keys of several parts: the pair placement and matching of seed 000 §3–§4, a block per matched
 /// part pair, the unmatched parts kept as §7 shows.
 void prepare_part_pairs(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
-                        SmoothBlendReport& report, SmoothPlan& plan) {
+                        SmoothBlendReport& report, BlendStages& stages) {
     PairOptions pair_options;
     pair_options.alignment = options.alignment;
     pair_options.matching = options.matching;
@@ -584,29 +586,29 @@ void prepare_part_pairs(const std::vector<const Shape*>& keys, const SmoothBlend
     report.keys[0].alignment = pair_report.alignment;
     report.keys[0].alignment.target = pair_report.alignment.source;
     report.keys[0].alignment.candidate = "identity";
-    plan.shapes[0].triangulation = pair.source_triangles, plan.shapes[1].triangulation = pair.target_triangles;
-    for (int k = 0; k < 2; ++k) plan.shapes[k].first = first_triangles(plan.shapes[k].triangulation, keys[k]->face_count());
+    stages.shapes[0].triangulation = pair.source_triangles, stages.shapes[1].triangulation = pair.target_triangles;
+    for (int k = 0; k < 2; ++k) stages.shapes[k].first = first_triangles(stages.shapes[k].triangulation, keys[k]->face_count());
     for (const int p : pair_report.blended_parts) {
         const int t = report.matching.target_of_source[p];
         Block block;
         block.same_as = {-1, -1};
-        block.mesh.push_back(key_mesh(plan.shapes[0], pair.source_parts[p].triangles, pair.source_vertices));
-        block.mesh.push_back(key_mesh(plan.shapes[1], pair.target_parts[t].triangles, pair.target_vertices));
+        block.mesh.push_back(key_mesh(stages.shapes[0], pair.source_parts[p].triangles, pair.source_vertices));
+        block.mesh.push_back(key_mesh(stages.shapes[1], pair.target_parts[t].triangles, pair.target_vertices));
         for (int k = 0; k < 2; ++k)
             block.mesh[k].who = "part " + std::to_string(keys[k]->part_labels[k == 0 ? p : t]) + " of key shape '" +
                                 keys[k]->name + "'";
         report.part_pairs.push_back({p, t});
-        plan.blocks.push_back(std::move(block));
+        stages.blocks.push_back(std::move(block));
     }
     for (std::size_t p = 0; p < pair.source_parts.size(); ++p)
         if (std::find(pair_report.blended_parts.begin(), pair_report.blended_parts.end(), static_cast<int>(p)) ==
             pair_report.blended_parts.end()) {
-            plan.loose.push_back(loose_part(keys, options, report, 0, static_cast<int>(p), pair.source_parts[p], pair.source_vertices));
+            stages.loose.push_back(loose_part(keys, options, report, 0, static_cast<int>(p), pair.source_parts[p], pair.source_vertices));
             report.source_only.push_back(static_cast<int>(p));
         }
     for (std::size_t t = 0; t < pair.target_parts.size(); ++t)
         if (report.matching.source_of_target[t] < 0) {
-            plan.loose.push_back(loose_part(keys, options, report, 1, static_cast<int>(t), pair.target_parts[t], pair.target_vertices));
+            stages.loose.push_back(loose_part(keys, options, report, 1, static_cast<int>(t), pair.target_parts[t], pair.target_vertices));
             report.target_only.push_back(static_cast<int>(t));
         }
 }
@@ -614,8 +616,8 @@ void prepare_part_pairs(const std::vector<const Shape*>& keys, const SmoothBlend
 /// Per block: the embeddings, the shared surface, the I-mesh; then every landmark and pull must
 /// have found a surface.
 void solve_blocks(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options, const Layers& layers,
-                  SmoothBlendReport& report, SmoothPlan& plan, const Progress& progress) {
-    std::vector<Block>& blocks = plan.blocks;
+                  SmoothBlendReport& report, BlendStages& stages, const Progress& progress) {
+    std::vector<Block>& blocks = stages.blocks;
     const auto t0 = Clock::now();
     for (std::size_t b = 0; b < blocks.size(); ++b) {
         progress.report(0.05 + 0.3 * static_cast<double>(b) / static_cast<double>(blocks.size()), "parameterize key shapes");
@@ -640,12 +642,12 @@ void solve_blocks(const std::vector<const Shape*>& keys, const SmoothBlendOption
 
 /// The output topology: each block's shared surface (its faces in key 0's polygons, corner maps of
 /// every key), then the loose parts' own polygons, each given the surface vertex that carries it.
-void write_topology(const std::vector<const Shape*>& keys, SmoothPlan& plan, MorphSequence& sequence) {
+void write_topology(const std::vector<const Shape*>& keys, BlendStages& stages, MorphSequence& sequence) {
     const int n = static_cast<int>(keys.size());
     sequence.corner_maps.resize(static_cast<std::size_t>(n));
     sequence.face_offsets.push_back(0);
     int V = 0;
-    for (Block& block : plan.blocks) {
+    for (Block& block : stages.blocks) {
         const SharedSurface& surface = block.surface;
         block.first = V;
         for (Eigen::Index f = 0; f < surface.triangles.rows(); ++f) {
@@ -670,11 +672,11 @@ void write_topology(const std::vector<const Shape*>& keys, SmoothPlan& plan, Mor
                            block.mesh[k].shape_triangle, block.mesh[k].shape->triangulation, block.mesh[k].shape->first);
         V += static_cast<int>(surface.sphere.rows());
     }
-    for (LoosePart& l : plan.loose) {
+    for (LoosePart& l : stages.loose) {
         l.first = V;
-        find_carrier(l, plan.blocks);
+        find_carrier(l, stages.blocks);
         const Shape& shape = *keys[l.shape];
-        const std::vector<int> faces = faces_of(Part{l.vertices, l.triangles}, plan.shapes[l.shape].triangulation);
+        const std::vector<int> faces = faces_of(Part{l.vertices, l.triangles}, stages.shapes[l.shape].triangulation);
         for (const int f : faces) {
             for (int c = shape.face_offsets[f]; c < shape.face_offsets[f + 1]; ++c)
                 sequence.face_indices.push_back(
@@ -714,52 +716,45 @@ RowMatrixX3d warp_coordinates(const SmoothBlendOptions& options, const std::vect
     return normalized;
 }
 
-/// §2.2 step 4: the slice at every weight (a key's own positions at its t without a warp), the loose
-/// parts on their side of w = 0.5 (§7), carried along by their surface.
-void write_slices(const SmoothBlendOptions& options, const SmoothBlendReport& report, const SmoothPlan& plan,
-                  SmoothBlendResult& result, const Progress& progress) {
+/// What the slices need, kept as the result's plan (the live preview slices it at any T); the
+/// I-meshes move out of the stages into it.
+void keep_plan(const SmoothBlendOptions& options, const SmoothBlendReport& report, BlendStages& stages,
+               RowMatrixX3d warp, int vertex_count, SmoothPlan& plan) {
+    plan.key_times = report.key_times;
+    plan.warp = options.warp;
+    plan.detail_transfer = options.detail_transfer;
+    plan.warp_coordinates = std::move(warp);
+    plan.vertex_count = vertex_count;
+    for (Block& block : stages.blocks)
+        plan.surfaces.push_back({std::move(block.imesh), std::move(block.detail_mesh), std::move(block.frames),
+                                 std::move(block.P), block.first, static_cast<int>(block.surface.sphere.rows())});
+    for (LoosePart& l : stages.loose)
+        plan.kept.push_back({l.shape, std::move(l.output), l.centroid, l.first, l.carrier, l.carrier_at_key});
+}
+
+/// §2.2 step 4: the plan's slice at every weight (a key's own positions at its t without a warp).
+void write_slices(const SmoothBlendOptions& options, SmoothBlendResult& result, const Progress& progress) {
     MorphSequence& sequence = result.sequence;
-    const int V = sequence.vertex_count;
-    const RowMatrixX3d& normalized = result.warp_coordinates;
+    const auto V = static_cast<std::size_t>(sequence.vertex_count);
     sequence.weights = options.weights;
-    sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(V));
-    RowMatrixX3d X;
+    sequence.keys.resize(options.weights.size() * 3 * V);
     for (std::size_t w = 0; w < options.weights.size(); ++w) {
-        const double T = options.weights[w];
-        Eigen::Map<RowMatrixX3f> out(sequence.keys.data() + 3 * static_cast<std::size_t>(V) * w, V, 3);
-        std::vector<float> progressed(static_cast<std::size_t>(V), static_cast<float>(T));
-        const auto key = std::find(report.key_times.begin(), report.key_times.end(), T);
-        for (const Block& block : plan.blocks) {
-            const Eigen::Index count = block.surface.sphere.rows();
-            const std::vector<double> at = vertex_progress(options.warp, normalized.middleRows(block.first, count), T);
-            if (options.warp.control.empty() && key != report.key_times.end()) X = block.P[key - report.key_times.begin()];
-            else evaluate(block, options, at, X);
-            out.middleRows(block.first, count) = X.cast<float>();
-            std::copy(at.begin(), at.end(), progressed.begin() + block.first);
-        }
-        for (const LoosePart& l : plan.loose) {  // §7: each side of w = 0.5 shows its own, carried along
-            const bool shown = (l.shape == 0) == (T <= 0.5);
-            const Eigen::RowVector3d moved =  // (none on its own key: that key stays bit for bit)
-                l.carrier < 0 || T == report.key_times[static_cast<std::size_t>(l.shape)] ? Eigen::RowVector3d::Zero()
-                              : Eigen::RowVector3d(out.row(l.carrier).cast<double>() - l.carrier_at_key.transpose());
-            auto rows = out.middleRows(l.first, static_cast<Eigen::Index>(l.vertices.size()));
-            if (shown) rows = (l.output.rowwise() + moved).cast<float>();
-            else rows.rowwise() = (l.centroid.transpose() + moved).cast<float>();
-        }
+        std::vector<float> progressed(V);
+        result.plan.slice(options.weights[w], sequence.keys.data() + 3 * V * w, progressed.data());
         result.progress.push_back(std::move(progressed));
         progress.report(0.8 + 0.15 * static_cast<double>(w + 1) / static_cast<double>(options.weights.size()), "write keys");
     }
 }
 
 /// How well the I-mesh's own slices reproduce the keys (no shortcut): the largest distance of a
-/// block's slice at a key's t from that key's positions.
-double max_key_error(const SmoothBlendOptions& options, const std::vector<double>& key_times, const std::vector<Block>& blocks) {
+/// surface's slice at a key's t from that key's positions.
+double max_key_error(const SmoothBlendOptions& options, const SmoothPlan& plan) {
     double error = 0.0;
     RowMatrixX3d X;
-    for (const Block& block : blocks)
-        for (std::size_t k = 0; k < key_times.size(); ++k) {
-            evaluate(block, options, std::vector<double>(static_cast<std::size_t>(block.surface.sphere.rows()), key_times[k]), X);
-            error = std::max(error, (X - block.P[k]).rowwise().norm().maxCoeff());
+    for (const SmoothPlan::Surface& s : plan.surfaces)
+        for (std::size_t k = 0; k < plan.key_times.size(); ++k) {
+            evaluate(s, options, std::vector<double>(static_cast<std::size_t>(s.count), plan.key_times[k]), X);
+            error = std::max(error, (X - s.keys[k]).rowwise().norm().maxCoeff());
         }
     return error;
 }
@@ -789,21 +784,23 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
     // several parts each matched part pair) and the unmatched parts.
     progress.report(0.0, "preprocess");
     auto t0 = Clock::now();
-    SmoothPlan plan;
-    plan.shapes.resize(static_cast<std::size_t>(n));
+    BlendStages stages;
+    stages.shapes.resize(static_cast<std::size_t>(n));
     report.by_parts = n == 2 && (keys[0]->part_count() > 1 || keys[1]->part_count() > 1);
-    if (report.by_parts) prepare_part_pairs(keys, options, report, plan);
-    else prepare_whole_shapes(keys, options, report, plan);
+    if (report.by_parts) prepare_part_pairs(keys, options, report, stages);
+    else prepare_whole_shapes(keys, options, report, stages);
     report.ms_preprocess = ms_since(t0);
     // The shared surfaces and their I-meshes.
-    solve_blocks(keys, options, layers, report, plan, progress);
+    solve_blocks(keys, options, layers, report, stages, progress);
     // Extract: the topology, the warp's argument, the slices.
     progress.report(0.8, "write keys");
     t0 = Clock::now();
-    write_topology(keys, plan, result.sequence);
-    result.warp_coordinates = warp_coordinates(options, plan.blocks, result.sequence.vertex_count);
-    write_slices(options, report, plan, result, progress);
-    report.max_key_error = max_key_error(options, report.key_times, plan.blocks);
+    write_topology(keys, stages, result.sequence);
+    const int V = result.sequence.vertex_count;
+    keep_plan(options, report, stages, warp_coordinates(options, stages.blocks, V), V, result.plan);
+    result.warp_coordinates = result.plan.warp_coordinates;
+    write_slices(options, result, progress);
+    report.max_key_error = max_key_error(options, result.plan);
     report.ms_keys = ms_since(t0);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

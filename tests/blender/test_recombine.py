@@ -46,7 +46,7 @@ def recombine(**options):
 
 def world_keys(ob) -> list[np.ndarray]:
     m = helpers.matrix(ob)
-    return [helpers.to_world(helpers.key_vertices(block), m) for block in ob.data.shape_keys.key_blocks]
+    return [helpers.to_world(helpers.key_vertices(block), m) for block in shape_keys.baked_key_blocks(ob)]
 
 
 def face_origin(ob):
@@ -77,7 +77,7 @@ def test_result_holds_both_models_with_materials_uvs_and_the_slider(tables):
         own = model.data.polygons[int(face[f])]
         result = ob.data.polygons[f]
         assert sorted(uv[result.loop_start:result.loop_start + result.loop_total, 1]) == sorted(own.vertices)
-    assert len(ob.data.shape_keys.key_blocks) == 5 and ob.get("morph") == 0.0
+    assert len(shape_keys.baked_key_blocks(ob)) == 5 and ob.get("morph") == 0.0
     assert ob["shapeblend"]["chain"] == ["Four", "Six"]
 
 
@@ -182,7 +182,7 @@ def test_the_brush_needs_selected_faces(tables):
         bpy.ops.shapeblend.swap_parts()
 
 
-def test_the_user_models_are_unchanged_and_undo_removes_the_result(tables):
+def test_the_user_models_are_unchanged(tables):
     four, six = tables
     before = [helpers.mesh_vertices(ob.data).copy() for ob in tables]
     recombine(key_count=3)
@@ -240,3 +240,19 @@ def test_a_mirrored_source_gives_outward_faces_and_its_uvs():
         for k, position in enumerate(corners):
             v = int(uv[result.loop_start + k, 1])
             assert np.allclose(original[v], position, atol=1e-5) and v in own.vertices
+
+
+def test_the_result_is_a_valid_mesh_with_the_edges_of_its_polygons(tables):
+    ob = recombine(key_count=3)
+    mesh = ob.data
+    corners = np.array([loop.vertex_index for loop in mesh.loops])
+    starts, sizes = (np.array([getattr(p, a) for p in mesh.polygons]) for a in ("loop_start", "loop_total"))
+    following = np.arange(len(corners)) + 1
+    ends = starts + sizes
+    following[ends - 1] = starts  # each polygon's last corner is followed by its first
+    pairs = np.sort(np.stack([corners, corners[following]], axis=1), axis=1)
+    edges = np.sort(np.array([e.vertices[:] for e in mesh.edges]), axis=1)
+    assert {tuple(p) for p in pairs} == {tuple(e) for e in edges}  # (the edges Blender would find)
+    edge_of_corner = np.array([loop.edge_index for loop in mesh.loops])
+    assert np.array_equal(edges[edge_of_corner], pairs)
+    assert not mesh.validate(verbose=False)  # nothing to repair

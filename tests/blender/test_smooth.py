@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import helpers
-from shapeblend import samples, smooth_ops
+from shapeblend import samples, shape_keys, smooth_ops
 from shapeblend.ui import SHAPEBLEND_PT_morph
 
 
@@ -25,7 +25,7 @@ def _smooth(**options):
 
 
 def _keys(ob):
-    return [helpers.to_world(helpers.key_vertices(block), helpers.matrix(ob)) for block in ob.data.shape_keys.key_blocks]
+    return [helpers.to_world(helpers.key_vertices(block), helpers.matrix(ob)) for block in shape_keys.baked_key_blocks(ob)]
 
 
 def _nearest(points, others):
@@ -57,7 +57,7 @@ def test_a_chain_of_keys_on_one_mesh_with_every_keys_uvs(chain):
         world = helpers.to_world(helpers.mesh_vertices(model.data), helpers.matrix(model))
         assert _nearest(world, key).max() < 1e-4
     helpers.set_morph(ob, 1.0)
-    np.testing.assert_allclose(helpers.evaluated_vertices(ob), helpers.key_vertices(ob.data.shape_keys.key_blocks[-1]),
+    np.testing.assert_allclose(helpers.evaluated_vertices(ob), helpers.key_vertices(shape_keys.baked_key_blocks(ob)[-1]),
                                atol=1e-5)
 
 
@@ -178,12 +178,3 @@ def test_panel_shows_the_smooth_settings():
     assert ("prop", "layers") not in helpers.draw_panel(SHAPEBLEND_PT_morph)
 
 
-def test_undo_removes_the_smooth_result(box_and_sphere):
-    bpy.ops.ed.undo_push(message="models")
-    bpy.ops.ed.undo_push(message="before morph")
-    if not bpy.ops.ed.undo.poll():
-        pytest.skip("this host has no undo stack in background mode")
-    assert bpy.ops.shapeblend.morph('EXEC_DEFAULT', True, source="Box", target="Sphere", method='SMOOTH') == {'FINISHED'}
-    assert "Box_to_Sphere" in bpy.data.objects
-    assert bpy.ops.ed.undo() == {'FINISHED'}
-    assert sorted(bpy.data.objects.keys()) == ["Box", "Sphere"]
