@@ -1,5 +1,6 @@
 # The engine: one static library, folders by responsibility, includes rooted at cpp/
-# (`#include "core/shape.h"`). Imports flow core <- analysis <- matching <- layout <- morph.
+# (`#include "core/shape.h"`). Imports flow core <- analysis <- matching <- layout <- morph;
+# quality/ (the quality benchmark's measurements and test surfaces) uses core only.
 add_library(shapeblend_engine STATIC
   core/shape.cpp core/geometry.cpp core/spatial.cpp core/mesh_file.cpp
   analysis/components.cpp analysis/normalization.cpp analysis/eigen_transform.cpp analysis/sampling.cpp
@@ -14,7 +15,8 @@ add_library(shapeblend_engine STATIC
   spherical/spherical_overlay.cpp
   spherical/hole_filling.cpp spherical/part_normalization.cpp spherical/corner_maps.cpp
   spherical/spherical_blend.cpp
-  smooth/shared_surface.cpp smooth/interpolator.cpp smooth/detail_transfer.cpp smooth/smooth_blend.cpp)
+  smooth/shared_surface.cpp smooth/interpolator.cpp smooth/detail_transfer.cpp smooth/smooth_blend.cpp
+  quality/morph_quality.cpp quality/skeleton_surface.cpp)
 target_include_directories(shapeblend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shapeblend_engine
   PUBLIC Eigen3::Eigen
