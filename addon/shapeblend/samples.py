@@ -401,6 +401,13 @@ def _body(keys, n_around, n_stations, name, cluster=0.7):
     keys (K, 5) rows (x, top y, bottom y, half width, exponent), x ascending; the first and last
     rows are the tail and nose tips (top == bottom, zero width). Returns (mesh, top(x) function).
     """
+    rings, (tail, nose), top_y = _body_rings(keys, n_around, n_stations, cluster)
+    return _part(*_loft_blocks(rings, tail, nose), name), top_y
+
+
+def _body_rings(keys, n_around, n_stations, cluster=0.7):
+    """The cross-sections of _body: rings (n_stations, n_around, 3), the (tail, nose) pole points and
+    top(x), the body's top line."""
     keys = np.asarray(keys, float)
     x, top, bot = keys[:, 0], keys[:, 1], keys[:, 2]
     prof = np.stack([(top + bot) / 2, (top - bot) / 2, keys[:, 3], keys[:, 4]], 1)
@@ -412,12 +419,11 @@ def _body(keys, n_around, n_stations, name, cluster=0.7):
     pc = np.sign(co) * np.abs(co) ** (2 / e[:, None])
     ps = np.sign(si) * np.abs(si) ** (2 / e[:, None])
     rings = np.stack([np.broadcast_to(xs[:, None], pc.shape), cy[:, None] + hy[:, None] * pc, w[:, None] * ps], -1)
-    mesh = _part(*_loft_blocks(rings, (x[0], top[0], 0.0), (x[-1], top[-1], 0.0)), name)
 
     def top_y(xq):
         c, h = _pchip(x, prof[:, :2], xq).T
         return c + h
-    return mesh, top_y
+    return rings, ((x[0], top[0], 0.0), (x[-1], top[-1], 0.0)), top_y
 
 
 def _engine(wing, z, x_front, length, radius, name, n_circle=26, n_pylon=3, n_stations=12,
