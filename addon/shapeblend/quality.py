@@ -124,17 +124,23 @@ def hausdorff(vertices_a, triangles_a, vertices_b, triangles_b, *, samples: int 
                                     samples=int(samples), seed=int(seed))
 
 
-def placed_target(sequence: MorphSequence, target: Shape) -> np.ndarray:
-    """(V, 3) the target's vertices where the morph placed it (DESIGN.md "Placement"): from the report's
-    alignment (the last key's, for "smooth"), x' = R (x − c_target) + c_source, each shape keeping its own
-    size; "world" keeps it where it stands. A method that changes how it places or reports the target
-    must change this too: the ends' Hausdorff distances of measure_sequence then show it."""
+def target_placement(sequence: MorphSequence) -> tuple[np.ndarray, np.ndarray]:
+    """(R (3, 3), t (3,)): where the morph placed its target (DESIGN.md "Placement"), x' = R x + t, from the
+    report's alignment (the last key's, for "smooth"): R (x − c_target) + c_source, each shape keeping its
+    own size; "world" (or no alignment in the report) keeps it where it stands. A method that changes how
+    it places or reports the target must change this too: the ends' Hausdorff distances of
+    measure_sequence then show it."""
     alignment = _alignment(sequence.report)
-    V = np.asarray(target.vertices, dtype=np.float64)
     if alignment is None or alignment.get("mode") == "world":
-        return V.copy()
+        return np.eye(3), np.zeros(3)
     R = np.asarray(alignment["rotation"], dtype=np.float64)
-    return (V - np.asarray(alignment["target_centre"])) @ R.T + np.asarray(alignment["source_centre"])
+    return R, np.asarray(alignment["source_centre"], dtype=np.float64) - R @ np.asarray(alignment["target_centre"])
+
+
+def placed_target(sequence: MorphSequence, target: Shape) -> np.ndarray:
+    """(V, 3) the target's vertices where the morph placed it (target_placement)."""
+    R, t = target_placement(sequence)
+    return np.asarray(target.vertices, dtype=np.float64) @ R.T + t
 
 
 def _alignment(report: dict) -> Optional[dict]:
@@ -268,4 +274,4 @@ def measure_sequence(sequence: MorphSequence, source: Shape, target: Shape, *,
 
 
 __all__ = ["AIMS", "Aims", "CLUSTER_DISTANCE", "STILL", "KeyQuality", "SequenceQuality", "StateQuality", "hausdorff",
-           "measure", "measure_sequence", "measure_shape", "placed_target", "triangulate"]
+           "measure", "measure_sequence", "measure_shape", "placed_target", "target_placement", "triangulate"]

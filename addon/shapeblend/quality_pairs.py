@@ -220,9 +220,11 @@ class ReposedCopy:
     features: dict
 
 
-def reposed_copy(kind: str = "quadruped", pose: Optional[tuple] = None, *, edge_scale: float = 0.9, seed: int = 0) -> ReposedCopy:
-    """The creature `kind` ("quadruped", "biped", "hand") at rest and a copy with its limbs bent by `pose`
-    (default BENT_POSES[kind]) and another triangulation: the rest surface deformed by linear blend
+def reposed_copy(kind: str = "quadruped", pose: Optional[tuple] = None, *, edge: Optional[float] = None,
+                 edge_scale: float = 0.9, seed: int = 0) -> ReposedCopy:
+    """The creature `kind` ("quadruped", "biped", "hand") at rest (meshed at `edge`, default the creature's)
+    and a copy with its limbs bent by `pose` (default BENT_POSES[kind]) and another triangulation: the rest
+    surface deformed by linear blend
     skinning (each vertex follows the bones by weights falling off with its distance to them), then
     remeshed by CGAL's isotropic remeshing at `edge_scale` × the rest mesh's mean edge length. The ground
     truth is the deformation itself: a copy vertex corresponds to the rest point the deformation carried
@@ -231,9 +233,9 @@ def reposed_copy(kind: str = "quadruped", pose: Optional[tuple] = None, *, edge_
     from . import _core
     if kind not in _SKELETONS:
         raise ValueError(f"kind must be one of {', '.join(_SKELETONS)}, got {kind!r}")
-    make_skeleton, make_pose, edge = _SKELETONS[kind]
+    make_skeleton, make_pose, default_edge = _SKELETONS[kind]
     skeleton = make_skeleton()
-    rest = creature(skeleton, None, edge=edge, seed=seed, name=kind)
+    rest = creature(skeleton, None, edge=edge or default_edge, seed=seed, name=kind)
     V, T = rest.vertices, rest.triangles()
     transforms = skeleton.transforms(make_pose(*(pose or BENT_POSES[kind])))
     distance = _bone_distances(skeleton, V)                                       # (V, B)
@@ -293,9 +295,12 @@ def _scaled(mesh: SampleMesh, diagonal: float) -> SampleMesh:
     return SampleMesh(V, mesh.face_indices, mesh.face_offsets, mesh.parts, mesh.part_names)
 
 
-def upright_quadruped_pair() -> tuple:
-    """(d) An upright character against a quadruped, both Z up: the tilted-end case (issue 12 item 4)."""
-    return biped(), quadruped()
+def upright_quadruped_pair(**edges) -> tuple:
+    """(d) An upright character against a quadruped holding its neck raised by 35°, both Z up: the
+    quadruped's principal axes lean, so a PCA placement tilts it (the tilted-end case, issue 12 item 4).
+    `edges`: biped=…, quadruped=… edge lengths (default: the creatures')."""
+    return biped(**({"edge": edges["biped"]} if "biped" in edges else {})), \
+        quadruped(neck_raise=35.0, **({"edge": edges["quadruped"]} if "quadruped" in edges else {}))
 
 
 def limb_pairs() -> dict:
