@@ -10,13 +10,18 @@
 #      blender_recombine.json: the vertex-blend operator, the recombination at 2.5 M triangles),
 #   4. prints a Markdown summary against the papers (seed 000 §7: 970 = 90 + 630 + 70 ms; seed 001
 #      §5: a 2.5 M-polygon robot analysed in about 10 s; seed 002 §3: 5 min for a 25 k-triangle blend),
-#      also written to build/bench/results/summary.md.
+#      also written to build/bench/results/summary.md,
+#   5. runs the quality benchmark (bench/quality.py with the venv of ./dev.sh setup: self-intersection,
+#      area, clusters, evenness, size per case, method and key; contact sheets; build/quality) and
+#      appends its summary table.
 # Knobs (environment): SHAPEBLEND_BENCH_MIN_TIME (seconds per case and repetition, default 0.2),
 # SHAPEBLEND_BENCH_REPETITIONS (default 5; the summary shows medians), SHAPEBLEND_BENCH_FILTER
 # (a --benchmark_filter regex, default all), SHAPEBLEND_BENCH_RUNS (Blender runs per case, default 10),
 # SHAPEBLEND_BENCH_PAIR (the real Blender pair, default bravo:a6m2), SHAPEBLEND_DATA (folder with
 # planes/, default ../shared/data next to the repository), SHAPEBLEND_BENCH_ALL_PAIRS=1 (all 30
-# ordered plane pairs in the engine benchmark), BLENDER (the Blender executable, default blender).
+# ordered plane pairs in the engine benchmark), BLENDER (the Blender executable, default blender),
+# SHAPEBLEND_QUALITY_CASES / SHAPEBLEND_QUALITY_METHODS (the quality benchmark's --case regex and
+# --method list, default all), SHAPEBLEND_QUALITY_SHEETS=0 (no contact sheets).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
@@ -111,4 +116,16 @@ step "summary (Markdown, also in $RESULTS/summary.md)"
 "$PYTHON" bench/summary.py "$RESULTS/engine.json" "$RESULTS/blender.json" --analysis "$RESULTS/analysis.json" \
   --recombine "$RESULTS/recombine.json" --blender-recombine "$RESULTS/blender_recombine.json" \
   --spherical "$RESULTS/spherical.json" --smooth "$RESULTS/smooth.json" --source "$SOURCE" | tee "$RESULTS/summary.md"
+step "quality benchmark (bench/quality.py: the aims of issues 12 and 13)"
+QUALITY_ARGS=(--blender "$BLENDER")
+[ -n "${SHAPEBLEND_QUALITY_CASES:-}" ] && QUALITY_ARGS+=(--case "$SHAPEBLEND_QUALITY_CASES")
+[ -n "${SHAPEBLEND_QUALITY_METHODS:-}" ] && QUALITY_ARGS+=(--method "$SHAPEBLEND_QUALITY_METHODS")
+[ "${SHAPEBLEND_QUALITY_SHEETS:-1}" = 0 ] && QUALITY_ARGS+=(--no-sheets)
+if [ -x "$ROOT/.venv/bin/python" ] && "$ROOT/.venv/bin/python" -c "import shapeblend.quality" 2>/dev/null; then
+  "$ROOT/.venv/bin/python" bench/quality.py "${QUALITY_ARGS[@]}" || status=$?
+  { printf '\n## Quality (bench/quality.py, worst key per case and method)\n\n'; cat build/quality/quality.md; } \
+    >>"$RESULTS/summary.md" 2>/dev/null || true
+else
+  echo "note: the quality benchmark needs the shapeblend wheel in .venv (./dev.sh setup): skipped"
+fi
 exit "$status"
