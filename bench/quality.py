@@ -4,14 +4,15 @@ the sample pairs, ../shared/data, generated failure-mode pairs and real assets u
     .venv/bin/python bench/quality.py                      # everything (a few minutes), sheets included
     .venv/bin/python bench/quality.py --case 'failure/' --method spherical,smooth --no-sheets
     .venv/bin/python bench/quality.py --list               # the cases
+    .venv/bin/python bench/quality.py --quick              # without the two heavy cases (minutes each today)
 
 `./dev.sh bench` runs it through bench/run.sh. Per case, method and key it prints the self-intersection
 in percentage points above the worse input, the area ratio A/d² against the ends' blend, clusters (the
 inputs' larger count), evenness, size error and the largest contact gap; per case and method the ends'
 Hausdorff distances, the output vertices over the inputs' and the engine's time; every missed aim is
-flagged (✗). Results: build/quality/quality.json, quality.md (the summary table of the README's
-"Quality" section) and a contact sheet per case and method in build/quality/sheets (Blender, Cycles on
-the CPU; needs `blender` and the add-on installed, as ./dev.sh setup does).
+flagged (✗). Results: build/quality/quality.json, quality.md (the summary table), quality_readme.md (the
+README's "Quality" table) and a contact sheet per case and method in build/quality/sheets (Blender, Cycles
+on the CPU; needs `blender` and the add-on installed, as ./dev.sh setup does).
 """
 from __future__ import annotations
 
@@ -45,6 +46,7 @@ class Case:
     load: Callable[[], Optional[tuple]]
     note: str = ""
     methods: tuple = METHODS
+    heavy: bool = False  # minutes today (a spherical / smooth output of about a million vertices): --quick skips it
 
 
 def _sample(mesh: samples.SampleMesh, name: str) -> shapeblend.Shape:
@@ -118,7 +120,7 @@ CASES = (
     Case("data/bravo→a6m2", _shared("planes", "bravo", "a6m2"), "72 → 41 objects"),
     Case("data/T38→ercoupe", _shared("planes", "T38", "ercoupe"), "53 → 48 objects"),
     Case("data/cow→camel", _shared("organic", "cow", "camel"), "limbs in different directions (issue 13)"),
-    Case("data/camel→man", _shared("organic", "camel", "man"), "limbs in different directions (issue 13)"),
+    Case("data/camel→man", _shared("organic", "camel", "man"), "limbs in different directions (issue 13)", heavy=True),
     Case("data/hand→cow", _shared("organic", "hand", "cow"), "limbs in different directions (issue 13)"),
     Case("data/spool→hand", _shared("organic", "spool", "hand"), ""),
     Case("data/elk→cow", _shared("organic", "elk", "cow"), "genus 1 source"),
@@ -130,7 +132,7 @@ CASES = (
     Case("failure/many_parts", _generated(quality_pairs.many_part_pair, ("twin_a", "twin_b")),
          "(c) 55 → 72 small touching parts (issue 12 item 2)"),
     Case("failure/upright→quadruped", _generated(quality_pairs.upright_quadruped_pair, ("biped", "quadruped")),
-         "(d) upright character → quadruped, Z up (issue 12 item 4)"),
+         "(d) upright character → quadruped raising its neck, Z up (issue 12 item 4)"),
     Case("failure/quadruped→biped", _generated(lambda: (quality_pairs.quadruped(), quality_pairs.biped()),
                                                ("quadruped", "biped")), "(e) limbs in different directions"),
     Case("failure/hand→quadruped", _generated(lambda: (quality_pairs.hand(), quality_pairs.quadruped()),
@@ -141,7 +143,7 @@ CASES = (
     Case("cgal/bull→triceratops@same size", _cgal("bull", "triceratops", (2.0, 2.0)), "the same, both 2 units across"),
     Case("cgal/bear→dino", _cgal("bear", "dino"), "libcgal-demo, 13.8 k → 3.9 k vertices"),
     Case("cgal/armadillo→diplodocus", _cgal("armadillo", "diplodocus"),
-         "libcgal-demo, 26 k + 24 k vertices (issue 13 item 4's scaling case)"),
+         "libcgal-demo, 26 k + 24 k vertices (issue 13 item 4's scaling case)", heavy=True),
     Case("fg/A320→767", _flightgear("A320/Models/A320.ac", "767/Models/767.ac"),
          "flightgear-data-ai: one body object → split airliner"),
     Case("fg/c310u3a→c421", _flightgear("c310u3a/Models/c310u3a.ac", "Cessna-421-Golden-Eagle/Models/c421.ac"),
@@ -270,6 +272,41 @@ def summary_table(runs: list) -> str:
     return "\n".join(lines)
 
 
+def readme_table(records: list) -> str:
+    """One row per case, one column per method: the worst key's self-intersection (points), area ratio,
+    extra clusters, evenness and size error (and output / input vertices for spherical and smooth), ✗ after
+    each missed aim: the README's "Quality" table, from to_json records (quality.json)."""
+    aims = quality.AIMS
+    by_case: dict = {}
+    for record in records:
+        by_case.setdefault(record["case"], {})[record["method"]] = record
+    methods = [m for m in METHODS if any(m in row for row in by_case.values())]
+    worst = lambda values: max((v for v in values if v is not None and math.isfinite(v)), key=abs,  # noqa: E731
+                               default=math.nan)
+    lines = ["| case | " + " | ".join(methods) + " |", "|---" * (len(methods) + 1) + "|"]
+    for case, row in by_case.items():
+        cells = []
+        for method in methods:
+            record = row.get(method)
+            if record is None or "keys" not in record:
+                cells.append("—" if record is None else record["status"])
+                continue
+            keys = record["keys"]
+            limit = aims.vertex_blend_self_intersection_points if method == "vertex_blend" else aims.self_intersection_points
+            si = max(k["self_intersection_points"] for k in keys)
+            area = 1.0 + worst([k["area_ratio"] - 1.0 for k in keys])
+            extra = max(k["extra_clusters"] for k in keys)
+            even, size = worst([k["evenness"] for k in keys]), worst([k["size_error"] for k in keys])
+            ratio = record["output_vertices"] / record["input_vertices"]
+            cells.append(f"{si:+.1f}{_mark(si <= limit)} · {_number(area, '.2f')}{_mark(not abs(area - 1) > aims.area)} · "
+                         f"{extra:+d}{_mark(extra <= aims.extra_clusters)} · {_number(even, '+.2f')}"
+                         f"{_mark(not abs(even) > aims.evenness)} · {_number(100 * size, '+.0f')} %"
+                         f"{_mark(not abs(size) > aims.size)}"
+                         + (f" · {ratio:.0f}×{_mark(ratio <= aims.output_vertices)}" if method in ("spherical", "smooth") else ""))
+        lines.append(f"| {case} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def to_json(run: Run) -> dict:
     d = dict(case=run.case, method=run.method, status=run.status, reason=run.reason, sheet=run.sheet)
     if run.quality is not None:
@@ -308,16 +345,22 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default=str(ROOT / "build" / "quality"), help="results folder")
     parser.add_argument("--no-sheets", action="store_true", help="skip the contact sheets (no Blender needed)")
     parser.add_argument("--blender", default="blender")
+    parser.add_argument("--quick", action="store_true", help="skip the heavy cases (camel→man, armadillo→diplodocus: "
+                        "minutes today, most of it the smooth interpolator and measuring a million-vertex output)")
     parser.add_argument("--list", action="store_true", help="list the cases and exit")
+    parser.add_argument("--table", metavar="JSON", help="print the README table of a quality.json and exit")
     args = parser.parse_args(argv)
     methods = [m.strip() for m in args.method.split(",") if m.strip()]
     unknown = set(methods) - set(METHODS)
     if unknown:
         parser.error(f"unknown methods {sorted(unknown)}; choose from {', '.join(METHODS)}")
-    cases = [c for c in CASES if re.search(args.case, c.name)]
+    if args.table:
+        print(readme_table(json.loads(Path(args.table).read_text())))
+        return 0
+    cases = [c for c in CASES if re.search(args.case, c.name) and not (args.quick and c.heavy)]
     if args.list:
         for c in CASES:
-            print(f"{c.name:36s} {c.note}")
+            print(f"{c.name:36s} {c.note}{' (heavy)' if c.heavy else ''}")
         return 0
     if not cases:
         parser.error(f"no case matches {args.case!r} (see --list)")
@@ -352,6 +395,7 @@ def main(argv=None) -> int:
                 png = out / "sheets" / (Path(run.sheet).stem + ".png")
                 run.sheet = str(png) if png.exists() else ""
     (out / "quality.md").write_text(summary + "\n")
+    (out / "quality_readme.md").write_text(readme_table([to_json(r) for r in runs]) + "\n")
     (out / "quality.json").write_text(json.dumps([to_json(r) for r in runs], indent=1, default=float) + "\n")
     print(f"\nresults: {out / 'quality.json'}, {out / 'quality.md'}")
     return 0

@@ -47,7 +47,7 @@ def test_the_public_api_is_exported():
 NO_BPY = """
 import sys
 import shapeblend
-import shapeblend.morph, shapeblend.samples, shapeblend.shape
+import shapeblend.morph, shapeblend.quality, shapeblend.quality_pairs, shapeblend.samples, shapeblend.shape
 assert "bpy" not in sys.modules, sorted(m for m in sys.modules if m.startswith(("bpy", "mathutils")))
 assert "mathutils" not in sys.modules
 seq = shapeblend.morph(shapeblend.samples.box(size=(1, 2, 3)).to_shape(), shapeblend.samples.table().to_shape())
