@@ -1,8 +1,14 @@
 #include "quality/skeleton_surface.h"
 
+#include <CGAL/config.h>  // CGAL_VERSION_NR, CGAL_VERSION_NUMBER
+#if CGAL_VERSION_NR >= CGAL_VERSION_NUMBER(6, 0, 0)  // CGAL 6 (Debian 13) renamed the 3D AABB traits
+#include <CGAL/AABB_traits_3.h>
+#include <CGAL/AABB_triangle_primitive_3.h>
+#else
 #include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
+#endif
+#include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Labeled_mesh_domain_3.h>
 #include <CGAL/Mesh_complex_3_in_triangulation_3.h>
@@ -14,7 +20,6 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/facets_in_complex_3_to_triangle_mesh.h>
 #include <CGAL/make_mesh_3.h>
-#include <CGAL/version.h>
 
 #include <algorithm>
 #include <array>
@@ -161,8 +166,13 @@ TriangleSurface remesh_isotropic(const RowMatrixX3d& V, const RowMatrixX3i& T, d
 
 SurfaceLocation locate_on_surface(const RowMatrixX3d& V, const RowMatrixX3i& T, const RowMatrixX3d& points) {
     using Triangle = Kernel::Triangle_3;
+#if CGAL_VERSION_NR >= CGAL_VERSION_NUMBER(6, 0, 0)
+    using Primitive = CGAL::AABB_triangle_primitive_3<Kernel, std::vector<Triangle>::const_iterator>;
+    using Tree = CGAL::AABB_tree<CGAL::AABB_traits_3<Kernel, Primitive>>;
+#else
     using Primitive = CGAL::AABB_triangle_primitive<Kernel, std::vector<Triangle>::const_iterator>;
     using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+#endif
     if (T.rows() == 0) throw InvalidInput("locate_on_surface: the surface has no triangles");
     std::vector<Triangle> triangles;
     triangles.reserve(static_cast<std::size_t>(T.rows()));
