@@ -4,7 +4,7 @@ its tests. Each is one call:
     a, b = quality_pairs.single_body_plane_pair()   # (a) one body part against fuselage / wing / tail / engine parts
     a, b = quality_pairs.two_scales_pair()          # (b) 1.2 against 20 units
     a, b = quality_pairs.many_part_pair()           # (c) two light twins of many small touching parts
-    a, b = quality_pairs.upright_quadruped_pair()   # (d) an upright character against a quadruped, Z up
+    a, b = quality_pairs.upright_quadruped_pair()   # (d) an upright character against a quadruped, Z up, tilted
     a = quality_pairs.quadruped(leg_swing=20)       # (e) closed genus-0 one-piece creatures with pose parameters
     copy = quality_pairs.reposed_copy("quadruped")  # (e) re-posed, remeshed copy with ground-truth correspondence
 
@@ -25,7 +25,7 @@ from .samples import SampleMesh
 
 __all__ = [
     "Bone", "Skeleton", "quadruped_skeleton", "biped_skeleton", "hand_skeleton", "quadruped", "biped", "hand",
-    "creature", "ReposedCopy", "reposed_copy", "single_body_plane_pair", "two_scales_pair", "many_part_pair",
+    "creature", "BENT_POSES", "ReposedCopy", "reposed_copy", "single_body_plane_pair", "two_scales_pair", "many_part_pair",
     "segmented_twin", "upright_quadruped_pair", "limb_pairs",
 ]
 
@@ -49,9 +49,6 @@ class Skeleton:
     """Bones in parent-before-child order and the smooth-union radius of their surface."""
     bones: tuple
     blend: float = 0.05
-
-    def index(self, name: str) -> int:
-        return [b.name for b in self.bones].index(name)
 
     def transforms(self, rotations: dict) -> list:
         """Rigid transforms (R (3, 3), t (3,)) per bone, x -> R x + t, for rotations {bone name: (axis, degrees)}
@@ -224,9 +221,9 @@ def reposed_copy(kind: str = "quadruped", pose: Optional[tuple] = None, *, edge:
                  edge_scale: float = 0.9, seed: int = 0) -> ReposedCopy:
     """The creature `kind` ("quadruped", "biped", "hand") at rest (meshed at `edge`, default the creature's)
     and a copy with its limbs bent by `pose` (default BENT_POSES[kind]) and another triangulation: the rest
-    surface deformed by linear blend
-    skinning (each vertex follows the bones by weights falling off with its distance to them), then
-    remeshed by CGAL's isotropic remeshing at `edge_scale` × the rest mesh's mean edge length. The ground
+    surface deformed by linear blend skinning (each vertex follows the bones by weights falling off with its
+    distance to them), then remeshed by CGAL's isotropic remeshing at `edge_scale` × the rest mesh's mean
+    edge length. The ground
     truth is the deformation itself: a copy vertex corresponds to the rest point the deformation carried
     onto it (located in the deformed rest mesh, AABB tree), and a rest vertex to its deformed position's
     closest point on the copy."""
