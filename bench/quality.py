@@ -213,6 +213,11 @@ def _number(value, fmt: str) -> str:
     return "—" if value is None or (isinstance(value, float) and not math.isfinite(value)) else format(value, fmt)
 
 
+def _worst(values) -> float:
+    """The value of largest magnitude (NaN and None left out; NaN if none is left)."""
+    return max((v for v in values if v is not None and math.isfinite(v)), key=abs, default=math.nan)
+
+
 def key_table(runs: list) -> str:
     """Per method and key: the Markdown rows of one case."""
     lines = ["| method | w | self-int. (pts) | area ratio | clusters (inputs) | evenness | size error | contact gap |",
@@ -260,10 +265,8 @@ def summary_table(runs: list) -> str:
             lines.append(f"| {run.case} | {run.method} | {run.status}: {run.reason[:90]} | | | | | | | | |")
             continue
         q = run.quality
-        worst_area = max((k.area_ratio for k in q.keys if math.isfinite(k.area_ratio)), key=lambda r: abs(r - 1.0),
-                         default=float("nan"))
-        worst_even = max((k.evenness for k in q.keys if math.isfinite(k.evenness)), key=abs, default=float("nan"))
-        worst_size = max((k.size_error for k in q.keys if math.isfinite(k.size_error)), key=abs, default=float("nan"))
+        worst_area = 1.0 + _worst([k.area_error for k in q.keys])
+        worst_even, worst_size = _worst([k.evenness for k in q.keys]), _worst([k.size_error for k in q.keys])
         lines.append(f"| {run.case} | {run.method} | {max(k.self_intersection_points for k in q.keys):+.1f} "
                      f"| {_number(worst_area, '.2f')} | {max(k.extra_clusters for k in q.keys):+d} | {_number(worst_even, '+.2f')} "
                      f"| {_number(100 * worst_size, '+.1f')} % | {_number(100 * q.source_hausdorff, '.1g')} / "
@@ -281,8 +284,6 @@ def readme_table(records: list) -> str:
     for record in records:
         by_case.setdefault(record["case"], {})[record["method"]] = record
     methods = [m for m in METHODS if any(m in row for row in by_case.values())]
-    worst = lambda values: max((v for v in values if v is not None and math.isfinite(v)), key=abs,  # noqa: E731
-                               default=math.nan)
     lines = ["| case | " + " | ".join(methods) + " |", "|---" * (len(methods) + 1) + "|"]
     for case, row in by_case.items():
         cells = []
@@ -294,9 +295,9 @@ def readme_table(records: list) -> str:
             keys = record["keys"]
             limit = aims.vertex_blend_self_intersection_points if method == "vertex_blend" else aims.self_intersection_points
             si = max(k["self_intersection_points"] for k in keys)
-            area = 1.0 + worst([k["area_ratio"] - 1.0 for k in keys])
+            area = 1.0 + _worst([k["area_ratio"] - 1.0 for k in keys])
             extra = max(k["extra_clusters"] for k in keys)
-            even, size = worst([k["evenness"] for k in keys]), worst([k["size_error"] for k in keys])
+            even, size = _worst([k["evenness"] for k in keys]), _worst([k["size_error"] for k in keys])
             ratio = record["output_vertices"] / record["input_vertices"]
             cells.append(f"{si:+.1f}{_mark(si <= limit)} · {_number(area, '.2f')}{_mark(not abs(area - 1) > aims.area)} · "
                          f"{extra:+d}{_mark(extra <= aims.extra_clusters)} · {_number(even, '+.2f')}"
