@@ -24,7 +24,7 @@ import numpy as np
 from . import _core
 from ._core import InvalidInputError
 from .morph import MorphSequence
-from .shape import Shape
+from .shape import Shape, _polygons
 
 #: Pieces closer than this fraction of the visible diagonal are one cluster (issue 12 item 2).
 CLUSTER_DISTANCE = 0.01
@@ -87,10 +87,11 @@ def triangulate(face_indices, face_offsets) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(triangles, dtype=np.int32), face
 
 
-def measure(vertices, triangles, labels=None, *, cluster_distance: float = CLUSTER_DISTANCE) -> StateQuality:
-    """Measures one state: vertices (V, 3) reals, triangles (T, 3) integers (polygons: see triangulate),
-    labels None or (T,) integers (a piece then also needs one label: triangles of different labels
-    never share a piece).
+def measure(vertices, faces, labels=None, *, cluster_distance: float = CLUSTER_DISTANCE) -> StateQuality:
+    """Measures one state: vertices (V, 3) reals; faces (T, 3) triangles, (F, k) k-gons or a list of index
+    lists (polygons are fan-triangulated; the result's per-triangle arrays then follow triangulate's
+    order); labels None or one integer per face (a piece then also needs one label: faces of different
+    labels never share a piece).
 
     Self-intersection: the share of visible triangles that cut another triangle of the same connected
     piece: two triangles sharing no vertex that meet; sharing one vertex, when the edge opposite it in
@@ -99,10 +100,18 @@ def measure(vertices, triangles, labels=None, *, cluster_distance: float = CLUST
     those closer than `cluster_distance` × the diagonal counted as one (exact triangle distances).
     """
     V = np.ascontiguousarray(vertices, dtype=np.float64)
-    T = np.ascontiguousarray(triangles, dtype=np.int32)
-    if V.ndim != 2 or V.shape[1] != 3 or T.ndim != 2 or T.shape[1] != 3:
-        raise InvalidInputError(f"measure needs vertices (V, 3) and triangles (T, 3), got {V.shape} and {T.shape}")
-    L = None if labels is None else np.ascontiguousarray(labels, dtype=np.int32)
+    if V.ndim != 2 or V.shape[1] != 3:
+        raise InvalidInputError(f"measure needs vertices (V, 3), got an array of shape {V.shape}")
+    if isinstance(faces, np.ndarray) and faces.dtype != object and faces.ndim == 2 and faces.shape[1] == 3:
+        T, face = np.ascontiguousarray(faces, dtype=np.int32), None
+    else:
+        indices, offsets = _polygons(faces, "measure")
+        T, face = triangulate(indices, offsets)
+    L = None if labels is None else np.ascontiguousarray(labels, dtype=np.int32).reshape(-1)
+    if L is not None and face is not None:
+        if len(L) != len(offsets) - 1:
+            raise InvalidInputError(f"measure: got {len(L)} labels for {len(offsets) - 1} faces; give one per face")
+        L = np.ascontiguousarray(L[face])  # per polygon -> per triangle
     d = _core.measure_state(V, T, L, cluster_distance=float(cluster_distance))
     d["intersecting"] = d["intersecting"].astype(bool)
     return StateQuality(**d)

@@ -63,6 +63,20 @@ def test_sphere_area_size_and_diagonal(sphere):
     assert q.normalized_area == pytest.approx(np.pi / 3, rel=2e-3)
 
 
+def test_polygons_measure_as_their_triangles_and_labels_follow_their_faces():
+    boxes = samples.combine(samples.box((0.5, 0.5, 0.5)), samples.box((1.5, 0.5, 0.5)))  # two quad boxes, touching
+    by_triangles = quality.measure(boxes.vertices, boxes.triangles())
+    by_quads = quality.measure(boxes.vertices, np.asarray(boxes.polygons()), labels=boxes.parts)
+    assert (by_quads.triangles, by_quads.area, by_quads.clusters) == (24, by_triangles.area, 1)
+    assert by_quads.pieces == 2
+    box = samples.box()
+    quads = [list(p) for p in box.polygons()]
+    assert quality.measure(box.vertices, quads).pieces == 1
+    assert quality.measure(box.vertices, quads, labels=[0, 0, 0, 1, 1, 1]).pieces == 2  # labels split a piece
+    with pytest.raises(shapeblend.InvalidInputError):
+        quality.measure(box.vertices, quads, labels=[0, 1])
+
+
 def test_measure_rejects_bad_arrays():
     with pytest.raises(shapeblend.InvalidInputError):
         quality.measure(np.zeros((3, 2)), [[0, 1, 2]])
