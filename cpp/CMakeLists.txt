@@ -14,7 +14,10 @@ add_library(shapeblend_engine STATIC
   spherical/spherical_overlay.cpp
   spherical/hole_filling.cpp spherical/part_normalization.cpp spherical/corner_maps.cpp
   spherical/spherical_blend.cpp
-  smooth/shared_surface.cpp smooth/interpolator.cpp smooth/detail_transfer.cpp smooth/smooth_blend.cpp)
+  smooth/shared_surface.cpp smooth/interpolator.cpp smooth/detail_transfer.cpp smooth/smooth_blend.cpp
+  correspondence/mesh_topology.cpp correspondence/geodesics.cpp correspondence/extremities.cpp
+  correspondence/feature_matching.cpp correspondence/orbifold_tutte.cpp correspondence/orbifold_flow.cpp
+  correspondence/cross_map.cpp correspondence/cross_parameterization.cpp)
 target_include_directories(shapeblend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shapeblend_engine
   PUBLIC Eigen3::Eigen

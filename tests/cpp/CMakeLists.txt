@@ -27,7 +27,8 @@ add_executable(shapeblend_tests
   test_spherical_overlay.cpp
   test_hole_filling.cpp
   test_spherical_blend.cpp
-  test_smooth_blend.cpp)
+  test_smooth_blend.cpp
+  test_correspondence.cpp)
 target_include_directories(shapeblend_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shapeblend_tests PRIVATE SHAPEBLEND_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shapeblend_tests PRIVATE shapeblend_engine shapeblend_warnings GTest::gtest_main)
