@@ -13,7 +13,7 @@ set(SHAPEBLEND_BENCH_PYTHON "${_bench_python}" CACHE FILEPATH "Python with numpy
 
 set(_samples_dir ${CMAKE_CURRENT_BINARY_DIR}/samples)
 set(_samples ${_samples_dir}/light_plane.obj ${_samples_dir}/airliner.obj)
-foreach(n 1000 4000 16000 64000 100000)  # write_samples.py SCALING_VERTICES
+foreach(n 1000 4000 16000 25000 64000 100000)  # write_samples.py SCALING_VERTICES
   list(APPEND _samples ${_samples_dir}/blob_${n}.obj ${_samples_dir}/box_${n}.obj)
 endforeach()
 add_custom_command(
@@ -24,7 +24,7 @@ add_custom_command(
   VERBATIM)
 add_custom_target(shapeblend_bench_samples ALL DEPENDS ${_samples})
 
-foreach(bench bench_vertex_blend bench_analysis bench_recombine bench_spherical bench_smooth)
+foreach(bench bench_vertex_blend bench_analysis bench_recombine bench_spherical bench_smooth bench_correspondence)
   add_executable(${bench} ${bench}.cpp)
   target_link_libraries(${bench} PRIVATE shapeblend_engine shapeblend_warnings benchmark::benchmark_main)
   target_compile_definitions(${bench} PRIVATE

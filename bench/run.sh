@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The benchmarks in one command (./dev.sh bench calls it; run it from anywhere):
-#   1. builds bench/bench_vertex_blend, bench_analysis, bench_recombine, bench_spherical and bench_smooth in Release (build/bench;
+#   1. builds bench/bench_vertex_blend, bench_analysis, bench_recombine, bench_spherical, bench_smooth and
+#      bench_correspondence in Release (build/bench;
 #      Ninja when available),
 #   2. runs the engine benchmarks (Google Benchmark; JSON in build/bench/results/engine.json,
-#      analysis.json, recombine.json, spherical.json and smooth.json: the vertex blend, the shape analysis,
-#      the recombination, the spherical blend, the smooth interpolator),
+#      analysis.json, recombine.json, spherical.json, smooth.json and correspondence.json: the vertex blend, the
+#      shape analysis, the recombination, the spherical blend, the smooth interpolator, the correspondence engine),
 #   3. runs the Blender end-to-end benchmarks (needs `blender` and the add-on installed in
 #      Blender's user add-on folder; JSON in build/bench/results/blender.json and
 #      blender_recombine.json: the vertex-blend operator, the recombination at 2.5 M triangles),
@@ -16,7 +17,8 @@
 # (a --benchmark_filter regex, default all), SHAPEBLEND_BENCH_RUNS (Blender runs per case, default 10),
 # SHAPEBLEND_BENCH_PAIR (the real Blender pair, default bravo:a6m2), SHAPEBLEND_DATA (folder with
 # planes/, default ../shared/data next to the repository), SHAPEBLEND_BENCH_ALL_PAIRS=1 (all 30
-# ordered plane pairs in the engine benchmark), BLENDER (the Blender executable, default blender).
+# ordered plane pairs in the engine benchmark), SHAPEBLEND_BENCH_MESHES (a folder of OFF models such as CGAL's
+# data/meshes: the correspondence benchmark's Models/ cases), BLENDER (the Blender executable, default blender).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
@@ -54,7 +56,7 @@ GENERATOR=()
 if [ ! -f "$BUILD/CMakeCache.txt" ] && command -v ninja >/dev/null; then GENERATOR=(-G Ninja); fi
 cmake -S . -B "$BUILD" "${GENERATOR[@]}" -DCMAKE_BUILD_TYPE=Release -DSHAPEBLEND_BUILD_BENCHMARKS=ON \
       -DSHAPEBLEND_BUILD_PYTHON=OFF >"$BUILD/configure.log" 2>&1 || { cat "$BUILD/configure.log"; exit 1; }
-cmake --build "$BUILD" --target bench_vertex_blend bench_analysis bench_recombine bench_spherical bench_smooth >"$BUILD/build.log" 2>&1 ||
+cmake --build "$BUILD" --target bench_vertex_blend bench_analysis bench_recombine bench_spherical bench_smooth bench_correspondence >"$BUILD/build.log" 2>&1 ||
   { cat "$BUILD/build.log"; exit 1; }
 
 step "engine benchmark: vertex blend (min time ${MIN_TIME}s, $REPETITIONS repetitions; medians in the summary)"
@@ -81,6 +83,11 @@ step "engine benchmark: smooth interpolator (3 repetitions)"
 "$BUILD/bench/bench_smooth" --benchmark_filter="$FILTER" --benchmark_min_time="$MIN_TIME" \
   --benchmark_repetitions=3 --benchmark_display_aggregates_only=true \
   --benchmark_counters_tabular=true --benchmark_out="$RESULTS/smooth.json" --benchmark_out_format=json
+
+step "engine benchmark: correspondence (3 repetitions)"
+"$BUILD/bench/bench_correspondence" --benchmark_filter="$FILTER" --benchmark_min_time="$MIN_TIME" \
+  --benchmark_repetitions=3 --benchmark_display_aggregates_only=true \
+  --benchmark_counters_tabular=true --benchmark_out="$RESULTS/correspondence.json" --benchmark_out_format=json
 
 step "Blender end-to-end benchmark ($RUNS runs per case)"
 status=0

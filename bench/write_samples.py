@@ -24,8 +24,8 @@ def load_samples():
     return module
 
 
-#: Vertex counts of the spherical blend's scaling pairs (bench_spherical's Scaling/ cases).
-SCALING_VERTICES = (1000, 4000, 16000, 64000, 100000)
+#: Vertex counts of the scaling pairs (bench_spherical's and bench_correspondence's Scaling/ cases).
+SCALING_VERTICES = (1000, 4000, 16000, 25000, 64000, 100000)
 
 
 def main(out: str) -> None:

@@ -12,5 +12,6 @@ void bind_morph(pybind11::module_& m);
 void bind_recombine(pybind11::module_& m);
 void bind_spherical(pybind11::module_& m);
 void bind_smooth(pybind11::module_& m);
+void bind_correspondence(pybind11::module_& m);
 
 }  // namespace shapeblend::python

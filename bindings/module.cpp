@@ -10,4 +10,5 @@ PYBIND11_MODULE(_core, m) {
     shapeblend::python::bind_recombine(m);
     shapeblend::python::bind_spherical(m);
     shapeblend::python::bind_smooth(m);
+    shapeblend::python::bind_correspondence(m);
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 #include <exception>
+#include <limits>
 #include <string>
 #include <thread>
 
@@ -81,10 +82,17 @@ Eigen::MatrixXd signature_costs(const Surface& A, const Surface& B, const CrossP
     Dijkstra da(A.graph), db(B.graph);
     Eigen::MatrixXd sa(static_cast<Eigen::Index>(fa.size()), static_cast<Eigen::Index>(r.pairs.size())),
         sb(static_cast<Eigen::Index>(fb.size()), static_cast<Eigen::Index>(r.pairs.size()));
+    // each run stops once every feature asked about is settled
+    std::vector<char> wanted_a(static_cast<std::size_t>(A.graph.vertex_count()), 0), wanted_b(static_cast<std::size_t>(B.graph.vertex_count()), 0);
+    for (const int v : fa) wanted_a[static_cast<std::size_t>(v)] = 1;
+    for (const int v : fb) wanted_b[static_cast<std::size_t>(v)] = 1;
+    const auto until_all = [](const std::vector<char>& wanted, std::size_t count) {
+        return [&wanted, count, seen = std::size_t{0}](int v) mutable { return (seen += wanted[static_cast<std::size_t>(v)]) == count; };
+    };
     for (std::size_t k = 0; k < r.pairs.size(); ++k) {
         const int source_a[1] = {r.pairs[k].pair.a}, source_b[1] = {r.pairs[k].pair.b};
-        da.run(source_a);
-        db.run(source_b);
+        da.run(source_a, std::numeric_limits<double>::infinity(), nullptr, -1, until_all(wanted_a, fa.size()));
+        db.run(source_b, std::numeric_limits<double>::infinity(), nullptr, -1, until_all(wanted_b, fb.size()));
         for (std::size_t i = 0; i < fa.size(); ++i)
             sa(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = da.distance(fa[i]) / (2.0 * r.features_a.max_agd);
         for (std::size_t j = 0; j < fb.size(); ++j)

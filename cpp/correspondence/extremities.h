@@ -10,9 +10,10 @@
 namespace shapeblend {
 
 /// Options of find_extremities (the defaults were measured on CGAL's organic models: cow 8 features, camel 7,
-/// man 5, hand 7).
+/// man 5, hand 6).
 struct ExtremityOptions {
-    int agd_sources = 24;        ///< farthest-point sources whose distance fields are averaged into the AGD
+    int agd_sources = 16;        ///< farthest-point sources whose distance fields are averaged into the AGD (24 found
+                                 ///< the same extremities on 9 of 11 of CGAL's organic models, at 1.5× the cost)
     double radius = 0.12;        ///< a feature is the AGD maximum within this geodesic radius, as a fraction of 2·max AGD
     double min_prominence = 0.06;  ///< ... whose AGD exceeds the ball's mean by this fraction of the radius (measured:
                                    ///< every extremity of CGAL's organic models ≥ 0.099, an ellipsoid's tips 0.083, the

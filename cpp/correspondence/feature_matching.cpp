@@ -152,7 +152,19 @@ std::vector<std::array<int, 4>> ranked_cone_sets(const std::vector<FeaturePair>&
     if (n < 4)
         throw Unsupported("the orbifold correspondence needs at least 4 matched features (cones), got " + std::to_string(n) +
                           "; give more landmarks");
-    std::vector<std::pair<double, std::array<int, 4>>> sets;
+    // score: the smaller side's tetrahedron volume; among sets that are flat on some side (a box's four corners of one
+    // face, a quadruped's four feet on the ground: valid cones, only less spread) the smaller side's sum of distances
+    struct Scored {
+        double volume, spread;
+        std::array<int, 4> set;
+    };
+    std::vector<Scored> sets;
+    const auto spread = [](const RowMatrixX3d& P, const std::array<int, 4>& ids) {
+        double sum = 0.0;
+        for (int i = 0; i < 4; ++i)
+            for (int j = i + 1; j < 4; ++j) sum += (P.row(ids[static_cast<std::size_t>(i)]) - P.row(ids[static_cast<std::size_t>(j)])).norm();
+        return sum;
+    };
     for (int i = 0; i < n; ++i)
         for (int j = i + 1; j < n; ++j)
             for (int k = j + 1; k < n; ++k)
@@ -165,16 +177,19 @@ std::vector<std::array<int, 4>> ranked_cone_sets(const std::vector<FeaturePair>&
                     const bool distinct = std::set<int>(va.begin(), va.end()).size() == 4 &&
                                           std::set<int>(vb.begin(), vb.end()).size() == 4;
                     if (!distinct) continue;
-                    sets.emplace_back(std::min(tetrahedron_volume(normalized_a, va), tetrahedron_volume(normalized_b, vb)), s);
+                    const double volume = std::min(tetrahedron_volume(normalized_a, va), tetrahedron_volume(normalized_b, vb));
+                    sets.push_back({volume > 1e-9 ? volume : 0.0, std::min(spread(normalized_a, va), spread(normalized_b, vb)), s});
                 }
-    std::stable_sort(sets.begin(), sets.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
-    if (sets.empty() || !(sets.front().first > 1e-12))
-        throw Unsupported("the matched features lie in one plane (or repeat a vertex) on one of the surfaces, so no four of "
-                          "them can serve as the orbifold's cones; give landmarks that span the shape");
+    if (sets.empty())
+        throw Unsupported("the matched features repeat vertices, so no four of them can serve as the orbifold's cones; "
+                          "give four landmarks on distinct vertices");
+    std::stable_sort(sets.begin(), sets.end(), [](const Scored& x, const Scored& y) {
+        return x.volume != y.volume ? x.volume > y.volume : x.spread > y.spread;
+    });
     std::vector<std::array<int, 4>> out;
-    for (const auto& [volume, s] : sets) {
-        if (static_cast<int>(out.size()) >= count || !(volume > 1e-12)) break;
-        out.push_back(shortest_tour(s, pairs, normalized_a, normalized_b));
+    for (const Scored& s : sets) {
+        if (static_cast<int>(out.size()) >= count) break;
+        out.push_back(shortest_tour(s.set, pairs, normalized_a, normalized_b));
     }
     return out;
 }

@@ -52,14 +52,16 @@ std::vector<FeaturePair> match_features(const FeatureSet& a, const FeatureSet& b
                                         const FeatureMatchingOptions& options = {});
 
 /// The four pairs to use as orbifold cones: the four of `pairs` maximizing min(volume of the tetrahedron of their
-/// A points, of their B points) (normalized positions), put in the cyclic order with the shortest closed tour
-/// c1 c2 c3 c4 (A and B summed), which becomes the square (0,0), (1,0), (1,1), (0,1). \returns indices into pairs.
-/// \throws Unsupported for fewer than 4 pairs or 4 that lie in one plane on either surface.
+/// A points, of their B points) (normalized positions), or, when every four lie in a plane on one side, the largest
+/// sum of distances; put in the cyclic order with the shortest closed tour c1 c2 c3 c4 (A and B summed), which
+/// becomes the square (0,0), (1,0), (1,1), (0,1) (the map does not depend on that order: Tutte's equations are
+/// affine invariant and GL(2, ℤ) permutes the cones). \returns indices into pairs.
+/// \throws Unsupported for fewer than 4 pairs on distinct vertices.
 std::array<int, 4> choose_cones(const std::vector<FeaturePair>& pairs, const RowMatrixX3d& normalized_a,
                                 const RowMatrixX3d& normalized_b);
 
-/// All 4-subsets of `pairs` ranked by min(tetrahedron volume on A, on B), largest first, each in its shortest
-/// cyclic order; at most `count` of them (choose_cones returns the first).
+/// All 4-subsets of `pairs` ranked as choose_cones ranks them, best first, each in its shortest cyclic order; at
+/// most `count` of them (choose_cones returns the first).
 std::vector<std::array<int, 4>> ranked_cone_sets(const std::vector<FeaturePair>& pairs, const RowMatrixX3d& normalized_a,
                                                  const RowMatrixX3d& normalized_b, int count);
 

@@ -4,8 +4,8 @@
 /// disk and mapped to the plane by one sparse linear solve such that every vertex is the weighted average of its
 /// neighbours as seen through the orbifold's group (§4, eq. 4–6), the cones fixed at (0,0), (1,0), (1,1), (0,1)
 /// and the two sides of each cut segment related by a group element (orbifold_group.h). With positive weights
-/// (mean-value, Floater 2003) the result is a bijection onto the orbifold (§5, Theorem 1): no triangle inverted
-/// and the layout's area is exactly that of a fundamental domain, 2.
+/// (mean-value, Floater 2003, here symmetrized by default) the result is a bijection onto the orbifold (§5,
+/// Theorem 1): no triangle inverted and the layout's area is exactly that of a fundamental domain, 2.
 #include <array>
 #include <vector>
 
@@ -16,15 +16,17 @@ namespace shapeblend {
 
 /// Weights of the embedding's convex combinations.
 enum class TutteWeights {
-    MeanValue,  ///< w_ij = (tan(α_ij/2) + tan(β_ij/2)) / |v_i − v_j| (Floater 2003): positive, near-conformal
-    SymmetricMeanValue,  ///< (w_ij + w_ji) / 2 of the mean-value weights: positive and symmetric, so the system is
-                         ///< symmetric negative definite and a sparse Cholesky factorization solves it (about half
-                         ///< the time of the LU the mean-value weights need; the layouts differ by up to 0.17)
+    MeanValue,  ///< w_ij = (tan(α_ij/2) + tan(β_ij/2)) / |v_i − v_j| (Floater 2003): positive, near-conformal, not
+                ///< symmetric: a general sparse LU (Eigen SparseLU, COLAMD)
+    SymmetricMeanValue,  ///< (w_ij + w_ji) / 2 of the mean-value weights: positive and symmetric, so −A is symmetric
+                         ///< positive definite and a sparse Cholesky factorization (Eigen SimplicialLDLT, AMD) solves
+                         ///< it in 2–2.5× less time than the LU (man, blob/box 25 k); the draped in-betweens of
+                         ///< CGAL's organic pairs intersect themselves as often (±1 point either way)
     Uniform,    ///< w_ij = 1 (Tutte 1963): positive, ignores the geometry (Cholesky)
 };
 
 struct OrbifoldOptions {
-    TutteWeights weights = TutteWeights::MeanValue;
+    TutteWeights weights = TutteWeights::SymmetricMeanValue;
 };
 
 /// Stage times (milliseconds).
@@ -77,8 +79,8 @@ LayoutCheck check_layout(const OrbifoldEmbedding& embedding);
 /// V: #V×3, T: #T×3 (either orientation; the layout is counter-clockwise for the outward orientation).
 /// The linear system (§4): for every vertex i that is not a cone, Σ_j w_ij (g_j(x_j) − g_i(x_i)) = 0 in the frame of
 /// i's copy, where g is the group element of each corner (the identity off the cut, the cut segment's transform on its
-/// right side); the x and y coordinates decouple (the group's linear parts are ±I), so one sparse LU factorization
-/// (Eigen SparseLU, COLAMD) solves both. The result's `check` reports the exact orientation test.
+/// right side); the x and y coordinates decouple (the group's linear parts are ±I), so one sparse factorization
+/// (TutteWeights says which) solves both. The result's `check` reports the exact orientation test.
 /// \throws Unsupported for a mesh that is not closed genus 0 (require_closed_genus0), repeated cones, or a cut that
 /// cannot be routed; InvalidInput for cone ids out of range.
 OrbifoldEmbedding orbifold_tutte_embedding(const RowMatrixX3d& V, const RowMatrixX3i& T, const std::array<int, 4>& cones,

@@ -380,6 +380,36 @@ TEST(OrbifoldFlow, NeverInvertsATriangleEvenWhenItCannotArrive) {
     }
 }
 
+TEST(OrbifoldFlow, MovesASliversApexIntoItsKernelInsteadOfStalling) {
+    // a layout sliver (height 1e-9 over a 0.03 long edge, as input slivers give) inverts under any non-affine step:
+    // its free vertex goes into the kernel of its ring and the flow goes on
+    const TriMesh m = ellipsoid(14);
+    OrbifoldEmbedding e = orbifold_tutte_embedding(m.V, m.T, {0, 400, 800, 1100});
+    const std::set<int> cut(e.cut.begin(), e.cut.end());
+    int t = 700;  // a triangle off the cut
+    while (cut.count(e.vertex(3 * t)) || cut.count(e.vertex(3 * t + 1)) || cut.count(e.vertex(3 * t + 2))) ++t;
+    const int a = e.vertex(3 * t), b = e.vertex(3 * t + 1), c = e.vertex(3 * t + 2);
+    const Point2 mid = 0.5 * (Point2(e.positions.row(a).transpose()) + Point2(e.positions.row(b).transpose()));
+    e.positions.row(c) = (mid + (Point2(e.positions.row(c).transpose()) - mid).normalized() * 1e-9).transpose();
+    ASSERT_EQ(check_layout(e).inverted_triangles, 0);
+    int feature = -1;
+    double nearest = 1e9;
+    for (int v = 0; v < m.V.rows(); ++v) {
+        const double d = (Point2(e.positions.row(v).transpose()) - mid).norm();
+        if (v != a && v != b && v != c && std::find(e.cones.begin(), e.cones.end(), v) == e.cones.end() && d > 0.01 && d < nearest)
+            nearest = d, feature = v;
+    }
+    RowMatrixX2d target(1, 2);
+    target.row(0) = e.positions.row(feature) + Eigen::RowVector2d(0.05, 0.03);
+    const int features[1] = {feature};
+    const FlowReport r = orbifold_flow(e, features, target);
+    EXPECT_EQ(r.progress, 1.0);
+    EXPECT_GT(r.repaired_vertices, 0);
+    EXPECT_EQ(r.snapped, 1);
+    EXPECT_EQ(e.check.inverted_triangles, 0);
+    EXPECT_NEAR(e.check.total_area, 2.0, 1e-9);
+}
+
 TEST(OrbifoldFlow, RefusesToMoveACone) {
     const TriMesh m = ellipsoid(6);
     OrbifoldEmbedding e = orbifold_tutte_embedding(m.V, m.T, {0, 20, 40, 60});
