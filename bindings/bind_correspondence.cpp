@@ -18,7 +18,6 @@ namespace {
 struct BoundCrossParameterization {
     CrossParameterization result;
     Triangulation triangulation_a, triangulation_b;
-    RowMatrixX3d vertices_a, vertices_b;
 };
 
 using Array2d = py::array_t<double, py::array::c_style>;
@@ -178,9 +177,7 @@ void bind_correspondence(py::module_& m) {
                 py::gil_scoped_release release;
                 bound->triangulation_a = triangulate(a);
                 bound->triangulation_b = triangulate(b);
-                bound->vertices_a = a.vertices;
-                bound->vertices_b = b.vertices;
-                bound->result = cross_parameterize(bound->vertices_a, bound->triangulation_a.triangles, bound->vertices_b,
+                bound->result = cross_parameterize(a.vertices, bound->triangulation_a.triangles, b.vertices,
                                                    bound->triangulation_b.triangles, landmarks, options, Progress(std::move(callback)));
             }
             return bound;

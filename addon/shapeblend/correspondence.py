@@ -113,8 +113,8 @@ def _landmarks(landmarks, a: Shape, b: Shape) -> list[tuple[int, int]]:
 
 def cross_parameterize(a, b, landmarks: Sequence[Sequence[int]] | None = None, *, feature_sources: int = 16,
                        feature_radius: float = 0.12, minimum_features: int = 4, match_threshold: float = 0.2,
-                       second_pass: bool = True, second_pass_threshold: float = 0.08, weights: str = "symmetric_mean_value",
-                       sigma: float = 0.1, cone_candidates: int = 1, threads: int = 2,
+                       second_pass: bool = True, second_pass_threshold: float = 0.08,
+                       weights: str = "symmetric_mean_value", sigma: float = 0.1, cone_candidates: int = 1, threads: int = 2,
                        progress: Callable[[float, str], bool | None] | None = None) -> Correspondence:
     """Feature-aligned, fold-free correspondence between two closed genus-0 shapes in one frame (upright; the
     automatic features are matched by position, then by geodesic distances to the pairs so far).

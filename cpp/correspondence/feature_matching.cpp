@@ -194,9 +194,4 @@ std::vector<std::array<int, 4>> ranked_cone_sets(const std::vector<FeaturePair>&
     return out;
 }
 
-std::array<int, 4> choose_cones(const std::vector<FeaturePair>& pairs, const RowMatrixX3d& normalized_a,
-                                const RowMatrixX3d& normalized_b) {
-    return ranked_cone_sets(pairs, normalized_a, normalized_b, 1).front();
-}
-
 }  // namespace shapeblend

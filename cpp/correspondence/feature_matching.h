@@ -51,17 +51,12 @@ std::vector<FeaturePair> match_features(const FeatureSet& a, const FeatureSet& b
                                         const RowMatrixX3d& normalized_a, const RowMatrixX3d& normalized_b,
                                         const FeatureMatchingOptions& options = {});
 
-/// The four pairs to use as orbifold cones: the four of `pairs` maximizing min(volume of the tetrahedron of their
-/// A points, of their B points) (normalized positions), or, when every four lie in a plane on one side, the largest
-/// sum of distances; put in the cyclic order with the shortest closed tour c1 c2 c3 c4 (A and B summed), which
+/// Candidate cone sets, best first, at most `count`: the 4-subsets of `pairs` ranked by min(volume of the
+/// tetrahedron of their A points, of their B points) (normalized positions), or, when every four lie in a plane on
+/// one side, the largest sum of distances; each put in the cyclic order with the shortest closed tour c1 c2 c3 c4 (A and B summed), which
 /// becomes the square (0,0), (1,0), (1,1), (0,1) (the map does not depend on that order: Tutte's equations are
-/// affine invariant and GL(2, ℤ) permutes the cones). \returns indices into pairs.
+/// affine invariant and GL(2, ℤ) permutes the cones). \returns indices into pairs, four per set.
 /// \throws Unsupported for fewer than 4 pairs on distinct vertices.
-std::array<int, 4> choose_cones(const std::vector<FeaturePair>& pairs, const RowMatrixX3d& normalized_a,
-                                const RowMatrixX3d& normalized_b);
-
-/// All 4-subsets of `pairs` ranked as choose_cones ranks them, best first, each in its shortest cyclic order; at
-/// most `count` of them (choose_cones returns the first).
 std::vector<std::array<int, 4>> ranked_cone_sets(const std::vector<FeaturePair>& pairs, const RowMatrixX3d& normalized_a,
                                                  const RowMatrixX3d& normalized_b, int count);
 
