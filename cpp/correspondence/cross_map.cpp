@@ -128,16 +128,18 @@ VertexMap map_vertices(const OrbifoldEmbedding& from, const OrbifoldEmbedding& t
     long long steps = 0;
     std::vector<char> queued(static_cast<std::size_t>(n), 0);
     std::queue<int> queue;
+    const auto record = [&](int v, const LayoutLocation& l) {
+        queued[static_cast<std::size_t>(v)] = 1;
+        map.layout_triangle[static_cast<std::size_t>(v)] = l.triangle;
+        map.frame[static_cast<std::size_t>(v)] = l.frame;
+        map.barycentric.row(v) = l.barycentric.transpose();
+        map.fallbacks += l.fallback;
+        steps += l.steps;
+        queue.push(v);
+    };
     for (int root = 0; root < n; ++root) {  // one component in practice; the loop keeps every vertex mapped
         if (queued[static_cast<std::size_t>(root)]) continue;
-        queued[static_cast<std::size_t>(root)] = 1;
-        const LayoutLocation first = locator.locate(from.positions.row(root).transpose(), 0);
-        map.layout_triangle[static_cast<std::size_t>(root)] = first.triangle;
-        map.frame[static_cast<std::size_t>(root)] = first.frame;
-        map.barycentric.row(root) = first.barycentric.transpose();
-        map.fallbacks += first.fallback;
-        steps += first.steps;
-        queue.push(root);
+        record(root, locator.locate(from.positions.row(root).transpose(), 0));
         while (!queue.empty()) {
             const int u = queue.front();
             queue.pop();
@@ -146,19 +148,12 @@ VertexMap map_vertices(const OrbifoldEmbedding& from, const OrbifoldEmbedding& t
             do {
                 const int cv = CornerTable::next(c), v = from.vertex(cv);
                 if (!queued[static_cast<std::size_t>(v)]) {
-                    queued[static_cast<std::size_t>(v)] = 1;
                     // v's position in the frame where u landed: through the triangle of edge u → v
                     const OrbifoldTransform guess = from.corner_transform[static_cast<std::size_t>(cv)]
                                                         .then(from.corner_transform[static_cast<std::size_t>(c)].inverse())
                                                         .then(map.frame[static_cast<std::size_t>(u)]);
-                    const LayoutLocation l = locator.locate(from.positions.row(v).transpose(),
-                                                            map.layout_triangle[static_cast<std::size_t>(u)], guess);
-                    map.layout_triangle[static_cast<std::size_t>(v)] = l.triangle;
-                    map.frame[static_cast<std::size_t>(v)] = l.frame;
-                    map.barycentric.row(v) = l.barycentric.transpose();
-                    map.fallbacks += l.fallback;
-                    steps += l.steps;
-                    queue.push(v);
+                    record(v, locator.locate(from.positions.row(v).transpose(),
+                                             map.layout_triangle[static_cast<std::size_t>(u)], guess));
                 }
                 c = from.topology.around(c);
             } while (c != start);
