@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <exception>
 #include <limits>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -105,6 +105,42 @@ Eigen::MatrixXd signature_costs(const Surface& A, const Surface& B, const CrossP
     return cost;
 }
 
+/// Pass 1 (landmarks, then the automatic features by position) and pass 2 (the automatic features left over, not
+/// near a landmark, by their geodesic signature) into r.pairs.
+void match_all(const Surface& A, const Surface& B, const std::vector<std::pair<int, int>>& landmarks,
+               const CrossParameterizationOptions& options, CrossParameterization& r) {
+    const std::vector<FeaturePair> first = match_features(feature_set(r.features_a, A.normalized),
+                                                          feature_set(r.features_b, B.normalized), landmarks,
+                                                          A.normalized, B.normalized, options.matching);
+    for (const FeaturePair& p : first) r.pairs.push_back({p, p.landmark ? 0 : 1});
+    if (!options.second_pass || r.pairs.empty()) return;
+    std::set<int> used_a, used_b;
+    for (const MatchedFeature& m : r.pairs) used_a.insert(m.pair.a), used_b.insert(m.pair.b);
+    const auto left_over = [&](const Extremities& x, const Surface& s, const std::set<int>& used, bool side_a) {
+        std::vector<int> out;
+        for (const int v : x.vertices) {
+            bool near = used.count(v) > 0;
+            for (const auto& [la, lb] : landmarks)
+                near = near || (s.normalized.row(side_a ? la : lb) - s.normalized.row(v)).norm() < options.matching.landmark_exclusion;
+            if (!near) out.push_back(v);
+        }
+        return out;
+    };
+    const std::vector<int> fa = left_over(r.features_a, A, used_a, true), fb = left_over(r.features_b, B, used_b, false);
+    if (fa.empty() || fb.empty()) return;
+    const Eigen::MatrixXd cost = signature_costs(A, B, r, fa, fb);
+    const std::vector<int> assigned = minimum_cost_assignment(cost);
+    std::vector<MatchedFeature> second;
+    for (std::size_t i = 0; i < fa.size(); ++i) {
+        const int j = assigned[i];
+        if (j >= 0 && cost(static_cast<Eigen::Index>(i), j) < options.second_pass_threshold)
+            second.push_back({FeaturePair{fa[i], fb[static_cast<std::size_t>(j)], cost(static_cast<Eigen::Index>(i), j), false}, 2});
+    }
+    std::stable_sort(second.begin(), second.end(),
+                     [](const MatchedFeature& x, const MatchedFeature& y) { return x.pair.cost < y.pair.cost; });
+    r.pairs.insert(r.pairs.end(), second.begin(), second.end());
+}
+
 /// Runs a() and b(), on two threads when `parallel` (the surfaces A and B are independent until the flow); an
 /// exception of either is rethrown here.
 template <class FA, class FB>
@@ -170,33 +206,7 @@ CrossParameterization cross_parameterize(const RowMatrixX3d& VA, const RowMatrix
 
     t0 = Clock::now();
     progress.report(0.3, "correspondence: matching");
-    const std::vector<FeaturePair> first = match_features(feature_set(r.features_a, A.normalized),
-                                                          feature_set(r.features_b, B.normalized), landmarks,
-                                                          A.normalized, B.normalized, options.matching);
-    for (const FeaturePair& p : first) r.pairs.push_back({p, p.landmark ? 0 : 1});
-    if (options.second_pass) {
-        // the features left over, matched by their geodesic distances to the pairs matched so far
-        std::set<int> used_a, used_b;
-        for (const MatchedFeature& m : r.pairs) used_a.insert(m.pair.a), used_b.insert(m.pair.b);
-        std::vector<int> fa, fb;
-        for (const int v : r.features_a.vertices)
-            if (!used_a.count(v)) fa.push_back(v);
-        for (const int v : r.features_b.vertices)
-            if (!used_b.count(v)) fb.push_back(v);
-        if (!fa.empty() && !fb.empty() && !r.pairs.empty()) {
-            const Eigen::MatrixXd cost = signature_costs(A, B, r, fa, fb);
-            const std::vector<int> assigned = minimum_cost_assignment(cost);
-            std::vector<MatchedFeature> second;
-            for (std::size_t i = 0; i < fa.size(); ++i) {
-                const int j = assigned[i];
-                if (j >= 0 && cost(static_cast<Eigen::Index>(i), j) < options.second_pass_threshold)
-                    second.push_back({FeaturePair{fa[i], fb[static_cast<std::size_t>(j)], cost(static_cast<Eigen::Index>(i), j), false}, 2});
-            }
-            std::stable_sort(second.begin(), second.end(),
-                             [](const MatchedFeature& x, const MatchedFeature& y) { return x.pair.cost < y.pair.cost; });
-            r.pairs.insert(r.pairs.end(), second.begin(), second.end());
-        }
-    }
+    match_all(A, B, landmarks, options, r);
     std::vector<FeaturePair> all;
     for (const MatchedFeature& m : r.pairs) all.push_back(m.pair);
     const std::vector<std::array<int, 4>> cone_sets =
