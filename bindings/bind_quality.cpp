@@ -58,7 +58,7 @@ void bind_quality(py::module_& m) {
         "Returns triangles, visible_triangles, intersecting_triangles, self_intersection (share), area, diagonal,\n"
         "pieces, clusters, centre, size, intersecting ((T,) uint8) and cluster ((T,) int32, -1: not visible).");
     m.def(
-        "hausdorff_distance",
+        "surface_hausdorff_distance",
         [](const RowMatrixX3d& va, const RowMatrixX3i& ta, const RowMatrixX3d& vb, const RowMatrixX3i& tb, int samples,
            int max_corners, std::uint64_t seed) {
             return hausdorff_distance(va, ta, vb, tb, {.samples = samples, .max_corners = max_corners, .seed = seed});

@@ -18,7 +18,7 @@ add_library(shapeblend_engine STATIC
   spherical/spherical_blend.cpp
   smooth/shared_surface.cpp smooth/interpolator.cpp smooth/detail_transfer.cpp smooth/smooth_blend.cpp smooth/smooth_plan.cpp
   quality/morph_quality.cpp quality/skeleton_surface.cpp
-  correspondence/mesh_topology.cpp correspondence/geodesics.cpp correspondence/extremities.cpp
+  correspondence/corner_table.cpp correspondence/geodesics.cpp correspondence/extremities.cpp
   correspondence/feature_matching.cpp correspondence/orbifold_tutte.cpp correspondence/orbifold_flow.cpp
   correspondence/cross_map.cpp correspondence/cross_parameterization.cpp)
 target_include_directories(shapeblend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

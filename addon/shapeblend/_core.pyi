@@ -178,3 +178,67 @@ def morph_smooth(keys: Sequence[Shape], weights: Sequence[float], *, key_times: 
                  sharp_edges: Optional[Sequence[Any]] = None, warp: Sequence[float] = [], sweep_axis: int = -1,
                  sweep_strength: float = 0.5, fill_holes: bool = True, relaxation_sweeps: int = 50, seed: int = 0,
                  progress: Progress = None) -> dict[str, Any]: ...
+
+
+# ---- quality (bind_quality.cpp): the quality benchmark's measurements and test surfaces ----
+
+def measure_state(vertices: npt.ArrayLike, triangles: npt.ArrayLike, labels: Optional[npt.ArrayLike] = None, *,
+                  cluster_distance: float = 0.01) -> dict[str, Any]:
+    """One mesh state: self-intersection share, visible area, diagonal, pieces, clusters, centre, size."""
+def surface_hausdorff_distance(vertices_a: npt.ArrayLike, triangles_a: npt.ArrayLike, vertices_b: npt.ArrayLike,
+                               triangles_b: npt.ArrayLike, *, samples: int = 5000, max_corners: int = 200000,
+                               seed: int = 0) -> float:
+    """Symmetric Hausdorff distance of two triangle meshes' visible surfaces."""
+def mesh_capsule_union(capsules: npt.ArrayLike, *, edge_length: float = 0.05, blend: float = 0.05,
+                       facet_angle: float = 25.0, seed: int = 0) -> tuple[Float64Array, Int32Array]:
+    """Closed surface of a smooth union of capsules (C, 8) (CGAL Mesh_3): (vertices, triangles)."""
+def remesh_isotropic(vertices: npt.ArrayLike, triangles: npt.ArrayLike, edge_length: float, *,
+                     iterations: int = 3) -> tuple[Float64Array, Int32Array]:
+    """CGAL isotropic remeshing of a manifold triangle mesh."""
+def locate_on_surface(vertices: npt.ArrayLike, triangles: npt.ArrayLike,
+                      points: npt.ArrayLike) -> tuple[Int32Array, Float64Array, Float64Array]:
+    """Closest triangle (P,), barycentric coordinates (P, 3) and distance (P,) of each point."""
+
+
+# ---- correspondence (bind_correspondence.cpp) ----
+
+class CrossParameterization:
+    """A feature-aligned, fold-free cross-parameterization of two closed genus-0 shapes."""
+
+    @property
+    def report(self) -> dict[str, Any]: ...
+    @property
+    def triangles_a(self) -> Int32Array: ...
+    @property
+    def triangles_b(self) -> Int32Array: ...
+    @property
+    def triangle_face_a(self) -> Int32Array: ...
+    @property
+    def triangle_face_b(self) -> Int32Array: ...
+    @property
+    def a_to_b(self) -> tuple[Int32Array, Float64Array]: ...
+    @property
+    def b_to_a(self) -> tuple[Int32Array, Float64Array]: ...
+    @property
+    def positions_a(self) -> Float64Array: ...
+    @property
+    def positions_b(self) -> Float64Array: ...
+    @property
+    def layout_a(self) -> Float64Array: ...
+    @property
+    def layout_b(self) -> Float64Array: ...
+    @property
+    def cut_a(self) -> Int32Array: ...
+    @property
+    def cut_b(self) -> Int32Array: ...
+    def map_points(self, a_to_b: bool, triangles: Sequence[int],
+                   barycentric: npt.ArrayLike) -> tuple[Int32Array, Float64Array]:
+        """Surface points (triangle (P,), barycentric (P, 3)) of one side mapped to the other."""
+
+
+def cross_parameterize(a: Shape, b: Shape, *, landmarks: Sequence[tuple[int, int]] = [], feature_sources: int = 16,
+                       feature_radius: float = 0.12, minimum_features: int = 4, match_threshold: float = 0.2,
+                       second_pass: bool = True, second_pass_threshold: float = 0.08,
+                       weights: str = 'symmetric_mean_value', sigma: float = 0.1, cone_candidates: int = 1,
+                       threads: int = 2, progress: Progress = None) -> CrossParameterization:
+    """Feature-aligned, fold-free cross-parameterization (Aigerman & Lipman 2015's orbifold Tutte embedding)."""

@@ -129,7 +129,7 @@ def hausdorff(vertices_a, triangles_a, vertices_b, triangles_b, *, samples: int 
     Metro computes it; CGAL AABB tree)."""
     as_v = lambda v: np.ascontiguousarray(v, dtype=np.float64)  # noqa: E731
     as_t = lambda t: np.ascontiguousarray(t, dtype=np.int32)  # noqa: E731
-    return _core.hausdorff_distance(as_v(vertices_a), as_t(triangles_a), as_v(vertices_b), as_t(triangles_b),
+    return _core.surface_hausdorff_distance(as_v(vertices_a), as_t(triangles_a), as_v(vertices_b), as_t(triangles_b),
                                     samples=int(samples), seed=int(seed))
 
 

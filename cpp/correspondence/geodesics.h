@@ -9,7 +9,7 @@
 #include <span>
 #include <vector>
 
-#include "correspondence/mesh_topology.h"
+#include "correspondence/corner_table.h"
 
 namespace shapeblend {
 

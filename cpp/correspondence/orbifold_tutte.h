@@ -9,7 +9,7 @@
 #include <array>
 #include <vector>
 
-#include "correspondence/mesh_topology.h"
+#include "correspondence/corner_table.h"
 #include "correspondence/orbifold_group.h"
 
 namespace shapeblend {

@@ -1,9 +1,10 @@
-#include "correspondence/mesh_topology.h"
+#include "correspondence/corner_table.h"
 
 #include <algorithm>
 
 #include "core/errors.h"
-#include "spherical/spherical_parameterization.h"  // check_closed_genus0 (moving to cpp/core with issue 14)
+#include "core/mesh_topology.h"
+#include "spherical/spherical_parameterization.h"  // check_closed_genus0
 
 namespace shapeblend {
 
@@ -21,30 +22,13 @@ CornerTable corner_table(const RowMatrixX3i& T, int vertex_count) {
     CornerTable c;
     c.vertex_count = vertex_count;
     c.triangle_count = static_cast<int>(T.rows());
-    const auto corners = static_cast<std::size_t>(3 * c.triangle_count);
-    // the corners of each vertex in compressed rows (counting sort), then each twin by a scan of the target's row
-    std::vector<int> first(static_cast<std::size_t>(vertex_count) + 1, 0), by_vertex(corners);
-    for (int t = 0; t < c.triangle_count; ++t)
-        for (int k = 0; k < 3; ++k) ++first[static_cast<std::size_t>(T(t, k)) + 1];
-    for (int v = 0; v < vertex_count; ++v) first[static_cast<std::size_t>(v) + 1] += first[static_cast<std::size_t>(v)];
-    {
-        std::vector<int> cursor(first.begin(), first.end() - 1);
-        for (int t = 0; t < c.triangle_count; ++t)
-            for (int k = 0; k < 3; ++k) by_vertex[static_cast<std::size_t>(cursor[static_cast<std::size_t>(T(t, k))]++)] = 3 * t + k;
-    }
-    const auto vertex = [&](int corner) { return T(corner / 3, corner % 3); };
-    c.twin.assign(corners, -1);
+    const DirectedEdges edges(T, vertex_count);
+    c.twin.assign(static_cast<std::size_t>(3 * c.triangle_count), -1);
     c.vertex_corner.assign(static_cast<std::size_t>(vertex_count), -1);
     for (int corner = 0; corner < 3 * c.triangle_count; ++corner) {
-        const int a = vertex(corner), b = vertex(CornerTable::next(corner));
+        const int a = T(corner / 3, corner % 3), b = T(CornerTable::next(corner) / 3, CornerTable::next(corner) % 3);
         c.vertex_corner[static_cast<std::size_t>(a)] = corner;
-        for (int i = first[static_cast<std::size_t>(b)]; i < first[static_cast<std::size_t>(b) + 1]; ++i) {
-            const int other = by_vertex[static_cast<std::size_t>(i)];
-            if (vertex(CornerTable::next(other)) == a) {
-                c.twin[static_cast<std::size_t>(corner)] = other;
-                break;
-            }
-        }
+        c.twin[static_cast<std::size_t>(corner)] = edges.corner(b, a);
         if (c.twin[static_cast<std::size_t>(corner)] < 0)
             throw Unsupported("the triangle mesh is open or not consistently oriented at edge (" + std::to_string(a) +
                               ", " + std::to_string(b) + "); the correspondence needs a closed oriented surface");
