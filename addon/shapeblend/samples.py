@@ -295,6 +295,22 @@ def cylinder(center=(0.0, 0.0, 0.0), radius: float = 0.5, height: float = 1.0, s
     return _part(*_loft_blocks(local + np.asarray(center, float)), name)
 
 
+def dumbbell(segments: int = 10, arc_steps: int = 6, bar_steps: int = 5, *, name: str = "dumbbell") -> SampleMesh:
+    """One closed piece along Y, for the automatic segmentation: two balls of radius 1 centred at y = ±2.5
+    joined by a bar of radius 0.25 (creased where it meets them); quads between rings of `segments`
+    vertices, triangle fans at the poles. One part; its natural parts are the two balls and the bar."""
+    ball, centre, bar = 1.0, 2.5, 0.25
+    junction = np.arcsin(bar / ball)  # angle from the axis where a ball meets the bar
+    a = np.pi - (np.pi - junction) * np.arange(1, arc_steps + 1) / arc_steps
+    bar_end = centre - ball * np.cos(junction)
+    y = np.concatenate([centre - ball * np.cos(a), bar_end - 2 * bar_end * np.arange(1, bar_steps) / bar_steps,
+                        -(centre - ball * np.cos(a))[::-1]])  # from the top pole's ring down
+    r = np.concatenate([ball * np.sin(a), np.full(bar_steps - 1, bar), (ball * np.sin(a))[::-1]])
+    co, si = _ring_cos_sin(segments)
+    rings = np.stack([r[:, None] * co, np.broadcast_to(y[:, None], (len(y), segments)), r[:, None] * si], -1)
+    return _part(*_loft_blocks(rings, (0.0, centre + ball, 0.0), (0.0, -centre - ball, 0.0)), name)
+
+
 def loft(sections, start=None, end=None, *, name: str = "loft") -> SampleMesh:
     """Closed surface through cross-sections (S, N, 3) (each a closed ring, consecutive rings joined by quads).
 

@@ -419,11 +419,11 @@ def test_a_non_mesh_in_the_selection_is_left_out(table):
 
 
 def test_automatic_segmentation_cuts_one_piece_meshes():
-    helpers.add_sample(samples.table(), "Table")
-    item = helpers.run_analysis("Table", part_source='AUTOMATIC', part_count=5)
-    assert item.part_count >= 1 and not item.from_cache
+    helpers.add_sample(samples.dumbbell(), "Dumbbell")  # one closed piece: the balls and the bar
+    item = helpers.run_analysis("Dumbbell", part_source='AUTOMATIC', part_count=3)
+    assert item.part_count == 3 and not item.from_cache
     assert analysis_cache.entries()[0][analysis_cache.META_PROPERTY]["options"].count('"automatic"') == 1
-    assert helpers.run_analysis("Table", part_source='AUTOMATIC', part_count=5).from_cache
+    assert helpers.run_analysis("Dumbbell", part_source='AUTOMATIC', part_count=3).from_cache
 
 
 # ---- bad input ------------------------------------------------------------------------

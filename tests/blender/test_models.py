@@ -9,13 +9,23 @@ from shapeblend import samples
 from shapeblend.shape_keys import MORPH_PROPERTY
 
 
-def assert_finite_keys(ob, key_count, vertex_count):
+def assert_moving_keys(ob, key_count, vertex_count):
+    """key_count finite keys of vertex_count vertices that morph: the last key lies away from the first
+    (some vertex moves by more than 1 % of the result's size) and every in-between differs from both ends,
+    so that a result which never moves (or jumps to the end at once) fails."""
     blocks = ob.data.shape_keys.key_blocks
     assert len(blocks) == key_count
+    keys = []
     for block in blocks:
         co = helpers.key_vertices(block)
         assert co.shape == (vertex_count, 3)
         assert np.isfinite(co).all(), block.name
+        keys.append(co)
+    size = np.linalg.norm(keys[0].max(0) - keys[0].min(0))
+    assert np.linalg.norm(keys[-1] - keys[0], axis=1).max() > 0.01 * size, "the last key is the first"
+    for k in range(1, key_count - 1):
+        for end in (keys[0], keys[-1]):
+            assert np.linalg.norm(keys[k] - end, axis=1).max() > 1e-4 * size, f"key {k} does not move"
 
 
 def part_names_from_error(source, target, **options):
@@ -58,7 +68,7 @@ def test_collections_are_models_with_one_part_per_object():
                                for o in bpy.data.collections["Crates"].all_objects])
     basis = helpers.key_vertices(ob.data.shape_keys.key_blocks[0])
     np.testing.assert_allclose(basis, expected, atol=1e-5)  # key 0: every object where it stands
-    assert_finite_keys(ob, 4, sum(len(o.data.vertices) for o in source_objects))
+    assert_moving_keys(ob, 4, sum(len(o.data.vertices) for o in source_objects))
     assert len(ob.data.polygons) == sum(len(o.data.polygons) for o in source_objects)
     # blending only some of the named parts
     assert bpy.ops.shapeblend.morph(source="Crates", target="Balls", blend_parts="CrateA; Barrel") == {'FINISHED'}
@@ -78,7 +88,7 @@ def test_a_parent_with_mesh_children_is_one_model_of_its_objects():
     objects = [root, *root.children_recursive]
     expected = np.concatenate([helpers.to_world(helpers.mesh_vertices(o.data), helpers.matrix(o)) for o in objects])
     np.testing.assert_allclose(helpers.key_vertices(ob.data.shape_keys.key_blocks[0]), expected, atol=1e-5)
-    assert_finite_keys(ob, 6, len(expected))
+    assert_moving_keys(ob, 6, len(expected))
     assert {grandchild.name, "Leg1"} <= set(part_names_from_error("Top", "Table3"))
 
 
@@ -91,7 +101,7 @@ def test_an_empty_parent_of_meshes_is_a_model():
     sphere_target()
     assert helpers.read("Rig").shape.part_count == 3
     ob = helpers.run_morph("Rig", "Sphere", key_count=3)
-    assert_finite_keys(ob, 3, 24)
+    assert_moving_keys(ob, 3, 24)
 
 
 def test_objects_part_source_on_a_single_object_means_its_loose_parts(tables):
@@ -138,29 +148,32 @@ def paint_table(ob):
 
 
 def test_materials_part_source_makes_one_part_per_material(tables):
-    source, _ = tables
+    source, target = tables
     paint_table(source)
+    paint_table(target)  # so that the source's Steel has a Steel to blend into
     read = helpers.read("Table4", 'MATERIALS')
     assert read.shape.part_count == 2
     assert sorted(read.part_names.values()) == ["Steel", "Wood"]
     assert np.bincount(read.shape.parts).tolist() == [6, 24]
     assert part_names_from_error("Table4", "Table3", part_source='MATERIALS') == ["Steel", "Wood"]
     ob = helpers.run_morph("Table4", "Table3", part_source='MATERIALS', blend_parts="Steel")
-    assert_finite_keys(ob, 6, 40)
+    assert_moving_keys(ob, 6, 40)
     assert [m.name for m in ob.data.materials] == ["Wood", "Steel"]  # the result keeps the source's materials
 
 
 def test_vertex_groups_part_source_makes_one_part_per_group(tables):
-    source, _ = tables
+    source, target = tables
     top, legs = source.vertex_groups.new(name="top"), source.vertex_groups.new(name="legs")
     top.add(list(range(8)), 1.0, 'REPLACE')  # loose part 0 (the top) has vertices 0..7
     legs.add(list(range(8, 32)), 1.0, 'REPLACE')  # three legs; the fourth (32..39) has no group
+    for name, vertices in (("top", range(8)), ("legs", range(8, 32))):  # the target's top and three legs
+        target.vertex_groups.new(name=name).add(list(vertices), 1.0, 'REPLACE')
     read = helpers.read("Table4", 'VERTEX_GROUPS')
     assert read.shape.part_count == 3
     assert sorted(read.part_names[label] for label in read.shape.part_labels) == ["(no group)", "legs", "top"]
     assert sorted(np.bincount(read.shape.parts).tolist()) == [6, 6, 18]
-    ob = helpers.run_morph("Table4", "Table3", part_source='VERTEX_GROUPS', blend_parts="legs")
-    assert_finite_keys(ob, 6, 40)
+    ob = helpers.run_morph("Table4", "Table3", part_source='VERTEX_GROUPS', blend_parts="top")  # the pair that matches
+    assert_moving_keys(ob, 6, 40)
 
 
 def test_vertex_group_of_strongest_weight_wins(tables):
@@ -186,7 +199,7 @@ def test_use_modifiers_reads_the_evaluated_mesh_only_when_on(modifier, vertices_
     sphere_target()
     on = helpers.run_morph("Box", "Sphere", use_modifiers=True)
     assert len(on.data.vertices) == vertices_on
-    assert_finite_keys(on, 6, vertices_on)
+    assert_moving_keys(on, 6, vertices_on)
     np.testing.assert_array_equal(helpers.key_vertices(on.data.shape_keys.key_blocks[0]),
                                   helpers.evaluated_vertices(box))  # key 0: the source as shown
     assert len(on.modifiers) == 0  # the modifiers are baked into the result, not applied twice
@@ -194,7 +207,7 @@ def test_use_modifiers_reads_the_evaluated_mesh_only_when_on(modifier, vertices_
     bpy.data.objects.remove(off)
     off = helpers.run_morph("Box", "Sphere", use_modifiers=False)
     assert len(off.data.vertices) == 8
-    assert_finite_keys(off, 6, 8)
+    assert_moving_keys(off, 6, 8)
     np.testing.assert_array_equal(helpers.key_vertices(off.data.shape_keys.key_blocks[0]),
                                   helpers.mesh_vertices(box.data))
 
@@ -313,8 +326,10 @@ def test_imperfect_meshes_still_morph(build, role):
     imperfect = build()
     other = helpers.add_sample(samples.table(legs=3), "Table3", location=(0, 4, 0))
     source, target = (imperfect, other) if role == "source" else (other, imperfect)
-    ob = helpers.run_morph(source.name, target.name, key_count=4)
-    assert_finite_keys(ob, 4, len(source.data.vertices))
+    # every part may match (θ = 1): what is tested is that the flaws do not stop the morph, not §4's
+    # threshold (at the default 0.25 a plain box matches no part of the table and rightly stays put)
+    ob = helpers.run_morph(source.name, target.name, key_count=4, similarity_threshold=1.0)
+    assert_moving_keys(ob, 4, len(source.data.vertices))
     np.testing.assert_array_equal(helpers.key_vertices(ob.data.shape_keys.key_blocks[0]),
                                   helpers.mesh_vertices(source.data))
     helpers.set_morph(ob, 0.5)
@@ -327,7 +342,7 @@ def test_one_part_to_many_and_many_to_one(source_name, target_name):
     helpers.add_sample(samples.table(legs=4), "Table4", location=(3, 0, 0))
     ob = helpers.run_morph(source_name, target_name)
     vertices = len(bpy.data.objects[source_name].data.vertices)
-    assert_finite_keys(ob, 6, vertices)
+    assert_moving_keys(ob, 6, vertices)
     assert ob[MORPH_PROPERTY] == 0.0
 
 
@@ -336,7 +351,7 @@ def test_aircraft_sample_pair_morphs():
     helpers.add_sample(light, "LightPlane", rotation=(1.5708, 0, 0))
     helpers.add_sample(airliner, "Airliner", location=(45, 0, 0), rotation=(1.5708, 0, 0))
     ob = helpers.run_morph("LightPlane", "Airliner", key_count=3)
-    assert_finite_keys(ob, 3, len(light.vertices))
+    assert_moving_keys(ob, 3, len(light.vertices))
     helpers.set_morph(ob, 1.0)
     world = helpers.to_world(helpers.evaluated_vertices(ob), helpers.matrix(ob))
     source = helpers.to_world(helpers.mesh_vertices(bpy.data.objects["LightPlane"].data),

@@ -182,11 +182,14 @@ def test_the_brush_needs_selected_faces(tables):
         bpy.ops.shapeblend.swap_parts()
 
 
-def test_the_user_models_are_unchanged_and_undo_removes_the_result(tables):
-    four, six = tables
-    before = [helpers.mesh_vertices(ob.data).copy() for ob in tables]
-    recombine(key_count=3)
-    for ob, co in zip(tables, before):
+def test_the_user_models_are_unchanged_by_the_recombination(tables):
+    # (not undo: undoing a result is the operator's UNDO step, undone for real in test_operator.py, which
+    # skips, saying so, where the host has no undo stack)
+    before = [(helpers.mesh_vertices(ob.data).copy(), len(ob.data.polygons), ob.data.name) for ob in tables]
+    result = recombine(key_count=3)
+    assert all(result.data != ob.data for ob in tables)  # a mesh of its own
+    for ob, (co, polygons, mesh) in zip(tables, before):
+        assert ob.data.name == mesh and len(ob.data.polygons) == polygons
         assert np.array_equal(helpers.mesh_vertices(ob.data), co) and ob.data.shape_keys is None
 
 

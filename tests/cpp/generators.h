@@ -36,6 +36,21 @@ inline TriMesh from_lists(const std::vector<Vector3>& pts, const std::vector<std
     return m;
 }
 
+/// The unit cube [0,1]³ as 12 outward triangles; with open_top the two +z triangles are left out.
+inline TriMesh cube_triangles(bool open_top = false) {
+    std::vector<Vector3> pts;
+    for (int i = 0; i < 8; ++i) pts.emplace_back(i & 1 ? 1.0 : 0.0, i & 2 ? 1.0 : 0.0, i & 4 ? 1.0 : 0.0);
+    const std::vector<std::array<int, 4>> quads{{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                                                {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};  // last: +z
+    std::vector<std::array<int, 3>> tris;
+    for (std::size_t q = 0; q < quads.size(); ++q) {
+        if (open_top && q == 5) continue;
+        tris.push_back({quads[q][0], quads[q][1], quads[q][2]});
+        tris.push_back({quads[q][0], quads[q][2], quads[q][3]});
+    }
+    return from_lists(pts, tris);
+}
+
 /// Accumulates vertices, polygons and per-face part labels, then calls make_shape.
 struct MeshBuilder {
     std::vector<double> xyz;
@@ -168,6 +183,41 @@ inline Shape make_ellipsoid(int n, const Vector3& r, const std::string& name = "
         p[0] = q.x(), p[1] = q.y(), p[2] = q.z();
     }
     return b.build(name);
+}
+
+/// A dumbbell along x as one closed genus-0 surface of revolution (one piece, one part): two balls of
+/// radius 1 centred at x = ±2.5, joined by a bar of radius 0.25 (creased where it meets the balls).
+/// Quads between rings of `sides` vertices, triangles at the two poles. Coarse by default (190
+/// polygons): CGAL's SDF takes ~2 s on it in the unoptimized sanitizer build (~30 ms optimized).
+inline Shape make_dumbbell(int sides = 10, int arc_steps = 6, int bar_steps = 5, const std::string& name = "dumbbell") {
+    constexpr double kBall = 1.0, kCentre = 2.5, kBar = 0.25;
+    const double junction = std::asin(kBar / kBall);  // angle from the axis where the ball meets the bar
+    std::vector<std::pair<double, double>> profile;   // (x, radius) from the left pole to the right one, poles excluded
+    for (int i = 1; i <= arc_steps; ++i) {
+        const double a = std::numbers::pi - (std::numbers::pi - junction) * i / arc_steps;
+        profile.emplace_back(-kCentre + kBall * std::cos(a), kBall * std::sin(a));
+    }
+    const double bar_end = kCentre - kBall * std::cos(junction);
+    for (int i = 1; i < bar_steps; ++i) profile.emplace_back(-bar_end + 2 * bar_end * i / bar_steps, kBar);
+    for (int i = arc_steps; i >= 1; --i) {
+        const auto [x, r] = profile[static_cast<std::size_t>(i - 1)];
+        profile.emplace_back(-x, r);
+    }
+    MeshBuilder b;
+    const int left = b.add_vertex({-kCentre - kBall, 0, 0});
+    for (const auto& [x, r] : profile)
+        for (int s = 0; s < sides; ++s) {
+            const double a = 2 * std::numbers::pi * s / sides;
+            b.add_vertex({x, r * std::cos(a), r * std::sin(a)});
+        }
+    const int right = b.add_vertex({kCentre + kBall, 0, 0});
+    const auto ring = [&](int i, int s) { return 1 + i * sides + (s % sides); };
+    const int rings = static_cast<int>(profile.size());
+    for (int s = 0; s < sides; ++s) b.add_face({left, ring(0, s + 1), ring(0, s)}, 0);
+    for (int i = 0; i + 1 < rings; ++i)
+        for (int s = 0; s < sides; ++s) b.add_face({ring(i, s), ring(i, s + 1), ring(i + 1, s + 1), ring(i + 1, s)}, 0);
+    for (int s = 0; s < sides; ++s) b.add_face({right, ring(rings - 1, s), ring(rings - 1, s + 1)}, 0);
+    return b.build(name, false);
 }
 
 /// A table of five boxes: part 0 is the top [-1,1]×[-0.6,0.6]×[0.9,1], parts 1..4 the legs

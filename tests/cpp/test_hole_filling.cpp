@@ -28,21 +28,6 @@ constexpr double kPi = std::numbers::pi;
 using test::from_lists;
 using test::TriMesh;
 
-/// Unit cube [0,1]³ as 12 outward triangles; with open_top the two +z triangles are left out.
-TriMesh cube(bool open_top) {
-    std::vector<Vector3> pts;
-    for (int i = 0; i < 8; ++i) pts.emplace_back(i & 1 ? 1.0 : 0.0, i & 2 ? 1.0 : 0.0, i & 4 ? 1.0 : 0.0);
-    const std::vector<std::array<int, 4>> quads{{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
-                                                {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};  // last: +z
-    std::vector<std::array<int, 3>> tris;
-    for (std::size_t q = 0; q < quads.size(); ++q) {
-        if (open_top && q == 5) continue;
-        tris.push_back({quads[q][0], quads[q][1], quads[q][2]});
-        tris.push_back({quads[q][0], quads[q][2], quads[q][3]});
-    }
-    return from_lists(pts, tris);
-}
-
 /// UV sphere of radius 1, outward triangles. Vertices: north pole (unless open_north: then the
 /// first ring is the boundary of a removed polar cap), rings from north to south, south pole.
 TriMesh uv_sphere(int rings, int segments, bool open_north) {
@@ -142,7 +127,7 @@ ClosedMesh expect_filled(const TriMesh& m, int loops, const std::string& what) {
 }
 
 TEST(HoleFilling, OpenBoxGetsItsTopBack) {
-    const TriMesh m = cube(true);
+    const TriMesh m = test::cube_triangles(true);
     const ClosedMesh c = expect_filled(m, 1, "open box");
     EXPECT_EQ(c.triangles.rows(), 12);
     for (Eigen::Index f = m.T.rows(); f < c.triangles.rows(); ++f) {  // the +z square, facing outward
@@ -193,7 +178,7 @@ TEST(HoleFilling, RefinementAddsVerticesAndStaysClosed) {
 }
 
 TEST(HoleFilling, ClosedMeshComesBackUnchanged) {
-    for (const TriMesh& m : {cube(false), uv_sphere(6, 8, false)}) {
+    for (const TriMesh& m : {test::cube_triangles(false), uv_sphere(6, 8, false)}) {
         const ClosedMesh c = close_holes(m.V, m.T);
         EXPECT_EQ(c.holes, 0);
         EXPECT_TRUE(c.vertices == m.V);
@@ -204,7 +189,7 @@ TEST(HoleFilling, ClosedMeshComesBackUnchanged) {
 }
 
 TEST(HoleFilling, UnusedVerticesAreKept) {
-    TriMesh m = cube(true);
+    TriMesh m = test::cube_triangles(true);
     m.V.conservativeResize(9, 3);
     m.V.row(8) << 5, 5, 5;
     const ClosedMesh c = close_holes(m.V, m.T);
@@ -214,7 +199,7 @@ TEST(HoleFilling, UnusedVerticesAreKept) {
 }
 
 TEST(HoleFilling, BadValuesAreInvalidInput) {
-    const TriMesh m = cube(true);
+    const TriMesh m = test::cube_triangles(true);
     RowMatrixX3i bad = m.T;
     bad(3, 1) = static_cast<int>(m.V.rows());
     EXPECT_THROW(close_holes(m.V, bad), InvalidInput);
@@ -249,7 +234,7 @@ TEST(HoleFilling, NonManifoldInputIsUnsupported) {
         EXPECT_NE(std::string(e.what()).find("vertex 0 is non-manifold"), std::string::npos) << e.what();
     }
     // A flipped triangle: edge used twice in the same direction.
-    TriMesh flipped = cube(true);
+    TriMesh flipped = test::cube_triangles(true);
     std::swap(flipped.T(0, 1), flipped.T(0, 2));
     EXPECT_THROW(close_holes(flipped.V, flipped.T), Unsupported);
 }

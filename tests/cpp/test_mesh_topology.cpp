@@ -16,21 +16,6 @@ namespace {
 
 using Kind = ManifoldDefect::Kind;
 
-/// The unit cube as 12 outward triangles; without the last two (+z) with open_top.
-test::TriMesh cube(bool open_top = false) {
-    std::vector<Vector3> pts;
-    for (int i = 0; i < 8; ++i) pts.emplace_back(i & 1 ? 1.0 : 0.0, i & 2 ? 1.0 : 0.0, i & 4 ? 1.0 : 0.0);
-    const std::vector<std::array<int, 4>> quads{{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
-                                                {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
-    std::vector<std::array<int, 3>> tris;
-    for (std::size_t q = 0; q < quads.size(); ++q) {
-        if (open_top && q == 5) continue;
-        tris.push_back({quads[q][0], quads[q][1], quads[q][2]});
-        tris.push_back({quads[q][0], quads[q][2], quads[q][3]});
-    }
-    return test::from_lists(pts, tris);
-}
-
 TEST(DisjointSets, RepresentativeIsTheSmallestElementWhateverTheOrderOfUnions) {
     DisjointSets a(6), b(6);
     EXPECT_TRUE(a.unite(4, 5));
@@ -46,7 +31,7 @@ TEST(DisjointSets, RepresentativeIsTheSmallestElementWhateverTheOrderOfUnions) {
 }
 
 TEST(DirectedEdges, CornersAndCountsOfEveryEdge) {
-    const test::TriMesh m = cube();
+    const test::TriMesh m = test::cube_triangles();
     const DirectedEdges edges(m.T, 8);
     for (Eigen::Index f = 0; f < m.T.rows(); ++f)
         for (int k = 0; k < 3; ++k) {
@@ -62,8 +47,8 @@ TEST(DirectedEdges, CornersAndCountsOfEveryEdge) {
 }
 
 TEST(ManifoldDefect, ClosedCubeHasNoneAndOpenCubeOnlyABoundary) {
-    EXPECT_EQ(find_manifold_defect(cube().T, 8, true).kind, Kind::None);
-    const test::TriMesh open = cube(true);
+    EXPECT_EQ(find_manifold_defect(test::cube_triangles().T, 8, true).kind, Kind::None);
+    const test::TriMesh open = test::cube_triangles(true);
     EXPECT_EQ(find_manifold_defect(open.T, 8, false).kind, Kind::None);
     const ManifoldDefect d = find_manifold_defect(open.T, 8, true);
     EXPECT_EQ(d.kind, Kind::Boundary);
@@ -71,7 +56,7 @@ TEST(ManifoldDefect, ClosedCubeHasNoneAndOpenCubeOnlyABoundary) {
 }
 
 TEST(ManifoldDefect, FlippedTriangleIsMisoriented) {
-    test::TriMesh m = cube();
+    test::TriMesh m = test::cube_triangles();
     std::swap(m.T(3, 1), m.T(3, 2));
     const ManifoldDefect d = find_manifold_defect(m.T, 8, true);
     EXPECT_EQ(d.kind, Kind::Misoriented);
@@ -98,7 +83,7 @@ TEST(ManifoldDefect, ThreeTrianglesOnAnEdgeAndTwoFansAtAVertex) {
 }
 
 TEST(ConnectedPieces, TwoCubesAndAnUnusedVertex) {
-    const test::TriMesh one = cube();
+    const test::TriMesh one = test::cube_triangles();
     RowMatrixX3i two(2 * one.T.rows(), 3);
     two << one.T, (one.T.array() + 8).matrix();
     EXPECT_EQ(connected_pieces(one.T, 8), 1);

@@ -21,44 +21,14 @@ namespace {
 
 using Labels = std::vector<std::int64_t>;
 
-/// A dumbbell along x as one closed genus-0 surface of revolution: two balls of radius 1 centred at
-/// x = ±2.5, joined by a bar of radius 0.25 (creased where it meets the balls). Quads between rings
-/// of `sides` vertices, triangles at the two poles. Coarse by default (190 polygons): CGAL's SDF takes
-/// ~2 s on it in the unoptimized sanitizer build (~30 ms optimized).
+/// The dumbbell of generators.h (one closed genus-0 surface, 190 polygons) and each face's mean x.
 struct Dumbbell {
     Shape shape;
     std::vector<double> face_x;  ///< #F: mean x of each face's vertices
 };
 
 Dumbbell make_dumbbell(int sides = 10, int arc_steps = 6, int bar_steps = 5) {
-    constexpr double kBall = 1.0, kCentre = 2.5, kBar = 0.25;
-    const double junction = std::asin(kBar / kBall);  // angle from the axis where the ball meets the bar
-    std::vector<std::pair<double, double>> profile;   // (x, radius) from the left pole to the right one, poles excluded
-    for (int i = 1; i <= arc_steps; ++i) {
-        const double a = std::numbers::pi - (std::numbers::pi - junction) * i / arc_steps;
-        profile.emplace_back(-kCentre + kBall * std::cos(a), kBall * std::sin(a));
-    }
-    const double bar_end = kCentre - kBall * std::cos(junction);
-    for (int i = 1; i < bar_steps; ++i) profile.emplace_back(-bar_end + 2 * bar_end * i / bar_steps, kBar);
-    for (int i = arc_steps; i >= 1; --i) {
-        const auto [x, r] = profile[static_cast<std::size_t>(i - 1)];
-        profile.emplace_back(-x, r);
-    }
-    test::MeshBuilder b;
-    const int left = b.add_vertex({-kCentre - kBall, 0, 0});
-    for (const auto& [x, r] : profile)
-        for (int s = 0; s < sides; ++s) {
-            const double a = 2 * std::numbers::pi * s / sides;
-            b.add_vertex({x, r * std::cos(a), r * std::sin(a)});
-        }
-    const int right = b.add_vertex({kCentre + kBall, 0, 0});
-    const auto ring = [&](int i, int s) { return 1 + i * sides + (s % sides); };
-    const int rings = static_cast<int>(profile.size());
-    for (int s = 0; s < sides; ++s) b.add_face({left, ring(0, s + 1), ring(0, s)}, 0);
-    for (int i = 0; i + 1 < rings; ++i)
-        for (int s = 0; s < sides; ++s) b.add_face({ring(i, s), ring(i, s + 1), ring(i + 1, s + 1), ring(i + 1, s)}, 0);
-    for (int s = 0; s < sides; ++s) b.add_face({right, ring(rings - 1, s), ring(rings - 1, s + 1)}, 0);
-    Dumbbell d{b.build("dumbbell", false), {}};
+    Dumbbell d{test::make_dumbbell(sides, arc_steps, bar_steps), {}};
     for (int f = 0; f < d.shape.face_count(); ++f) {
         double x = 0;
         for (int i = d.shape.face_offsets[f]; i < d.shape.face_offsets[f + 1]; ++i) x += d.shape.vertices(d.shape.face_indices[i], 0);

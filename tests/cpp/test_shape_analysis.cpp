@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -242,11 +244,16 @@ TEST(ShapeAnalysis, SameSeedGivesIdenticalResultsAnotherSeedOtherSamples) {
     EXPECT_EQ(moved.symmetry.kind, SymmetryKind::Reflection);
 }
 
-TEST(ShapeAnalysis, TimingsArePositiveAndAddUp) {
-    const ShapeAnalysis& a = table_analysis();
+TEST(ShapeAnalysis, TimingsArePositiveAndAddUpWithinTheCall) {
+    const Shape table = test::make_table();
+    const auto start = std::chrono::steady_clock::now();
+    const ShapeAnalysis a = analyze(table, table_options());
+    const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     for (const double ms : {a.ms_segmentation, a.ms_sampling, a.ms_contacts, a.ms_symmetry, a.ms_hierarchy})
-        EXPECT_GE(ms, 0.0);
-    EXPECT_GE(a.ms_total, a.ms_segmentation + a.ms_sampling + a.ms_contacts + a.ms_symmetry + a.ms_hierarchy);
+        EXPECT_GT(ms, 0.0);  // every stage ran and was timed
+    const double stages = a.ms_segmentation + a.ms_sampling + a.ms_contacts + a.ms_symmetry + a.ms_hierarchy;
+    EXPECT_GE(a.ms_total, stages);
+    EXPECT_LE(a.ms_total, wall_ms);  // the stages' clock, not another unit or a sum counted twice
 }
 
 TEST(ShapeAnalysis, LooseSegmentationFindsTheComponentsGivenKeepsTheLabels) {
@@ -273,17 +280,29 @@ TEST(ShapeAnalysis, LooseSegmentationFindsTheComponentsGivenKeepsTheLabels) {
     EXPECT_EQ(analyze(c.build(), small_options()).part_labels, (std::vector<std::int64_t>{-3, 40}));
 }
 
-TEST(ShapeAnalysis, AutomaticSegmentationLabelsEveryFace) {
-    const Shape box = test::make_subdivided_box(3);
+TEST(ShapeAnalysis, AutomaticSegmentationCutsAOnePieceMeshIntoLabelledParts) {
+    // One closed piece with one label: the SDF segmentation cuts it into its two balls and the bar.
+    const Shape dumbbell = test::make_dumbbell();
+    ASSERT_EQ(dumbbell.part_count(), 1);
     AnalysisOptions o;
     o.segmentation = PartSource::Automatic;
-    o.sdf.part_count = 2;
+    o.sdf.part_count = 3;
     o.sampling.max_samples = 64;
-    const ShapeAnalysis a = analyze(box, o);
-    ASSERT_GE(a.part_count(), 1);
-    ASSERT_EQ(a.face_parts.size(), static_cast<std::size_t>(box.face_count()));
+    const ShapeAnalysis a = analyze(dumbbell, o);
+    ASSERT_EQ(a.part_count(), 3);
+    ASSERT_EQ(a.face_parts.size(), static_cast<std::size_t>(dumbbell.face_count()));
     for (int p = 0; p < a.part_count(); ++p) EXPECT_EQ(a.part_labels[p], p);
-    for (const int p : a.face_parts) EXPECT_TRUE(p >= 0 && p < a.part_count());
+    // the two ends and the bar: the part of the faces around x = -2.5, 0 and 2.5 (all faces there agree)
+    std::array<std::set<int>, 3> near;
+    for (int f = 0; f < dumbbell.face_count(); ++f) {
+        double x = 0;
+        for (int i = dumbbell.face_offsets[f]; i < dumbbell.face_offsets[f + 1]; ++i) x += dumbbell.vertices(dumbbell.face_indices[i], 0);
+        x /= dumbbell.face_offsets[f + 1] - dumbbell.face_offsets[f];
+        for (int k = 0; k < 3; ++k)
+            if (std::abs(x - 2.5 * (k - 1)) < 0.5) near[static_cast<std::size_t>(k)].insert(a.face_parts[static_cast<std::size_t>(f)]);
+    }
+    for (const auto& parts : near) ASSERT_EQ(parts.size(), 1u);
+    EXPECT_EQ((std::set<int>{*near[0].begin(), *near[1].begin(), *near[2].begin()}).size(), 3u);
     expect_levels_cover_every_part_once(a.hierarchy, a.part_count());
 }
 

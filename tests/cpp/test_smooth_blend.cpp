@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/spatial.h"
 #include "smooth/interpolator.h"
 #include "smooth/shared_surface.h"
 #include "smooth/smooth_blend.h"
@@ -33,6 +34,21 @@ std::vector<double> layer_weights(int layers, std::initializer_list<int> ids) {
     std::vector<double> w;
     for (const int l : ids) w.push_back(static_cast<double>(l) / (layers - 1));
     return w;
+}
+
+/// The largest distance of the rows of X (those not flagged in `skip`) from the surface of `shape`
+/// moved by p ↦ R (p − c) + d: how well a key slice lies on its key shape, independently of how the
+/// blend located its vertices there.
+double distance_from_surface(const RowMatrixX3d& X, const Shape& shape, const Matrix3& R = Matrix3::Identity(),
+                             const Vector3& c = Vector3::Zero(), const Vector3& d = Vector3::Zero(),
+                             const std::vector<char>& skip = {}) {
+    const RowMatrixX3d placed = ((shape.vertices.rowwise() - c.transpose()) * R.transpose()).rowwise() + d.transpose();
+    const SurfaceIndex surface(placed, triangulate(shape).triangles);
+    double worst = 0.0;
+    for (Eigen::Index v = 0; v < X.rows(); ++v)
+        if (skip.empty() || !skip[static_cast<std::size_t>(v)])
+            worst = std::max(worst, std::sqrt(surface.squared_distance(X.row(v).transpose())));
+    return worst;
 }
 
 TEST(SmoothBlend, KeysAtTheirTimesAreTheKeyShapes) {
@@ -64,8 +80,14 @@ TEST(SmoothBlend, KeysAtTheirTimesAreTheKeyShapes) {
     EXPECT_EQ(checked[0], a.vertex_count());
     EXPECT_EQ(checked[1], b.vertex_count());
     EXPECT_EQ(checked[2], c.vertex_count());
-    // the I-mesh's own slices (not the shortcut) reproduce the keys too
-    EXPECT_LT(r.report.max_key_error, 1e-9);
+    // and each whole key slice, the other keys' vertices and the crossings too, lies on its key's surface
+    for (int k = 0; k < 3; ++k) {
+        const Placement& p = r.report.keys[k].alignment.target;
+        const double gap = k == 0 ? distance_from_surface(key(s, at[k]), a)
+                                  : distance_from_surface(key(s, at[k]), *shapes[k], p.rotation, p.centre,
+                                                          r.report.keys[0].alignment.source.centre);
+        EXPECT_LT(gap, 1e-6) << "key " << k;
+    }
     EXPECT_EQ(s.corner_maps.size(), 3u);
 }
 
@@ -334,7 +356,7 @@ TEST(SmoothBlend, BadKeysAndOptionsSayWhatIsWrong) {
     const Shape cup = open.build("open box");
     const SmoothBlendResult r = morph_smooth({&a, &cup}, SmoothBlendOptions());
     EXPECT_EQ(r.report.keys[1].holes, 1);
-    EXPECT_LT(r.report.max_key_error, 1e-9);
+    EXPECT_LT(distance_from_surface(key(r.sequence, 0), a), 1e-6);  // the first slice on the closed key
 }
 
 /// Parts appended to `b` from `shape` (one part label), moved by t.
@@ -364,9 +386,14 @@ TEST(SmoothBlend, TwoShapesOfSeveralPartsBlendTheirMatchedPairsAndKeepTheRest) {
     ASSERT_EQ(r.report.part_pairs.size(), 2u);
     EXPECT_EQ(r.report.target_only, std::vector<int>{2});
     EXPECT_TRUE(r.report.source_only.empty());
-    EXPECT_LT(r.report.max_key_error, 1e-9);
     const MorphSequence& q = r.sequence;
     const RowMatrixX3d k0 = key(q, 0), k1 = key(q, 3), quarter = key(q, 1), late = key(q, 2);
+    // the end slices on their keys' surfaces (at w = 0 without the target-only ball, collapsed there)
+    std::vector<char> target_only(static_cast<std::size_t>(q.vertex_count), 0);
+    for (int v = 0; v < q.vertex_count; ++v)
+        target_only[static_cast<std::size_t>(v)] = q.vertex_shape[v] == 1 && target.vertices(q.vertex_index[v], 2) > 1.8;
+    EXPECT_LT(distance_from_surface(k0, source, Matrix3::Identity(), Vector3::Zero(), Vector3::Zero(), target_only), 1e-6);
+    EXPECT_LT(distance_from_surface(k1, target), 1e-6);
     int source_vertices = 0, target_vertices = 0, extra = 0;
     std::vector<int> ball;
     for (int v = 0; v < q.vertex_count; ++v) {

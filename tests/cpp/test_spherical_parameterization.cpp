@@ -133,6 +133,9 @@ TriMesh torus(int nu = 24, int nv = 12) {
 
 /// The thinnest det[a,b,c] the overlay (intersection points constructed in double) can rely on.
 constexpr double kMinDet = 1e-12;
+/// What spherical_parameterization.h promises on the organic models (man: 1.2e-5; the paper's uniform
+/// sweeps left camel and man at ~1e-17).
+constexpr double kOrganicMinDet = 1e-5;
 
 /// Asserts what the issue asks of an embedding: unit vectors, every det[a,b,c] > 0 (exact), area 4π,
 /// and every det >= `min_det` in double (not only positive by the exact predicate).
@@ -293,7 +296,7 @@ void expect_organic_valid(const std::string& name) {
         SphericalOptions o;
         o.try_paper_first = paper_first;
         const SphericalEmbedding e = spherical_parameterization(m.V, m.T, o);
-        expect_valid(m, e, name);  // min det >= 1e-12 on every model (camel and man were ~1e-17 before)
+        expect_valid(m, e, name, kOrganicMinDet);
         paper_used = e.paper_method;
         std::printf("[spherical] %s V=%d paper_first=%d paper=%d inverted=%d min_det=%.3g area-4pi=%.2g coarse=%d "
                     "levels=%d fallback=%d | total %.1f ms (paper %.1f, simplify %.1f, embed %.1f, refine %.1f, "

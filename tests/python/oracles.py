@@ -125,6 +125,61 @@ def point_surface_distance(P: np.ndarray, V: np.ndarray, T: np.ndarray, chunk: i
     return out
 
 
+def surface_moments(V: np.ndarray, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(centroid (3,), covariance (3, 3)) of the surface of triangles T: area-weighted, in closed form
+    per triangle (the integral of x x^T over a triangle is A/12 (sum of v_i v_i^T + s s^T), s = v_0+v_1+v_2)."""
+    a, b, c = (V[T[:, i]] for i in range(3))
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    s = a + b + c
+    total = area.sum()
+    centroid = (area[:, None] * s).sum(0) / 3.0 / total
+    second = sum(np.einsum("t,ti,tj->ij", area / 12.0, x, x) for x in (a, b, c, s)) / total
+    return centroid, second - np.outer(centroid, centroid)
+
+
+def vertex_correspondence(Vo: np.ndarray, To: np.ndarray, Vr: np.ndarray, Tr: np.ndarray) -> tuple[dict, set]:
+    """Seed 000 §5.1 for one part pair, as written: principal axes of both surfaces (§5.1.1); M turns
+    the original's first axis onto the reference axis closest to it (eq. 4; the identity when either
+    axis is not defined, its variance within 5 % of the largest of another's); every original facet
+    takes the reference facet whose centroid offset is nearest to M (p - o) (eq. 6) and the cyclic
+    shift of its corners with the least sum of vector differences (§5.1.2); v_ave of a vertex is the
+    mean of its corresponding vertex set (eq. 7). Brute force. Returns ({vertex: v_ave (3,)}, the
+    vertices whose facets had a tie in the nearest-facet choice, which the engine may break either way)."""
+    def axes(T, V):
+        centroid, covariance = surface_moments(V, T)
+        variances, vectors = np.linalg.eigh(covariance)
+        return centroid, variances[::-1], vectors[:, ::-1]
+
+    def defined(variances, i):
+        return all(abs(variances[i] - variances[j]) > 0.05 * variances[0] for j in range(3) if j != i)
+
+    co, vo, Ao = axes(To, Vo)
+    cr, vr, Ar = axes(Tr, Vr)
+    e = Ao[:, 0]
+    closest = int(np.argmax(np.abs(Ar.T @ e)))
+    er = Ar[:, closest] * (1.0 if Ar[:, closest] @ e >= 0 else -1.0)
+    M = np.eye(3)
+    n = np.cross(e, er)
+    if np.linalg.norm(n) >= 1e-12 and defined(vo, 0) and defined(vr, closest):
+        n /= np.linalg.norm(n)
+        M = np.column_stack([er, n, np.cross(n, er)]) @ np.column_stack([e, n, np.cross(n, e)]).T
+    ref_centroids = Vr[Tr].mean(axis=1)
+    offsets = ref_centroids - cr
+    sets, ambiguous = {}, set()
+    for tri in To:
+        p = Vo[tri].mean(axis=0)
+        d = np.linalg.norm(offsets - M @ (p - co), axis=1)
+        r = int(np.argmin(d))
+        if np.count_nonzero(d <= d[r] * (1 + 1e-12) + 1e-15) > 1:
+            ambiguous.update(int(v) for v in tri)
+        a = (M @ (Vo[tri] - p).T).T
+        b = Vr[Tr[r]] - ref_centroids[r]
+        shift = min(range(3), key=lambda s: sum(np.linalg.norm(a[k] - b[(k + s) % 3]) for k in range(3)))
+        for k in range(3):
+            sets.setdefault(int(tri[k]), set()).add(int(Tr[r][(k + shift) % 3]))
+    return {v: Vr[sorted(ids)].mean(axis=0) for v, ids in sets.items()}, ambiguous
+
+
 def euler_characteristic(indices: np.ndarray, offsets: np.ndarray) -> int:
     """V - E + F of a polygon mesh (V: the vertices its faces use; E: distinct undirected edges)."""
     sizes = np.diff(offsets)

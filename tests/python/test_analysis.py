@@ -184,10 +184,19 @@ def test_loose_and_automatic_segmentations_give_new_labels(table):
     loose = shapeblend.analyze(shape, segmentation="loose")
     assert loose.part_count == 5 and loose.part_names == {}
     np.testing.assert_array_equal(loose.face_parts, table.parts)
-    sphere = samples.uv_sphere(segments=12, rings=6).to_shape("sphere")
-    auto = shapeblend.analyze(sphere, segmentation="automatic", part_count=2, max_samples=64)
-    assert auto.part_count >= 1 and auto.options["segmentation"] == "automatic"
-    np.testing.assert_array_equal(auto.part_labels, np.arange(auto.part_count))
+
+
+def test_automatic_segmentation_cuts_a_one_piece_mesh():
+    mesh = samples.dumbbell()
+    shape = mesh.to_shape("dumbbell")
+    assert shapeblend.analyze(shape, max_samples=64).part_count == 1  # one piece, one label
+    auto = shapeblend.analyze(shape, segmentation="automatic", part_count=3, max_samples=64)
+    assert auto.part_count == 3 and auto.options["segmentation"] == "automatic"
+    np.testing.assert_array_equal(auto.part_labels, np.arange(3))
+    # the two balls and the bar: every face around y = 2.5, 0 and -2.5 in one part, three different parts
+    face_y = np.array([mesh.vertices[poly, 1].mean() for poly in mesh.polygons()])
+    near = [set(np.asarray(auto.face_parts)[np.abs(face_y - y) < 0.5].tolist()) for y in (2.5, 0.0, -2.5)]
+    assert all(len(parts) == 1 for parts in near) and len(set.union(*near)) == 3, near
 
 
 def test_progress_reports_the_stages_and_cancels(table):

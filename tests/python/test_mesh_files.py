@@ -18,7 +18,7 @@ def write(tmp_path, name: str, text: str):
 
 def write_obj(path, mesh: samples.SampleMesh):
     """OBJ with one `g` group per part (1-based indices, n-gons)."""
-    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in mesh.vertices]
+    lines = [f"v {float(x)!r} {float(y)!r} {float(z)!r}" for x, y, z in mesh.vertices]  # numpy 2 reprs say np.float64(…)
     polys = mesh.polygons()
     for p, name in enumerate(mesh.part_names):
         lines.append(f"g {name}")

@@ -2,13 +2,15 @@
 keys, weights, placement, interpolation, the report, partial blends, options and progress."""
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
 import shapeblend
 from shapeblend import samples
 
-from oracles import fan_triangles, surface_frame
+from oracles import fan_triangles, surface_frame, vertex_correspondence
 
 F32 = dict(rtol=0, atol=2e-6)  # float32 keys of coordinates of magnitude ~1-10
 
@@ -178,19 +180,29 @@ def test_a_scaled_box_grows_linearly_about_the_source_centre(box, box_mesh, move
         np.testing.assert_allclose(seq.keys[k], box.vertices * ((1 - w) + 3.0 * w), atol=1e-5)
 
 
-@pytest.mark.parametrize("pair", ["tables", "planes"])
-def test_keys_follow_eq_7_with_the_interpolated_size(table, table3, plane_pair, pair):
+def test_keys_follow_eq_7_with_the_interpolated_size(plane_pair):
     # without re-linking, key(w) = c_s + ((1 - w) v + w v_ave) * ((1 - w) size_s + w size_t), where
-    # v = (source - c_s) / size_s and v_ave = (key(1) - c_s) / size_t (normalized, seed 000 eq. 7)
-    source, target = (table, table3) if pair == "tables" else plane_pair
+    # v = (source - c_s) / size_s and v_ave the mean of the vertex's corresponding target vertices in the
+    # normalized space (seed 000 eq. 4-7), computed here from the shapes alone (oracles.vertex_correspondence)
+    source, target = plane_pair
     seq = shapeblend.morph(source, target, weights=np.linspace(0, 1, 9), relink=False)
     a = seq.report["alignment"]
-    c, ss, st = a["source_centre"], a["source_size"], a["target_size"]
+    c, ss, st, R = a["source_centre"], a["source_size"], a["target_size"], np.asarray(a["rotation"])
     v = (source.vertices - c) / ss
-    v_ave = (seq.keys[-1].astype(np.float64) - c) / st
+    Vt = (target.vertices - a["target_centre"]) @ R.T / st  # the target in the normalized space
+    s_tri, s_face = fan_triangles(source)
+    t_tri, t_face = fan_triangles(target)
+    v_ave, checked = v.copy(), np.zeros(len(v), bool)
+    for s_part, t_part, _ in seq.report["matching"]["pairs"]:
+        average, ambiguous = vertex_correspondence(v, s_tri[source.parts[s_face] == s_part],
+                                                   Vt, t_tri[target.parts[t_face] == t_part])
+        for vertex, position in average.items():
+            v_ave[vertex] = position
+            checked[vertex] = vertex not in ambiguous
+    assert checked.mean() > 0.8, f"only {checked.mean():.0%} of the vertices have an unambiguous correspondence"
     for k, w in enumerate(seq.weights):
         expected = c + ((1 - w) * v + w * v_ave) * ((1 - w) * ss + w * st)
-        np.testing.assert_allclose(seq.keys[k], expected, atol=2e-5, err_msg=f"key {k} (w = {w})")
+        np.testing.assert_allclose(seq.keys[k][checked], expected[checked], atol=2e-5, err_msg=f"key {k} (w = {w})")
 
 
 def test_at_interpolates_linearly_between_keys_and_clamps(table, table3):
@@ -364,12 +376,14 @@ def test_no_relinking_when_switched_off_or_for_one_part(table, table3, box, box_
     assert shapeblend.morph(box, moved(box_mesh, 2.0)).report["relinking"]["connections"] == []
 
 
-def test_timings_are_reported(table, table3):
+def test_timings_are_the_stages_wall_clock_milliseconds(table, table3):
+    start = time.perf_counter()
     t = shapeblend.morph(table, table3).report["timings_ms"]
+    wall_ms = 1000.0 * (time.perf_counter() - start)
     assert set(t) == {"preprocess", "match", "correspond", "relink", "keys", "total"}
-    assert all(v >= 0 for v in t.values())
-    assert t["total"] >= max(v for k, v in t.items() if k != "total")
-    assert t["total"] >= sum(v for k, v in t.items() if k != "total") * 0.99
+    assert all(v > 0 for v in t.values()), t  # every stage ran and was timed
+    stages = sum(v for k, v in t.items() if k != "total")
+    assert stages * 0.99 <= t["total"] <= wall_ms, (t, wall_ms)  # the stages within the total, the total within the call
 
 
 def test_alignment_report_is_complete(table, table3):

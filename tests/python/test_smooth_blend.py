@@ -37,7 +37,6 @@ def test_keys_at_their_times_are_the_key_shapes(three):
                            alignment="world")
     assert seq.keys.shape == (5, seq.vertex_count, 3) and len(seq.corner_maps) == 3
     assert seq.report["method"] == "smooth" and seq.report["shared_inverted"] == 0
-    assert seq.report["max_key_error"] < 1e-9
     for k, w in enumerate((0, 2, 4)):
         shape = three[k]
         V = np.asarray(shape.vertices)
@@ -159,10 +158,17 @@ def test_two_shapes_of_several_parts_blend_their_matched_pairs():
     seq = shapeblend.morph(source, target, method="smooth", weights=[0, 0.25, 0.75, 1], alignment="world")
     r = seq.report
     assert r["by_parts"] and sorted(r["part_pairs"]) == [(0, 0), (1, 1)] and r["target_only"] == [2]
-    assert r["matching"]["pairs"] and r["max_key_error"] < 1e-9
+    assert r["matching"]["pairs"]
     for shape, key in ((source, 0), (target, 1)):
         mine = seq.vertex_shape == key
         assert np.array_equal(np.sort(seq.vertex_index[mine]), np.arange(shape.vertex_count))
+        # the slice at the key's weight lies on that key's surface (the target-only sphere, collapsed at
+        # w = 0, is left out there)
+        slice_ = seq.keys[0 if key == 0 else -1].astype(np.float64)
+        shown = np.ones(seq.vertex_count, bool) if key == 1 else seq.vertex_shape != 1
+        V = np.asarray(shape.vertices)
+        diagonal = np.linalg.norm(V.max(0) - V.min(0))
+        assert point_surface_distance(slice_[shown], V, _triangles(shape)).max() < 1e-6 * diagonal
         np.testing.assert_array_equal(seq.keys[-key][mine], np.asarray(shape.vertices, np.float32)[seq.vertex_index[mine]])
     extra = (seq.vertex_shape == 1) & (np.asarray(target.vertices)[np.maximum(seq.vertex_index, 0)][:, 2] > 1.5)
     assert extra.sum() > 0
@@ -212,8 +218,12 @@ def test_a_shape_that_is_not_genus_0_is_unsupported(three):
 @pytest.mark.skipif(not ORGANIC.is_dir(), reason="../shared/data/organic is absent")
 def test_real_models_hand_to_spool():
     hand, spool = (shapeblend.read_mesh(str(ORGANIC / f"{name}.off")) for name in ("hand", "spool"))
-    seq = shapeblend.morph(hand, spool, method="smooth", key_count=3)
-    assert seq.report["shared_inverted"] == 0 and seq.report["max_key_error"] < 1e-9
+    seq = shapeblend.morph(hand, spool, method="smooth", key_count=3, alignment="world")
+    assert seq.report["shared_inverted"] == 0
+    for shape, key in ((hand, seq.keys[0]), (spool, seq.keys[-1])):  # each end slice on its key's surface
+        V = np.asarray(shape.vertices)
+        distance = point_surface_distance(key.astype(np.float64), V, _triangles(shape))
+        assert distance.max() < 1e-6 * np.linalg.norm(V.max(0) - V.min(0))
     assert seq.report["timings_ms"]["total"] < 20000
     elk = shapeblend.read_mesh(str(ORGANIC / "elk.off"))
     with pytest.raises(shapeblend.UnsupportedError, match="genus"):

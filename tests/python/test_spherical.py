@@ -1,7 +1,8 @@
 """The spherical parameterization (seed 000 §5.2.2, made foldover-free) through the binding, on
 the organic models of ../shared/data/organic (skipped when absent) in the optimized build: zero
-inverted triangles (exact predicate), every det[a,b,c] >= 1e-12 in double (thin enough triangles
-break the overlay's constructions in double), unit vectors, area 4π; genus 1 and open meshes refused."""
+inverted triangles (exact predicate), every det[a,b,c] >= 1e-5 in double (the bound
+spherical_parameterization.h promises on these models; thin triangles break the overlay's constructions
+in double), unit vectors, area 4π; genus 1 and open meshes refused."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -41,7 +42,7 @@ def test_closed_genus0_models_embed_without_a_foldover(name):
     assert e["inverted_triangles"] == 0
     a, b, c = s[triangles[:, 0]], s[triangles[:, 1]], s[triangles[:, 2]]
     det = np.einsum("ij,ij->i", a, np.cross(b, c))
-    assert det.min() >= 1e-12, f"thinnest triangle det {det.min():.3g}"  # camel and man were ~1e-17
+    assert det.min() >= 1e-5, f"thinnest triangle det {det.min():.3g}"  # man: 1.2e-5; the paper's sweeps: ~1e-17
     assert e["min_orientation"] == pytest.approx(det.min(), rel=1e-6)
     assert np.allclose(np.linalg.norm(s, axis=1), 1.0, atol=1e-12)
     assert _signed_area(s, triangles) == pytest.approx(4 * np.pi, abs=1e-9)  # one cover, independently
