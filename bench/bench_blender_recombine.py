@@ -1,4 +1,4 @@
-"""Blender end-to-end benchmark of the recombination morph at the paper's size (seed 001 §5: two
+"""Blender end-to-end benchmark of the recombination morph at the paper's size (seed 001 §4: two
 ≈ 2.5 M-polygon robots): bpy.ops.shapeblend.morph(method='RECOMBINE') on two fleets of the sample
 planes, the analyses cached in the .blend.
 

@@ -9,7 +9,7 @@
 #      Blender's user add-on folder; JSON in build/bench/results/blender.json and
 #      blender_recombine.json: the vertex-blend operator, the recombination at 2.5 M triangles),
 #   4. prints a Markdown summary against the papers (seed 000 §7: 970 = 90 + 630 + 70 ms; seed 001
-#      §5: a 2.5 M-polygon robot analysed in about 10 s; seed 002 §3: 5 min for a 25 k-triangle blend),
+#      §4: a 2.5 M-polygon robot analysed in about 10 s; seed 002 §3: 5 min for a 25 k-triangle blend),
 #      also written to build/bench/results/summary.md.
 # Knobs (environment): SHAPEBLEND_BENCH_MIN_TIME (seconds per case and repetition, default 0.2),
 # SHAPEBLEND_BENCH_REPETITIONS (default 5; the summary shows medians), SHAPEBLEND_BENCH_FILTER

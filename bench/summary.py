@@ -7,8 +7,8 @@
 ENGINE_JSON: Google Benchmark's --benchmark_out (JSON) of bench_vertex_blend; medians of the
 repetitions are used when there are several. BLENDER_JSON: the --json output of bench_blender.py
 (optional: left out or missing, the Blender table says so). ANALYSIS_JSON: bench_analysis's
---benchmark_out (against seed 001 §5); RECOMBINE_JSON: bench_recombine's, BLENDER_RECOMBINE_JSON:
-bench_blender_recombine.py's --json (against seed 001 §5's synthesis figures); SPHERICAL_JSON:
+--benchmark_out (against seed 001 §4); RECOMBINE_JSON: bench_recombine's, BLENDER_RECOMBINE_JSON:
+bench_blender_recombine.py's --json (against seed 001 §4's synthesis figures); SPHERICAL_JSON:
 bench_spherical's (against seed 000 §7's second method); SMOOTH_JSON: bench_smooth's (against seed 002 §3's
 5 minutes for a 25 k-triangle blend). Standard library only.
 """
@@ -20,7 +20,7 @@ import sys
 
 PAPER = {"total": 970.0, "match": 90.0, "blend": 630.0, "relink": 70.0}  # ms, seed 000 §7
 PAPER_VERTICES = (7 * 710, 11 * 560)  # "7 and 11 parts ... about 710 and 560 vertices per part"
-PAPER_ANALYSIS_S = 10.0  # seed 001 §5: a robot of about 2.5 M polygons analysed in about 10 s
+PAPER_ANALYSIS_S = 10.0  # seed 001 §4: a robot of about 2.5 M polygons analysed in about 10 s
 SYMMETRY_KINDS = {0: "none", 1: "reflection", 2: "translation", 3: "rotation"}
 
 
@@ -124,7 +124,7 @@ def analysis_table(path: str | None) -> list[str]:
     out = ["| case | triangles | parts | samples | contacts | symmetry | levels | sampling | contacts "
            "| symmetry | hierarchy | **total** | µs / triangle | peak memory | vs paper (≈10 s for 2.5 M) |",
            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
-           f"| seed 001 §5, the paper's robot | ≈2.5 M polygons | — | — | — | — | — | — | — | — | — "
+           f"| seed 001 §4, the paper's robot | ≈2.5 M polygons | — | — | — | — | — | — | — | — | — "
            f"| **{1000 * PAPER_ANALYSIS_S:.0f}** | {1e6 * PAPER_ANALYSIS_S / 2.5e6:.1f} | — | 1× |"]
     for name, r in fleet:
         copies, _, level = name[len("Fleet/airliners:"):].partition("/subdiv:")
@@ -153,7 +153,7 @@ def recombine_table(path: str | None, blender_path: str | None) -> list[str]:
     find = lambda prefix: next((r for n, r in rows.items() if n.startswith(prefix) and "error" not in r), None)  # noqa: E731
     plan, aligned, solve, half, keys = (find(p) for p in ("Plan/", "PlanWithAlignment/", "Solve/", "Evaluate/w:0.5",
                                                           "Sequence/"))
-    out = ["| stage | ours | paper (seed 001 §5) | aim |", "|---|---|---|---|"]
+    out = ["| stage | ours | paper (seed 001 §4) | aim |", "|---|---|---|---|"]
     if plan:
         out.append(f"| shape matching (Algorithm 1, {int(plan['levels'])} levels, {int(plan['slots'])} matched nodes) "
                    f"| **{fmt(plan['match_ms'])} ms** | 720 ms | ≤ 50 ms |")
@@ -248,14 +248,14 @@ def main(argv):
     lines += engine_table(rows)
     lines += ["", "**Blender end to end** (`bench/bench_blender.py`)", ""]
     lines += blender_table(argv[1] if len(argv) > 1 else None)
-    lines += ["", "### Shape analysis against seed 001 §5", "",
+    lines += ["", "### Shape analysis against seed 001 §4", "",
               "**Engine** (`bench/bench_analysis`, C++ Release, `analyze` with the defaults: given parts, "
               "spacing 1 % of the diagonal, 32–4096 samples per part, contacts at 0.1 %, 400 RANSAC trials "
               "per symmetry kind; median of 3 repetitions, ms; memory = the process's peak resident set after "
               "the case, cases run smallest first). Inputs: copies of the sample airliner (11 parts) in rows "
               "of eight, every polygon split into four 0 or 1 times.", ""]
     lines += analysis_table(analysis)
-    lines += ["", "### Recombination against seed 001 §5", "",
+    lines += ["", "### Recombination against seed 001 §4", "",
               "**Engine** (`bench/bench_recombine`, C++ Release, medians of 3 repetitions; the analyses cached) and "
               "**Blender** (`bench/bench_blender_recombine.py`): 52 airliners (2.53 M triangles, 572 parts) into 64 "
               "light planes (2.52 M triangles, 448 parts) in the engine; 204 airliners into 250 light planes "

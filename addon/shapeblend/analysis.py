@@ -95,7 +95,11 @@ def analyze(shape: Shape, *, segmentation: str = "given", part_count: int = 6, s
             spacing: float = 0.01, min_samples: int = 32, max_samples: int = 4096, contact_distance: float = 0.001,
             symmetry_support: float = 0.8, symmetry_trials: int = 400, seed: int = 0,
             progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> ShapeAnalysis:
-    """Analyses `shape` as Jain et al. 2012 §3.1 (the defaults are the paper's values).
+    """Analyses `shape` as Jain et al. 2012 §3.1.
+
+    Two defaults are the paper's: the contact distance (0.1 % of the diagonal) and the symmetry
+    support (80 %). The others are this implementation's: 6 automatic parts with CGAL's SDF smoothing
+    0.26, a sample spacing of 1 % of the diagonal with 32 to 4096 samples a part, 400 RANSAC trials.
 
     segmentation: "given" (the shape's parts), "loose" (connected components: the paper's region
         growing) or "automatic" (CGAL's SDF segmentation, for single-piece meshes such as
@@ -107,7 +111,8 @@ def analyze(shape: Shape, *, segmentation: str = "given", part_count: int = 6, s
         contact (paper: 0.1 %).
     symmetry_support: a symmetry kind is accepted at this support (paper: 80 %);
         symmetry_trials: RANSAC candidates per kind.
-    seed: every random choice (sampling, RANSAC); the same seed gives the same analysis.
+    seed: every random choice (sampling, RANSAC); the same seed gives the same analysis, bit for bit
+        with every C++ standard library (the engine derives its uniform reals itself).
     progress: called as progress(fraction, stage); returning False cancels (CancelledError).
     """
     if not isinstance(shape, Shape):

@@ -126,8 +126,8 @@ ANALYSIS_PART_SOURCES = PART_SOURCES + (
 
 
 def analysis_options():
-    """The analyze operator's options (also the panel's analysis settings); the defaults are the
-    paper's values (shapeblend.analyze)."""
+    """The analyze operator's options (also the panel's analysis settings); the defaults are
+    shapeblend.analyze's (the paper's for the contact distance and the symmetry support)."""
     return {
         "part_source": bpy.props.EnumProperty(name="Parts", items=ANALYSIS_PART_SOURCES, default='AUTO',
                                               description="What makes a part"),
