@@ -1,4 +1,4 @@
-"""Blender end-to-end benchmark at the paper's size (seed 001 §5: two ≈ 2.5 M-polygon robots): Analyze and
+"""Blender end-to-end benchmark at the paper's size (seed 001 §4: two ≈ 2.5 M-polygon robots): Analyze and
 bpy.ops.shapeblend.morph(method='RECOMBINE') on two fleets of the sample planes, each operator beside its
 engine time, and the live preview's latency on a 1 M-vertex result.
 

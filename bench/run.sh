@@ -10,7 +10,7 @@
 #      Blender's user add-on folder; JSON in build/bench/results/blender.json and
 #      blender_recombine.json: the vertex-blend operator, the recombination at 2.5 M triangles),
 #   4. prints a Markdown summary against the papers (seed 000 §7: 970 = 90 + 630 + 70 ms; seed 001
-#      §5: a 2.5 M-polygon robot analysed in about 10 s; seed 002 §3: 5 min for a 25 k-triangle blend),
+#      §4: a 2.5 M-polygon robot analysed in about 10 s; seed 002 §3: 5 min for a 25 k-triangle blend),
 #      also written to build/bench/results/summary.md,
 #   5. runs the quality benchmark (bench/quality.py with the venv of ./dev.sh setup: self-intersection,
 #      area, clusters, evenness, size per case, method and key; contact sheets; build/quality) and
