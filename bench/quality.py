@@ -36,7 +36,9 @@ import shapeblend  # noqa: E402
 from shapeblend import quality, quality_pairs, samples  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-METHODS = ("vertex_blend", "recombine", "spherical", "smooth")
+#: The methods, and "spherical/source": the spherical blend with topology="source" (issue 13 item 2).
+METHODS = ("vertex_blend", "recombine", "spherical", "spherical/source", "smooth")
+VARIANTS = {"spherical/source": ("spherical", {"topology": "source"})}
 
 
 @dataclass(frozen=True)
@@ -172,12 +174,13 @@ def run_case(case: Case, methods, keys: int, sequences: Optional[Path]) -> list:
     runs, analyses = [], None
     for method in methods:
         run = Run(case.name, method)
-        options = {}
+        engine_method, options = VARIANTS.get(method, (method, {}))
+        options = dict(options)
         try:
             if method == "recombine":
                 analyses = analyses or [shapeblend.analyze(source), shapeblend.analyze(target)]
                 options["analyses"] = analyses  # cached: the analysis is not the morph's time
-            seq = shapeblend.morph(source, target, method=method, key_count=keys, **options)
+            seq = shapeblend.morph(source, target, method=engine_method, key_count=keys, **options)
         except shapeblend.UnsupportedError as error:
             run.status, run.reason = "skipped", str(error)
         except shapeblend.Error as error:
@@ -248,7 +251,7 @@ def method_table(runs: list) -> str:
         if run.quality is None:
             continue
         q = run.quality
-        ratio_mark = _mark(q.vertex_ratio <= quality.AIMS.output_vertices) if run.method in ("spherical", "smooth") else ""
+        ratio_mark = _mark(q.vertex_ratio <= quality.AIMS.output_vertices) if run.method in ("spherical", "spherical/source", "smooth") else ""
         lines.append(f"| {run.method} | {_number(100 * q.source_hausdorff, '.2g')} % | {_number(100 * q.target_hausdorff, '.2g')} % "
                      f"| {q.output_vertices} / {q.input_vertices} = {q.vertex_ratio:.1f}×{ratio_mark} "
                      f"| {_number(q.engine_ms, '.0f')} ms | {run.measure_s:.1f} s | {', '.join(q.misses()) or 'none'} |")
@@ -303,7 +306,7 @@ def readme_table(records: list) -> str:
                          f"{extra:+d}{_mark(extra <= aims.extra_clusters)} · {_number(even, '+.2f')}"
                          f"{_mark(not abs(even) > aims.evenness)} · {_number(100 * size, '+.0f')} %"
                          f"{_mark(not abs(size) > aims.size)}"
-                         + (f" · {ratio:.0f}×{_mark(ratio <= aims.output_vertices)}" if method in ("spherical", "smooth") else ""))
+                         + (f" · {ratio:.0f}×{_mark(ratio <= aims.output_vertices)}" if method in ("spherical", "spherical/source", "smooth") else ""))
         lines.append(f"| {case} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -341,7 +344,7 @@ def render_sheets(sequences: Path, sheets: Path, blender: str) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--case", default="", help="regular expression on the case names (default: all)")
-    parser.add_argument("--method", default=",".join(METHODS), help="comma-separated methods (default: all four)")
+    parser.add_argument("--method", default=",".join(METHODS), help="comma-separated methods (default: all)")
     parser.add_argument("--keys", type=int, default=6, help="keys per sequence (default 6: w = 0, 0.2, ... 1)")
     parser.add_argument("--out", default=str(ROOT / "build" / "quality"), help="results folder")
     parser.add_argument("--no-sheets", action="store_true", help="skip the contact sheets (no Blender needed)")

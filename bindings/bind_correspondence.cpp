@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "bindings.h"
+#include "correspondence_report.h"
 #include "correspondence/cross_parameterization.h"
 #include "core/shape.h"
 #include "shared.h"
@@ -61,7 +62,9 @@ py::dict layout_check_dict(const LayoutCheck& c) {
     return d;
 }
 
-py::dict report_dict(const CrossParameterization& r) {
+}  // namespace
+
+py::dict cross_parameterization_report(const CrossParameterization& r) {
     py::list pairs;
     for (const MatchedFeature& m : r.pairs) {
         py::dict p;
@@ -96,6 +99,8 @@ py::dict report_dict(const CrossParameterization& r) {
     return report;
 }
 
+namespace {
+
 TutteWeights parse_weights(const std::string& name) {
     if (name == "mean_value") return TutteWeights::MeanValue;
     if (name == "symmetric_mean_value") return TutteWeights::SymmetricMeanValue;
@@ -112,7 +117,7 @@ void bind_correspondence(py::module_& m) {
     py::class_<BoundCrossParameterization, std::shared_ptr<BoundCrossParameterization>>(
         m, "CrossParameterization",
         "A feature-aligned, fold-free cross-parameterization of two closed genus-0 shapes (cross_parameterize).")
-        .def_property_readonly("report", [](const BoundCrossParameterization& b) { return report_dict(b.result); },
+        .def_property_readonly("report", [](const BoundCrossParameterization& b) { return cross_parameterization_report(b.result); },
                                "features, pairs, cones, diagnostics and timings_ms (dict)")
         .def_property_readonly("triangles_a", [](const BoundCrossParameterization& b) { return RowMatrixX3i(b.triangulation_a.triangles); },
                                "(TA, 3) int32: A's polygons fan-triangulated (the triangles the maps refer to)")

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "bindings.h"
+#include "correspondence_report.h"
 #include "shared.h"
 #include "spherical/spherical_blend.h"
 #include "spherical/spherical_parameterization.h"
@@ -38,9 +39,31 @@ py::dict report_dict(const Shape& source, const Shape& target, const SphericalBl
         d["overlay_ms"] = p.ms_overlay;
         pairs.append(d);
     }
-    py::dict report = pair_report_dict(source, target, r, "spherical",
-                                       {{"parameterize", r.ms_parameterize}, {"overlay", r.ms_overlay}});
+    py::dict report = r.topology == OutputTopology::Source
+                          ? pair_report_dict(source, target, r, "spherical", {{"correspond", r.ms_correspond}, {"refine", r.ms_refine}})
+                          : pair_report_dict(source, target, r, "spherical",
+                                             {{"parameterize", r.ms_parameterize}, {"overlay", r.ms_overlay}});
     report["pairs"] = pairs;
+    if (r.topology == OutputTopology::Source) {
+        py::list correspondences;
+        for (const SourceTopologyPair& c : r.correspondences) {
+            py::dict d = cross_parameterization_report(c.correspondence);
+            d["source_part"] = source.part_labels[c.source_part];
+            d["target_part"] = target.part_labels[c.target_part];
+            d["added_vertices"] = c.added_vertices;
+            d["refinement_rounds"] = c.refinement_rounds;
+            d["budget_reached"] = c.budget_reached;
+            d["hausdorff"] = c.hausdorff;
+            d["correspond_ms"] = c.ms_correspond;
+            d["refine_ms"] = c.ms_refine;
+            correspondences.append(d);
+        }
+        report["topology"] = "source";
+        report["correspondence"] = correspondences;
+        report["hausdorff"] = r.hausdorff;
+    } else {
+        report["topology"] = "combined";
+    }
     report["source_only"] = labels_of(source, r.source_only);
     report["target_only"] = labels_of(target, r.target_only);
     return report;
@@ -85,7 +108,8 @@ void bind_spherical(py::module_& m) {
            double max_rotation_degrees, double similarity_threshold, int samples_per_part,
            std::optional<std::vector<std::int64_t>> blend_parts, bool relink, const std::string& basic_part,
            double set_tolerance, bool normalize_parts, bool fill_holes, bool vertex_blend_fallback, int relaxation_sweeps,
-           std::uint64_t seed, std::optional<py::function> progress) {
+           const std::string& topology, const std::vector<std::pair<int, int>>& landmarks, double refinement_tolerance,
+           int refinement_rounds, std::uint64_t seed, std::optional<py::function> progress) {
             SphericalBlendOptions options;
             options.weights = std::move(weights);
             set_pair_options(options, source, alignment, max_rotation_degrees, similarity_threshold, samples_per_part,
@@ -96,6 +120,15 @@ void bind_spherical(py::module_& m) {
             if (relaxation_sweeps < 0)
                 throw InvalidInput("relaxation_sweeps must be >= 0 (the paper: 50), got " + std::to_string(relaxation_sweeps));
             options.parameterization.relaxation_sweeps = relaxation_sweeps;
+            if (topology != "combined" && topology != "source")
+                throw InvalidInput("topology '" + topology + "' is not known; use 'combined' (seed 000's M_c) or 'source' (the "
+                                   "source's own mesh)");
+            options.topology = topology == "source" ? OutputTopology::Source : OutputTopology::Combined;
+            if (!landmarks.empty() && options.topology != OutputTopology::Source)
+                throw InvalidInput("landmarks of the spherical blend need topology 'source' (the combined mesh does not use them)");
+            options.landmarks = landmarks;
+            options.refinement_tolerance = refinement_tolerance;
+            options.refinement_rounds = refinement_rounds;
             ProgressCallback callback = progress_callback(progress);
             SphericalBlendResult result;
             {
@@ -112,10 +145,16 @@ void bind_spherical(py::module_& m) {
         py::arg("samples_per_part") = PairOptions{}.samples_per_part, py::arg("blend_parts") = py::none(),
         py::arg("relink") = true, py::arg("basic_part") = "largest", py::arg("set_tolerance") = RelinkOptions{}.set_tolerance,
         py::arg("normalize_parts") = true, py::arg("fill_holes") = true, py::arg("vertex_blend_fallback") = false,
-        py::arg("relaxation_sweeps") = SphericalOptions{}.relaxation_sweeps, py::arg("seed") = 0,
+        py::arg("relaxation_sweeps") = SphericalOptions{}.relaxation_sweeps, py::arg("topology") = "combined",
+        py::arg("landmarks") = std::vector<std::pair<int, int>>{},
+        py::arg("refinement_tolerance") = SphericalBlendOptions{}.refinement_tolerance,
+        py::arg("refinement_rounds") = SphericalBlendOptions{}.refinement_rounds, py::arg("seed") = 0,
         py::arg("progress") = py::none(),
         "Seed 000's spherical part blend (§5.2): per matched pair M_c and eq. 10, one-to-null parts as §7, re-linking\n"
-        "(§6). Returns the dict of morph_vertex_blend plus corner_maps (face, corners, weights per input shape).");
+        "(§6). Returns the dict of morph_vertex_blend plus corner_maps (face, corners, weights per input shape).\n"
+        "topology='source': the source's own mesh, each pair carried onto the target by the orbifold cross-parameterization\n"
+        "(landmarks: (source vertex, target vertex) pairs), refined where the last key would leave the target by more than\n"
+        "refinement_tolerance of its diagonal; report['correspondence'] per pair, report['hausdorff'].");
 }
 
 }  // namespace shapeblend::python

@@ -15,7 +15,7 @@ add_library(shapeblend_engine STATIC
   spherical/spherical_parameterization.cpp
   spherical/spherical_overlay.cpp
   spherical/hole_filling.cpp spherical/part_normalization.cpp spherical/corner_maps.cpp
-  spherical/spherical_blend.cpp
+  spherical/spherical_blend.cpp spherical/source_topology.cpp
   smooth/shared_surface.cpp smooth/interpolator.cpp smooth/detail_transfer.cpp smooth/smooth_blend.cpp smooth/smooth_plan.cpp
   quality/morph_quality.cpp quality/skeleton_surface.cpp
   correspondence/corner_table.cpp correspondence/geodesics.cpp correspondence/extremities.cpp

@@ -161,8 +161,9 @@ def morph_spherical(source: Shape, target: Shape, weights: Sequence[float], *, a
                     max_rotation: float = 45.0, similarity_threshold: float = 0.25, samples_per_part: int = 400,
                     blend_parts: Optional[Sequence[int]] = None, relink: bool = True, basic_part: str = 'largest',
                     set_tolerance: float = 0.01, normalize_parts: bool = True, fill_holes: bool = True,
-                    vertex_blend_fallback: bool = False, relaxation_sweeps: int = 50, seed: int = 0,
-                    progress: Progress = None) -> dict[str, Any]: ...
+                    vertex_blend_fallback: bool = False, relaxation_sweeps: int = 50, topology: str = 'combined',
+                    landmarks: Sequence[tuple[int, int]] = [], refinement_tolerance: float = 0.005,
+                    refinement_rounds: int = 10, seed: int = 0, progress: Progress = None) -> dict[str, Any]: ...
 
 
 def spherical_parameterization(vertices: npt.ArrayLike, triangles: npt.ArrayLike,

@@ -21,6 +21,10 @@ from .shape import Shape
 METHODS = ("vertex_blend", "recombine", "spherical", "smooth")
 #: The axes a sweep transition (smooth, seed 002 §2.4.4) can run along.
 SWEEP_AXES = ("x", "y", "z")
+#: The spherical blend's output meshes: seed 000's combined mesh M_c, or the source's own mesh (issue 13 item 2).
+TOPOLOGIES = ("combined", "source")
+#: The options of the spherical blend that only its combined topology uses.
+_COMBINED_ONLY = ("normalize_parts", "fill_holes", "relaxation_sweeps")
 #: The recombination's switching orders (§3.2.2); the first is the paper's.
 ORDERS = ("centred_by_size", "largest_first", "smallest_first", "matching", "bottom_up")
 
@@ -58,11 +62,18 @@ OPTIONS: dict[str, Option] = {
     "basic_part": _row(_PAIRS, "largest", "the part others are re-linked to: 'largest' or 'central' (§6)"),
     "set_tolerance": _row(_PAIRS, 0.01, "slack of §6's nearest vertex sets, a fraction of the shape size"),
     "normalize_parts": _row({"spherical"}, True, "the §5.2.1 PCA rotation and bounding-box scaling of each pair "
-                            "before parameterizing (the keys use the parts' real geometry either way)"),
-    "fill_holes": _row({"spherical", "smooth"}, True, "close open parts with CGAL hole filling first"),
+                            "before parameterizing (the keys use the parts' real geometry either way; topology "
+                            "'combined' only)"),
+    "fill_holes": _row({"spherical", "smooth"}, True, "close open parts with CGAL hole filling first (spherical: "
+                       "topology 'combined' only)"),
     "vertex_blend_fallback": _row({"spherical"}, False, "a pair whose parts are not closed genus 0 blends by the "
                                   "vertex blend (report['pairs'][i]['reason'] says why); off: UnsupportedError"),
-    "relaxation_sweeps": _row({"spherical", "smooth"}, 50, "sweeps of the paper's Laplacian relaxation (eq. 8-9)"),
+    "relaxation_sweeps": _row({"spherical", "smooth"}, 50, "sweeps of the paper's Laplacian relaxation (eq. 8-9; "
+                              "spherical: topology 'combined' only)"),
+    "topology": _row({"spherical"}, "combined", "the output mesh: 'combined' (seed 000's M_c of both parts, §5.2.2) or "
+                     "'source' (the source's own mesh, vertices in order, the target sampled onto it through the "
+                     "feature-aligned orbifold cross-parameterization, refined where the source is too coarse to carry "
+                     "the target within 0.5 % of its diagonal; report['correspondence'], report['hausdorff'])"),
     "analyses": _row({"recombine"}, None, "one ShapeAnalysis per shape (source first), e.g. from a cache; a missing "
                      "one (None, or no list) is computed with analyze()'s defaults"),
     "order": _row({"recombine"}, "centred_by_size", f"when matched nodes switch (§3.2.2), one of {', '.join(ORDERS)}; "
@@ -80,8 +91,10 @@ OPTIONS: dict[str, Option] = {
     "detail_transfer": _row({"smooth"}, True, "add each key's detail (its offset from a smoothed version, in local "
                             "frames) back on the smooth blend"),
     "detail_smoothing": _row({"smooth"}, None, "μ of the smoothed version (I + μ UᵀU); None: 2λ/π⁴"),
-    "landmarks": _row({"smooth"}, None, "features to correspond, each one vertex index per key shape (-1 where a "
-                      "key lacks it): between consecutive keys the feature follows the straight line (eq. 6-7)"),
+    "landmarks": _row({"smooth", "spherical"}, None, "features to correspond, each one vertex index per key shape (-1 "
+                      "where a key lacks it): between consecutive keys the feature follows the straight line (eq. 6-7); "
+                      "spherical (topology 'source'): (source vertex, target vertex) pairs the cross-parameterization "
+                      "keeps together"),
     "landmark_bulges": _row({"smooth"}, None, "(L, n-1, 3) offsets of each landmark segment's middle (world units): "
                             "the line bent into a curve"),
     "landmark_level": _row({"smooth"}, None, "the §2.3.2 level of the landmark constraints (None: the finest, "
@@ -178,7 +191,7 @@ def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "verte
           blend_parts: Optional[Iterable[int]] = None, relink: Optional[bool] = None, basic_part: Optional[str] = None,
           set_tolerance: Optional[float] = None, normalize_parts: Optional[bool] = None,
           fill_holes: Optional[bool] = None, vertex_blend_fallback: Optional[bool] = None,
-          relaxation_sweeps: Optional[int] = None, analyses: Optional[Iterable[Optional[ShapeAnalysis]]] = None,
+          relaxation_sweeps: Optional[int] = None, topology: Optional[str] = None, analyses: Optional[Iterable[Optional[ShapeAnalysis]]] = None,
           order: Optional[str] = None, symmetric_switch: Optional[bool] = None, brush: Optional[Iterable[int]] = None,
           enforce_contacts: Optional[bool] = None, key_times: Optional[Iterable[float]] = None,
           layers: Optional[int] = None, surface_smoothness: Optional[float] = None,
@@ -259,12 +272,46 @@ def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "verte
         result = _core.morph_spherical(
             source._core, target._core, weights.tolist(), normalize_parts=bool(o["normalize_parts"]),
             fill_holes=bool(o["fill_holes"]), vertex_blend_fallback=bool(o["vertex_blend_fallback"]),
-            relaxation_sweeps=_integer(o["relaxation_sweeps"], "relaxation_sweeps", 0, 2**31 - 1), **pair_options)
+            relaxation_sweeps=_integer(o["relaxation_sweeps"], "relaxation_sweeps", 0, 2**31 - 1),
+            topology=_topology(o["topology"], given), landmarks=_landmark_pairs(o["landmarks"], source, target),
+            **pair_options)
     else:
         result = _core.morph_vertex_blend(source._core, target._core, weights.tolist(), **pair_options)
     report = result.pop("report")
     report["part_names"] = {"source": dict(source.part_names), "target": dict(target.part_names)}
     return MorphSequence(report=report, **result)
+
+
+def _topology(topology, given: dict) -> str:
+    """The spherical blend's topology option, checked against the options only the other topology uses."""
+    if topology not in TOPOLOGIES:
+        raise InvalidInputError(f"topology must be one of {', '.join(TOPOLOGIES)}, got {topology!r}")
+    if topology == "source":
+        unused = [name for name in _COMBINED_ONLY if name in given]
+        if unused:
+            raise InvalidInputError(f"option{'s' if len(unused) > 1 else ''} {', '.join(unused)} belong{'' if len(unused) > 1 else 's'} "
+                                    "to the combined topology; topology 'source' needs closed parts as they are and "
+                                    "corresponds them in the common frame without relaxation: leave them out")
+    elif "landmarks" in given:
+        raise InvalidInputError("landmarks of the spherical blend need topology='source' (the combined mesh does not "
+                                "use them): pass topology='source' or leave them out")
+    return topology
+
+
+def _landmark_pairs(landmarks, source: Shape, target: Shape) -> list:
+    """The spherical blend's landmarks as (source vertex, target vertex) pairs; rows with -1 (a shape without that
+    feature) are left out."""
+    pairs = []
+    for i, row in enumerate(_sequence(landmarks or [], "landmarks")):
+        row = _sequence(row, f"landmarks[{i}]")
+        if len(row) != 2:
+            raise InvalidInputError(f"landmarks[{i}] has {len(row)} entries; the spherical blend takes one vertex of the "
+                                    "source and one of the target per landmark")
+        s = _integer(row[0], f"landmarks[{i}]", -1, source.vertex_count - 1)
+        t = _integer(row[1], f"landmarks[{i}]", -1, target.vertex_count - 1)
+        if s >= 0 and t >= 0:
+            pairs.append((s, t))
+    return pairs
 
 
 def _options_section() -> str:

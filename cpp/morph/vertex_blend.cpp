@@ -42,6 +42,49 @@ void check_weights(const std::vector<double>& weights) {
     }
 }
 
+void write_source_keys(const RowMatrixX3d& world, const RowMatrixX3d& Vs, const std::vector<Part>& parts,
+                       const PairReport& report, const std::vector<BlendedPart>& blended, const std::vector<double>& weights,
+                       MorphSequence& sequence, const Progress& progress) {
+    const auto N = static_cast<int>(world.rows());
+    const std::vector<int> uses = part_uses(parts, N);
+    sequence.weights = weights;
+    sequence.vertex_count = N;
+    sequence.keys.resize(weights.size() * 3 * static_cast<std::size_t>(N));
+    RowMatrixX3d positions(N, 3), moved(N, 3);
+    for (std::size_t k = 0; k < weights.size(); ++k) {
+        const double w = weights[k];
+        Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(N) * k, N, 3);
+        key = world.cast<float>();  // w = 0, and vertices no face uses, stay as they are
+        if (w > 0.0) {
+            blend_vertices(Vs, blended, uses, w, positions);
+            if (!report.relinking.connections.empty()) {
+                const std::vector<Vector3> t = relink_translations(report.relinking, positions, w, static_cast<int>(parts.size()));
+                moved = positions;
+                for (std::size_t p = 0; p < parts.size(); ++p)
+                    if (!t[p].isZero())
+                        for (const int v : parts[p].vertices) moved.row(v) += t[p].transpose() / uses[v];
+                positions.swap(moved);
+            }
+            const KeyPlacement at = key_placement(report.alignment, w);
+            for (Eigen::Index v = 0; v < N; ++v)
+                if (uses[v] > 0) key.row(v) = (positions.row(v) * at.scale + at.centre.transpose()).cast<float>();
+        }
+        progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / static_cast<double>(weights.size()), "write keys");
+    }
+}
+
+void copy_source_topology(const Shape& source, MorphSequence& sequence) {
+    const int N = source.vertex_count();
+    sequence.face_indices = source.face_indices;
+    sequence.face_offsets = source.face_offsets;
+    sequence.vertex_shape.assign(static_cast<std::size_t>(N), 0);
+    sequence.vertex_index.resize(static_cast<std::size_t>(N));
+    std::iota(sequence.vertex_index.begin(), sequence.vertex_index.end(), 0);
+    sequence.face_shape.assign(static_cast<std::size_t>(source.face_count()), 0);
+    sequence.face_index.resize(static_cast<std::size_t>(source.face_count()));
+    std::iota(sequence.face_index.begin(), sequence.face_index.end(), 0);
+}
+
 VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, const VertexBlendOptions& options,
                                      const Progress& progress) {
     const auto start = Clock::now();
@@ -85,43 +128,9 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     // Keys: eq. 7 per blended part, mean over the parts sharing a vertex, re-linked, placed.
     progress.report(0.8, "write keys");
     t0 = Clock::now();
-    const int N = source.vertex_count();
-    const std::vector<int> uses = part_uses(source_parts, N);
-    MorphSequence& sequence = result.sequence;
-    sequence.weights = options.weights;
-    sequence.vertex_count = N;
-    sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(N));
-    RowMatrixX3d positions(N, 3), moved(N, 3);
-    for (std::size_t k = 0; k < options.weights.size(); ++k) {
-        const double w = options.weights[k];
-        Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(N) * k, N, 3);
-        key = source.vertices.cast<float>();  // w = 0, and vertices no face uses, stay as they are
-        if (w > 0.0) {
-            blend_vertices(Vs, blended, uses, w, positions);
-            if (!report.relinking.connections.empty()) {
-                const std::vector<Vector3> t = relink_translations(report.relinking, positions, w, source.part_count());
-                moved = positions;
-                for (std::size_t p = 0; p < source_parts.size(); ++p)
-                    if (!t[p].isZero())
-                        for (const int v : source_parts[p].vertices) moved.row(v) += t[p].transpose() / uses[v];
-                positions.swap(moved);
-            }
-            const KeyPlacement at = key_placement(report.alignment, w);
-            for (Eigen::Index v = 0; v < N; ++v)
-                if (uses[v] > 0) key.row(v) = (positions.row(v) * at.scale + at.centre.transpose()).cast<float>();
-        }
-        progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / options.weights.size(), "write keys");
-    }
+    write_source_keys(source.vertices, Vs, source_parts, report, blended, options.weights, result.sequence, progress);
     report.ms_keys = ms_since(t0);
-
-    sequence.face_indices = source.face_indices;
-    sequence.face_offsets = source.face_offsets;
-    sequence.vertex_shape.assign(static_cast<std::size_t>(N), 0);
-    sequence.vertex_index.resize(static_cast<std::size_t>(N));
-    std::iota(sequence.vertex_index.begin(), sequence.vertex_index.end(), 0);
-    sequence.face_shape.assign(static_cast<std::size_t>(source.face_count()), 0);
-    sequence.face_index.resize(static_cast<std::size_t>(source.face_count()));
-    std::iota(sequence.face_index.begin(), sequence.face_index.end(), 0);
+    copy_source_topology(source, result.sequence);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");
     return result;

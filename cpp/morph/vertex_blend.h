@@ -42,6 +42,18 @@ struct VertexBlendResult {
 VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, const VertexBlendOptions& options = {},
                                      const Progress& progress = Progress());
 
+/// The keys of a morph that keeps the source's mesh (the vertex blend, the spherical blend's source topology): key k
+/// is eq. 7 per blended part at w_k (a vertex of several parts by the mean of their moves), re-linked (§6, the plan in
+/// report.relinking) and placed (key_placement of report.alignment); key 0 and vertices no part uses are `world`.
+/// world: #N×3 the source's vertices as they stand; Vs: #N×3 the same in the common normalized space; parts: the
+/// source's parts over those N vertices; blended: per part its w = 1 positions (BlendedPart::average) or none.
+void write_source_keys(const RowMatrixX3d& world, const RowMatrixX3d& Vs, const std::vector<Part>& parts,
+                       const PairReport& report, const std::vector<BlendedPart>& blended, const std::vector<double>& weights,
+                       MorphSequence& sequence, const Progress& progress);
+
+/// The source's own polygons and vertices as the output topology (every element names itself in shape 0).
+void copy_source_topology(const Shape& source, MorphSequence& sequence);
+
 /// Validates blend weights: finite, within [0, 1], strictly ascending, at least one.
 void check_weights(const std::vector<double>& weights);
 

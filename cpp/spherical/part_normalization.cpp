@@ -2,6 +2,8 @@
 
 #include <Eigen/SVD>
 
+#include <algorithm>
+
 #include <cmath>
 #include <exception>
 #include <numbers>
@@ -12,6 +14,22 @@
 #include "matching/alignment.h"
 
 namespace shapeblend {
+
+PartMesh part_mesh(const RowMatrixX3d& V, const Triangulation& triangulation, const Part& part) {
+    PartMesh m;
+    m.vertices.resize(static_cast<Eigen::Index>(part.vertices.size()), 3);
+    for (std::size_t i = 0; i < part.vertices.size(); ++i)
+        m.vertices.row(static_cast<Eigen::Index>(i)) = V.row(part.vertices[i]);
+    m.triangles.resize(static_cast<Eigen::Index>(part.triangles.size()), 3);
+    for (std::size_t t = 0; t < part.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) {
+            const int v = triangulation.triangles(part.triangles[t], k);
+            m.triangles(static_cast<Eigen::Index>(t), k) =
+                static_cast<int>(std::lower_bound(part.vertices.begin(), part.vertices.end(), v) - part.vertices.begin());
+        }
+    return m;
+}
+
 namespace {
 
 /// Box centre and edge lengths of the rows of P.

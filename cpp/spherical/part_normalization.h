@@ -5,11 +5,20 @@
 #include <string>
 
 #include "core/geometry.h"
+#include "core/shape.h"
 #include "core/types.h"
 #include "spherical/hole_filling.h"
 #include "spherical/spherical_parameterization.h"
 
 namespace shapeblend {
+
+/// One part as a mesh of its own: local vertices (Part::vertices order) and triangles.
+struct PartMesh {
+    RowMatrixX3d vertices;        ///< #v×3 (the coordinates of V)
+    RowMatrixX3i triangles;       ///< #t×3 local ids (Part::triangles order)
+};
+/// V: #V×3 of the whole shape; triangulation: its triangles, which `part` indexes.
+PartMesh part_mesh(const RowMatrixX3d& V, const Triangulation& triangulation, const Part& part);
 
 /// An affine map p' = linear · (p − origin) (row vectors: P' = (P − originᵀ) linearᵀ).
 struct PartFrame {

@@ -16,30 +16,10 @@
 #include "morph/vertex_correspondence.h"
 #include "spherical/corner_maps.h"
 #include "spherical/part_normalization.h"
+#include "spherical/source_topology.h"
 
 namespace shapeblend {
 namespace {
-
-/// One part as a mesh of its own: local vertices (Part::vertices order) and triangles.
-struct PartMesh {
-    RowMatrixX3d vertices;        ///< #v×3 (common normalized space)
-    RowMatrixX3i triangles;       ///< #t×3 local ids (Part::triangles order)
-};
-
-PartMesh part_mesh(const RowMatrixX3d& V, const Triangulation& triangulation, const Part& part) {
-    PartMesh m;
-    m.vertices.resize(static_cast<Eigen::Index>(part.vertices.size()), 3);
-    for (std::size_t i = 0; i < part.vertices.size(); ++i)
-        m.vertices.row(static_cast<Eigen::Index>(i)) = V.row(part.vertices[i]);
-    m.triangles.resize(static_cast<Eigen::Index>(part.triangles.size()), 3);
-    for (std::size_t t = 0; t < part.triangles.size(); ++t)
-        for (int k = 0; k < 3; ++k) {
-            const int v = triangulation.triangles(part.triangles[t], k);
-            m.triangles(static_cast<Eigen::Index>(t), k) =
-                static_cast<int>(std::lower_bound(part.vertices.begin(), part.vertices.end(), v) - part.vertices.begin());
-        }
-    return m;
-}
 
 /// The mean of the vertices of `ids` within (closest distance + tolerance) of the vertices
 /// `other`: where a one-to-null part attaches to its neighbour (the nearest vertex set of §6).
@@ -426,6 +406,7 @@ void write_keys(const std::vector<Block>& blocks, const PreparedPair& pair, cons
 
 SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, const SphericalBlendOptions& options,
                                      const Progress& progress) {
+    if (options.topology == OutputTopology::Source) return morph_source_topology(source, target, options, progress);
     const auto start = Clock::now();
     check_weights(options.weights);
     SphericalBlendResult result;

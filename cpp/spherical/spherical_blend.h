@@ -3,10 +3,12 @@
 /// parameterized on the sphere without foldovers and combined into M_c (§5.2.2), its in-betweens
 /// interpolated on M_c (§5.2.3, eq. 10), one-to-null parts kept as §7 shows, re-linked (§6).
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/progress.h"
 #include "core/shape.h"
+#include "correspondence/cross_parameterization.h"
 #include "layout/relink.h"
 #include "morph/morph_sequence.h"
 #include "morph/pair_preparation.h"
@@ -15,6 +17,12 @@
 #include "spherical/spherical_parameterization.h"
 
 namespace shapeblend {
+
+/// The output mesh of the spherical blend.
+enum class OutputTopology {
+    Combined,  ///< seed 000 §5.2.2: per pair the combined mesh M_c of both parts' spherical embeddings
+    Source,    ///< issue 13 item 2: the source's own mesh, the target sampled onto it by the cross-parameterization
+};
 
 struct SphericalBlendOptions : PairOptions {
     std::vector<double> weights = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};  ///< the paper's k values (Fig. 8)
@@ -26,6 +34,16 @@ struct SphericalBlendOptions : PairOptions {
     SphericalOptions parameterization;
     OverlayOptions overlay;
     HoleFillingOptions hole_filling;
+    OutputTopology topology = OutputTopology::Combined;
+    /// Source topology: (source vertex, target vertex) pairs that must correspond (whole-shape ids; a pair is used
+    /// by the part pair holding both vertices).
+    std::vector<std::pair<int, int>> landmarks;
+    CrossParameterizationOptions correspondence;  ///< source topology: the cross-parameterization of each pair
+    /// Source topology: source edges are split (new vertices appended) until the last key lies within this fraction
+    /// of the target's bounding-box diagonal of the target (symmetric Hausdorff), or after refinement_rounds rounds.
+    double refinement_tolerance = 0.005;
+    int refinement_rounds = 10;
+    double refinement_growth = 4.0;  ///< a refined part has at most this many times the pair's vertices together
 };
 
 /// One matched pair of the spherical blend.
@@ -44,10 +62,26 @@ struct SphericalPairReport {
     double ms_parameterize = 0.0, ms_overlay = 0.0;
 };
 
+/// One part pair of the source topology: its cross-parameterization and how closely the last key carries the target.
+struct SourceTopologyPair {
+    int source_part = -1, target_part = -1;
+    CrossParameterization correspondence;  ///< of the pair's part meshes (local vertex and triangle ids)
+    int added_vertices = 0;                ///< refinement: new vertices appended after the source's
+    int refinement_rounds = 0;
+    bool budget_reached = false;           ///< refinement_growth stopped the refinement
+    double hausdorff = 0.0;                ///< symmetric Hausdorff between the pair's last key and the target part,
+                                           ///< a fraction of the target's bounding-box diagonal
+    double ms_correspond = 0.0, ms_refine = 0.0;
+};
+
 struct SphericalBlendReport : PairReport {
     std::vector<SphericalPairReport> pairs;
     std::vector<int> source_only, target_only;  ///< one-to-null parts (unmatched), shown for w ≤ 0.5 / w > 0.5
     double ms_parameterize = 0, ms_overlay = 0;
+    OutputTopology topology = OutputTopology::Combined;
+    std::vector<SourceTopologyPair> correspondences;  ///< source topology: per pair not on the vertex-blend fallback
+    double hausdorff = 0.0;                           ///< source topology: the largest SourceTopologyPair::hausdorff
+    double ms_correspond = 0, ms_refine = 0;
 };
 
 struct SphericalBlendResult {
@@ -71,6 +105,8 @@ struct SphericalBlendResult {
 /// vertices, -1/-1 for crossings and hole-filling vertices; face_shape/face_index: the source face
 /// containing each output face (the target face for target-only parts; -1 on a hole's fill);
 /// corner_maps: both shapes' faces and barycentric weights of every output corner (UVs of both).
+/// With options.topology == Source the output is the source's own mesh instead (morph_source_topology).
+/// With options.topology == Source the output is the source's own mesh instead (morph_source_topology).
 /// \throws InvalidInput for bad options, Unsupported naming the part for a pair that is not closed
 /// genus 0 (unless vertex_blend_fallback), Cancelled when `progress` says so.
 SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, const SphericalBlendOptions& options = {},

@@ -39,6 +39,8 @@ def morphed(pair: str, method: str):
     """(sequence, its SequenceQuality) of one pair and method."""
     source, target = shapes(pair)
     options = {"analyses": [shapeblend.analyze(source), shapeblend.analyze(target)]} if method == "recombine" else {}
+    if method == "spherical/source":  # the spherical blend on the source's own mesh (issue 13 item 2)
+        method, options = "spherical", {"topology": "source"}
     seq = shapeblend.morph(source, target, method=method, key_count=KEYS, **options)
     return seq, quality.measure_sequence(seq, source, target)
 
