@@ -13,7 +13,7 @@ from .jobs import EngineOperator, Work
 from .morph import morph
 from .props import CHAIN_METHODS, analysis_options, morph_options, shown_options
 from .recombine_ops import prepare_recombine
-from .smooth_ops import prepare_smooth
+from .smooth_ops import landmark_vertices, prepare_smooth
 
 
 class SHAPEBLEND_OT_morph(EngineOperator, bpy.types.Operator):
@@ -60,7 +60,9 @@ class SHAPEBLEND_OT_morph(EngineOperator, bpy.types.Operator):
     def _prepare_pair(self, context) -> Work:
         """VERTEX_BLEND, SPHERICAL: both models read here; the engine call; the result object."""
         start = time.perf_counter()
-        combined = self.method == 'SPHERICAL'  # a new mesh made of both models' faces (their UVs, materials)
+        # a new mesh made of both models' faces (their UVs, materials); the source topology keeps the source's mesh
+        source_topology = self.method == 'SPHERICAL' and self.topology == 'SOURCE'
+        combined = self.method == 'SPHERICAL' and not source_topology
         source_model, target_model = mesh_io.pick_models(context, self.source, self.target)
         reads = [mesh_io.read_model(context, source_model, self.part_source, self.use_modifiers)]
         try:
@@ -72,6 +74,11 @@ class SHAPEBLEND_OT_morph(EngineOperator, bpy.types.Operator):
                 blend_parts=mesh_io.part_labels_named(source, self.blend_parts), relink=self.relink)
             if combined:
                 keywords.update(fill_holes=self.fill_holes, vertex_blend_fallback=self.vertex_blend_fallback)
+            elif source_topology:
+                marks = [landmark_vertices(read) for read in reads]
+                landmarks = [[marks[0][name], marks[1][name]] for name in sorted(set(marks[0]) & set(marks[1]))]
+                keywords.update(topology="source", vertex_blend_fallback=self.vertex_blend_fallback,
+                                landmarks=landmarks or None)
             else:
                 bpy.data.meshes.remove(reads.pop().mesh)  # only its shape is needed
         except BaseException:
@@ -96,9 +103,11 @@ class SHAPEBLEND_OT_morph(EngineOperator, bpy.types.Operator):
             info = {"method": self.method, "source": names[0], "target": names[1],
                     "weights": [float(w) for w in sequence.weights]}
             try:
-                if combined:
-                    ob = shape_keys.write_recombined_object(context, sequence, reads, name, collection=collection,
-                                                            info=info)
+                if combined or sequence.corner_maps:  # (a refined source topology: new faces in the source's)
+                    ob = shape_keys.write_recombined_object(context, sequence, reads[:1] if source_topology else reads,
+                                                            name, collection=collection, info=info)
+                    if source_topology:
+                        shape_keys.carry_vertex_groups(ob, sequence, source)
                 else:
                     ob = shape_keys.write_morph_object(context, sequence, source, name, collection=collection,
                                                        info=info)
@@ -147,7 +156,13 @@ def summary(sequence, source, target, seconds: float) -> str:
     """One line for the status bar: what matched, how the target was placed, how close w = 1 got."""
     report = sequence.report
     pairs = report["matching"]["pairs"]
-    if report["method"] == "spherical":
+    if report["method"] == "spherical" and report.get("topology") == "source":
+        fallbacks = sum(pair["vertex_blend"] for pair in report["pairs"])
+        added = sequence.vertex_count - source.shape.vertex_count
+        detail = (f"the source's mesh{f' with {added} vertices added' if added else ''}, w=1 within "
+                  f"{100 * report['hausdorff']:.2g} % of the target's size"
+                  + (f", {fallbacks} pair(s) by the vertex blend" if fallbacks else ""))
+    elif report["method"] == "spherical":
         fallbacks = sum(pair["vertex_blend"] for pair in report["pairs"])
         detail = (f"{sequence.vertex_count} vertices in the combined meshes"
                   + (f", {fallbacks} pair(s) by the vertex blend" if fallbacks else ""))

@@ -36,6 +36,14 @@ ORDER_ITEMS = (
     ('MATCHING', "Hierarchy Order", "In the order of the matched part hierarchy"),
     ('BOTTOM_UP', "Bottom Up", "The lowest parts (world Z) swap first"),
 )
+TOPOLOGY_ITEMS = (
+    ('COMBINED', "Both Meshes",
+     "A new mesh that carries the detail of both models (their UVs too); it can be many times larger than either"),
+    ('SOURCE', "Source Mesh",
+     "The source's own mesh (its vertex order, UVs, materials, vertex groups) takes on the target's shape, with "
+     "points added only where it is too coarse to follow the target; tips of limbs, head and tail meet their "
+     "counterparts, and vertex groups named 'landmark.<name>' on both models pin those points together"),
+)
 ALIGNMENT_ITEMS = (
     ('PCA', "Principal Axes", "Bring the target onto the source: centres, sizes and main directions lined up (it "
                               "never turns by more than 45°)"),
@@ -52,7 +60,7 @@ _PAIR_SETTINGS = ("method", "key_count", "part_source", "alignment", "similarity
 #: passed to shapeblend.morph: it refuses options of other methods).
 METHOD_SETTINGS = {
     'VERTEX_BLEND': _PAIR_SETTINGS,
-    'SPHERICAL': _PAIR_SETTINGS + ("fill_holes", "vertex_blend_fallback"),
+    'SPHERICAL': _PAIR_SETTINGS + ("topology", "fill_holes", "vertex_blend_fallback"),
     'RECOMBINE': ("method", "key_count", "alignment", "order", "symmetric_switch", "enforce_contacts", "brush",
                   "live_preview"),
     'SMOOTH': ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers", "layers",
@@ -64,6 +72,8 @@ def shown_options(settings) -> tuple:
     """The settings to show for `settings` (the operator or the panel's PropertyGroup): its method's, the
     sweep's when the transition sweeps, and Animate."""
     names = METHOD_SETTINGS[settings.method]
+    if settings.method == 'SPHERICAL' and settings.topology == 'SOURCE':
+        names = tuple(name for name in names if name != "fill_holes")  # the source mesh is kept as it is
     if settings.method == 'SMOOTH' and settings.transition == 'SWEEP':
         names += ("sweep_axis", "sweep_strength")
     return names + ("keyframe",)
@@ -106,6 +116,9 @@ def morph_options():
             name="Swapped Parts", default="",
             description="Recombine: numbers of source parts (separated by spaces) that are replaced by their "
                         "target part all the way through (or use Swap Selected Parts on the result)"),
+        "topology": bpy.props.EnumProperty(
+            name="Result Mesh", items=TOPOLOGY_ITEMS, default='COMBINED',
+            description="Spherical: which mesh the morph is made of"),
         "fill_holes": bpy.props.BoolProperty(
             name="Fill Holes", default=True,
             description="Spherical, Smooth: close holes in open parts first (these methods need closed parts)"),

@@ -70,6 +70,38 @@ def write_recombined_object(context, sequence: MorphSequence, reads: list, name:
     return ob
 
 
+def carry_vertex_groups(ob, sequence: MorphSequence, source: ReadModel):
+    """The source object's vertex groups on a result whose first vertices are the source's in order and whose other
+    vertices lie in source polygons (sequence.corner_maps[0], the spherical blend's refined source topology): the
+    source vertices keep their weights, a new vertex takes the weights of its polygon's corners interpolated."""
+    groups = source.model.objects[0].vertex_groups if len(source.model.objects) == 1 else ()
+    if not len(groups):
+        return
+    count = len(source.mesh.vertices)
+    weights = np.zeros((len(groups), count), dtype=np.float32)
+    member = np.zeros((len(groups), count), dtype=bool)
+    for v in source.mesh.vertices:
+        for g in v.groups:
+            weights[g.group, v.index], member[g.group, v.index] = g.weight, True
+    total = int(sequence.vertex_count)
+    full_weights = np.zeros((len(groups), total), dtype=np.float32)
+    full_member = np.zeros((len(groups), total), dtype=bool)
+    full_weights[:, :count], full_member[:, :count] = weights, member
+    face, corner, weight = sequence.corner_maps[0]
+    indices = np.asarray(sequence.face_indices)
+    new = (indices >= count) & (face >= 0)
+    if new.any():
+        in_indices, in_offsets = source.polygons()
+        corners = _mesh_corners(source, in_indices, in_offsets, face[new], corner[new])
+        vertices = in_indices[in_offsets[face[new]][:, None] + corners]  # (C, 3) source vertices of each new corner
+        full_weights[:, indices[new]] = np.einsum("ck,gck->gc", weight[new], weights[:, vertices])
+        full_member[:, indices[new]] = member[:, vertices].any(axis=2)
+    for g, group in enumerate(groups):
+        target = ob.vertex_groups.new(name=group.name)
+        for value in np.unique(full_weights[g][full_member[g]]):
+            target.add(np.flatnonzero(full_member[g] & (full_weights[g] == value)).tolist(), float(value), 'REPLACE')
+
+
 def _copied_edges(sequence, reads, offsets, loop_vertex):
     """The output's edges taken from the models' own (no edge search): when the output holds each model's
     polygons in its own corner order and every output vertex is one model vertex (no vertex split

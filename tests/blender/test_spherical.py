@@ -107,3 +107,48 @@ def test_panel_shows_the_spherical_settings():
     assert ("prop", "order") not in log
     settings.method = 'VERTEX_BLEND'
     assert ("prop", "fill_holes") not in helpers.draw_panel(SHAPEBLEND_PT_morph)
+
+
+def test_source_topology_keeps_the_source_mesh_its_uvs_and_vertex_groups():
+    """topology SOURCE: the result is the box's own mesh (its vertices first, in order, key 0 where they stand), its
+    material and UVs (a linear function of the local position, so an interpolated UV says where a point lies) and its
+    vertex groups; the coarse box is refined to follow the ball (new vertices inside its faces, their UVs and
+    weights interpolated)."""
+    box = _painted(samples.box(size=(1.0, 1.4, 0.8), subdivisions=1), "Box", (1, 0, 0, 1), [0, 1])
+    ball = _painted(samples.uv_sphere(radius=0.7, segments=16, rings=8), "Ball", (0, 0, 1, 1), [0, 2],
+                    location=(3.0, 0.0, 0.0))
+    group = box.vertex_groups.new(name="top")
+    top = [v.index for v in box.data.vertices if v.co.z > 0.3]
+    group.add(top, 1.0, 'REPLACE')
+    helpers.select(box, ball)
+    before = [helpers.snapshot(ob) for ob in (box, ball)]
+    ob = _spherical(key_count=3, topology='SOURCE', alignment='WORLD')
+    assert [helpers.snapshot(o) for o in (box, ball)] == before
+    V = len(box.data.vertices)
+    keys = [helpers.key_vertices(block) for block in ob.data.shape_keys.key_blocks]
+    np.testing.assert_array_equal(keys[0][:V], helpers.mesh_vertices(box.data))
+    assert len(ob.data.vertices) > V
+    assert [m.name for m in ob.data.materials][:1] == ["Box paint"]
+    loops = np.array([loop.vertex_index for loop in ob.data.loops])
+    np.testing.assert_allclose(_uv(ob, "UVMap"), keys[0][loops][:, :2], atol=2e-5)
+    assert [g.name for g in ob.vertex_groups] == ["top"]
+    weights = np.array([max((g.weight for g in v.groups), default=0.0) for v in ob.data.vertices])
+    np.testing.assert_array_equal(weights[:V] > 0, np.isin(np.arange(V), top))
+    # a new vertex's weight is interpolated in its source face: on the box's sides it is linear in the height
+    np.testing.assert_allclose(weights[V:], (keys[0][V:, 2] + 0.4) / 0.8, atol=1e-5)
+    # the last key lies on the ball where it stands
+    world = helpers.to_world(keys[-1], helpers.matrix(ob))
+    assert np.abs(np.linalg.norm(world - np.array([3.0, 0.0, 0.0]), axis=1) - 0.7).max() < 0.03
+
+
+def test_panel_shows_the_source_topology_without_fill_holes():
+    settings = bpy.context.scene.shapeblend
+    settings.method = 'SPHERICAL'
+    settings.topology = 'SOURCE'
+    log = helpers.draw_panel(SHAPEBLEND_PT_morph)
+    assert ("prop", "topology") in log and ("prop", "vertex_blend_fallback") in log
+    assert ("prop", "fill_holes") not in log
+    settings.topology = 'COMBINED'
+    assert ("prop", "fill_holes") in helpers.draw_panel(SHAPEBLEND_PT_morph)
+    settings.method = 'VERTEX_BLEND'
+    assert ("prop", "topology") not in helpers.draw_panel(SHAPEBLEND_PT_morph)
