@@ -184,6 +184,10 @@ RefinedPart refine_part(const RowMatrixX3i& T, const std::vector<std::array<bool
 
 namespace {
 
+/// Edges are split at this share of the tolerance: the tests sample edge midpoints and target vertices, the
+/// Hausdorff distance the whole surface (at the full tolerance the cases measured came out up to 1.02× it).
+constexpr double kSplitShare = 0.8;
+
 std::string part_name(const Shape& shape, const char* role, int p) {
     return std::string(role) + " part " + std::to_string(shape.part_labels[static_cast<std::size_t>(p)]) + " of '" +
            shape.name + "'";
@@ -363,7 +367,7 @@ SphericalBlendResult morph_source_topology(const Shape& source, const Shape& tar
         std::vector<std::array<bool, 3>> border;
         for (const int global : source_part.triangles) border.push_back(borders.empty() ? std::array<bool, 3>{} : borders[static_cast<std::size_t>(global)]);
         carry.refined = refine_part(a.triangles, border, image, st.correspondence, b.vertices, b.triangles,
-                                    options.refinement_tolerance * diagonal, options.refinement_rounds,
+                                    kSplitShare * options.refinement_tolerance * diagonal, options.refinement_rounds,
                                     static_cast<Eigen::Index>(options.refinement_growth *
                                                               static_cast<double>(image.rows() + b.vertices.rows())));
         carry.first_added = vertex_count;
