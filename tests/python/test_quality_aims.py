@@ -113,7 +113,7 @@ LIMBS = ("quadruped_biped", "hand_quadruped", "upright_quadruped")
 
 @pytest.mark.parametrize("pair, method", [
     case(p, m, xfail("issue 13 item 3", "limbs pass through the body: up to +20 points of crossing triangles"))
-    for p in LIMBS for m in ("spherical", "smooth")])
+    for p in LIMBS for m in ("spherical", "smooth")] + [case(p, "spherical/source") for p in LIMBS])
 def test_creature_in_betweens_do_not_cut_themselves(pair, method):
     _, q = morphed(pair, method)
     assert max(k.self_intersection_points for k in q.keys) <= quality.AIMS.self_intersection_points
@@ -121,7 +121,7 @@ def test_creature_in_betweens_do_not_cut_themselves(pair, method):
 
 @pytest.mark.parametrize("pair, method", [
     case(p, m, xfail("issue 13 item 3", "the in-betweens crumple: area up to 2-3× the ends' blend"))
-    for p in LIMBS for m in ("spherical", "smooth")])
+    for p in LIMBS for m in ("spherical", "smooth")] + [case(p, "spherical/source") for p in LIMBS])
 def test_creature_in_betweens_keep_their_area(pair, method):
     _, q = morphed(pair, method)
     assert q.worst("area_error") <= quality.AIMS.area
@@ -129,7 +129,7 @@ def test_creature_in_betweens_keep_their_area(pair, method):
 
 @pytest.mark.parametrize("pair, method", [
     case(p, m, xfail("issue 13 item 2", "the two embeddings cross many times: 10-22× the inputs' vertices"))
-    for p in LIMBS for m in ("spherical", "smooth")])
+    for p in LIMBS for m in ("spherical", "smooth")] + [case(p, "spherical/source") for p in LIMBS])
 def test_creature_output_is_bounded(pair, method):
     _, q = morphed(pair, method)
     assert q.vertex_ratio <= quality.AIMS.output_vertices
@@ -143,12 +143,13 @@ def reposed():
 
 @pytest.mark.parametrize("method", [
     pytest.param(m, marks=xfail("issue 13 item 1", "the sphere maps are only turned rigidly: head, tail and hooves "
-                                "land 8-24 % of the diagonal away")) for m in ("spherical", "smooth")])
+                                "land 8-24 % of the diagonal away")) for m in ("spherical", "smooth")] + ["spherical/source"])
 def test_features_land_where_they_truly_correspond(method):
     """Each extremity of the creature, followed through the morph to the last key, lands within 2 % of the
     diagonal of its ground-truth point on the re-posed, remeshed copy."""
     copy, rest, target = reposed()
-    seq = shapeblend.morph(rest, target, method=method, key_count=2)
+    options = {"topology": "source"} if method == "spherical/source" else {}
+    seq = shapeblend.morph(rest, target, method=method.split("/")[0], key_count=2, **options)
     R, t = quality.target_placement(seq)
     diagonal = np.linalg.norm(np.ptp(copy.copy.vertices, axis=0))
     for name, (vertex, truth) in copy.features.items():
