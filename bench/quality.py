@@ -196,7 +196,7 @@ def run_case(case: Case, methods, keys: int, sequences: Optional[Path]) -> list:
 
 
 def _slug(case: str, method: str) -> str:
-    return re.sub(r"[^A-Za-z0-9.@_-]+", "_", case.replace("→", "-to-")) + "__" + method
+    return re.sub(r"[^A-Za-z0-9.@_-]+", "_", case.replace("→", "-to-") + "__" + method)
 
 
 def _save_sequence(folder: Path, case: str, method: str, seq) -> Path:
