@@ -191,7 +191,8 @@ def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "verte
           blend_parts: Optional[Iterable[int]] = None, relink: Optional[bool] = None, basic_part: Optional[str] = None,
           set_tolerance: Optional[float] = None, normalize_parts: Optional[bool] = None,
           fill_holes: Optional[bool] = None, vertex_blend_fallback: Optional[bool] = None,
-          relaxation_sweeps: Optional[int] = None, topology: Optional[str] = None, analyses: Optional[Iterable[Optional[ShapeAnalysis]]] = None,
+          relaxation_sweeps: Optional[int] = None, topology: Optional[str] = None,
+          analyses: Optional[Iterable[Optional[ShapeAnalysis]]] = None,
           order: Optional[str] = None, symmetric_switch: Optional[bool] = None, brush: Optional[Iterable[int]] = None,
           enforce_contacts: Optional[bool] = None, key_times: Optional[Iterable[float]] = None,
           layers: Optional[int] = None, surface_smoothness: Optional[float] = None,
@@ -214,7 +215,9 @@ def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "verte
         mapped onto the sphere without foldovers and overlaid into the combined mesh M_c (§5.2.2),
         blended by eq. 10 on M_c (§5.2.3), re-linked (§6); unmatched parts are kept as §7 shows
         (the source's for w <= 0.5, the target's for w > 0.5, collapsed otherwise). Key 0 is the
-        source's surface, the last key the target's; corner_maps carry both shapes' UVs.
+        source's surface, the last key the target's; corner_maps carry both shapes' UVs. topology="source":
+        the source's own mesh instead, the target carried onto it by a feature-aligned orbifold
+        cross-parameterization (issue 13), refined where it is too coarse (README).
         "smooth" — Ohbuchi et al. 2001 (seed 002): two or more closed genus-0 key shapes (the
         source, then the targets) on one shared surface (the overlay of all their spherical
         parameterizations), interpolated by the I-mesh, the surface × `layers` along the blend,
@@ -289,7 +292,8 @@ def _topology(topology, given: dict) -> str:
     if topology == "source":
         unused = [name for name in _COMBINED_ONLY if name in given]
         if unused:
-            raise InvalidInputError(f"option{'s' if len(unused) > 1 else ''} {', '.join(unused)} belong{'' if len(unused) > 1 else 's'} "
+            several = len(unused) > 1
+            raise InvalidInputError(f"option{'s' if several else ''} {', '.join(unused)} belong{'' if several else 's'} "
                                     "to the combined topology; topology 'source' needs closed parts as they are and "
                                     "corresponds them in the common frame without relaxation: leave them out")
     elif "landmarks" in given:

@@ -76,7 +76,8 @@ RefinedPart refine_part(const RowMatrixX3i& T, const std::vector<std::array<bool
         // Target vertices that the refined triangle holding their preimage misses by more than the tolerance (a
         // target feature squeezed into one source triangle, which no edge midpoint sees): its edges are split.
         std::vector<std::vector<int>> children(static_cast<std::size_t>(T.rows()));
-        for (Eigen::Index t = 0; t < r.triangles.rows(); ++t) children[static_cast<std::size_t>(r.original[static_cast<std::size_t>(t)])].push_back(static_cast<int>(t));
+        for (Eigen::Index t = 0; t < r.triangles.rows(); ++t)
+            children[static_cast<std::size_t>(r.original[static_cast<std::size_t>(t)])].push_back(static_cast<int>(t));
         std::unordered_map<std::int64_t, double> forced;  // edge -> the largest miss of a target vertex next to it
         for (Eigen::Index j = 0; j < VB.rows(); ++j) {
             const Vector3 beta = preimage.barycentric.row(j).transpose();
@@ -253,7 +254,8 @@ void write_refined_topology(const Shape& source, const PreparedPair& pair, const
     const Triangulation& triangulation = pair.source_triangles;
     const std::vector<int> first = first_triangles(triangulation, source.face_count());
     // The refined triangles of every source triangle (global output ids), where refinement changed something.
-    std::vector<std::vector<std::pair<std::array<int, 3>, Eigen::Matrix3d>>> pieces(static_cast<std::size_t>(triangulation.triangles.rows()));
+    using Piece = std::pair<std::array<int, 3>, Eigen::Matrix3d>;  // output vertices, corner weights in the triangle
+    std::vector<std::vector<Piece>> pieces(static_cast<std::size_t>(triangulation.triangles.rows()));
     std::vector<bool> changed(static_cast<std::size_t>(source.face_count()), false);
     for (const PairCarry& c : carries) {
         if (c.part < 0 || c.refined.added.empty()) continue;
@@ -277,7 +279,8 @@ void write_refined_topology(const Shape& source, const PreparedPair& pair, const
     CornerMap& map = sequence.corner_maps[0];
     for (int f = 0; f < source.face_count(); ++f) {
         if (!changed[static_cast<std::size_t>(f)]) {
-            for (int c = source.face_offsets[f]; c < source.face_offsets[f + 1]; ++c) sequence.face_indices.push_back(source.face_indices[c]);
+            for (int c = source.face_offsets[f]; c < source.face_offsets[f + 1]; ++c)
+                sequence.face_indices.push_back(source.face_indices[c]);
             sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
             sequence.face_shape.push_back(0), sequence.face_index.push_back(f);
             append_copied_corners(map, source, {f});
@@ -365,7 +368,8 @@ SphericalBlendResult morph_source_topology(const Shape& source, const Shape& tar
         const RowMatrixX3d image =
             surface_positions(b.vertices, b.triangles, st.correspondence.a_to_b.triangle, st.correspondence.a_to_b.barycentric);
         std::vector<std::array<bool, 3>> border;
-        for (const int global : source_part.triangles) border.push_back(borders.empty() ? std::array<bool, 3>{} : borders[static_cast<std::size_t>(global)]);
+        for (const int global : source_part.triangles)
+            border.push_back(borders.empty() ? std::array<bool, 3>{} : borders[static_cast<std::size_t>(global)]);
         carry.refined = refine_part(a.triangles, border, image, st.correspondence, b.vertices, b.triangles,
                                     kSplitShare * options.refinement_tolerance * diagonal, options.refinement_rounds,
                                     static_cast<Eigen::Index>(options.refinement_growth *

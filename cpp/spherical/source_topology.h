@@ -27,8 +27,9 @@ struct RefinedPart {
 /// the midpoint of its ends' images by more than `tolerance` (absolute, the target part's units), and the edges of a
 /// triangle that misses a target vertex mapped into it (correspondence.b_to_a) by more than that, each split edge at
 /// its middle (1→2, 3 or 4 triangles by the number of split edges, so the mesh stays conforming), until none deviates
-/// or after `rounds` rounds, or when the part has max_vertices vertices (the most deviating edges split first). Edges with a triangle of another part (`border`: #t×3, true for the edge from corner k
-/// to k+1 on the part's border) are never split. image: #v×3 the images of the part's vertices; VB, TB the target part.
+/// or after `rounds` rounds, or when the part has max_vertices vertices (the most deviating edges split first). Edges
+/// with a triangle of another part (`border`: #t×3, true for the edge from corner k to k+1 on the part's border) are
+/// never split. image: #v×3 the images of the part's vertices; VB, TB the target part.
 RefinedPart refine_part(const RowMatrixX3i& T, const std::vector<std::array<bool, 3>>& border, const RowMatrixX3d& image,
                         const CrossParameterization& correspondence, const RowMatrixX3d& VB, const RowMatrixX3i& TB,
                         double tolerance, int rounds, Eigen::Index max_vertices);
@@ -37,7 +38,8 @@ RefinedPart refine_part(const RowMatrixX3i& T, const std::vector<std::array<bool
 /// polygons (a polygon holding a refined triangle is replaced by its refined triangles), the new vertices of the
 /// refinement appended after the source's. Per blending pair (both parts closed genus 0, otherwise the vertex blend's
 /// eq. 7 with vertex_blend_fallback, else Unsupported naming the part): the part meshes cross-parameterized in the
-/// common normalized space (options.landmarks restricted to the pair), each source vertex's w = 1 position its image on the target part (barycentric on the target's triangles).
+/// common normalized space (options.landmarks restricted to the pair), each source vertex's w = 1 position its image
+/// on the target part (barycentric on the target's triangles).
 /// The keys are then the vertex blend's (write_source_keys): eq. 7 between the source and those images, re-linked
 /// and placed, so key 0 is the source bit for bit and the last key the target sampled on the source's mesh.
 /// corner_maps: empty without refinement; else the source's map (every output corner in a source polygon) and the
