@@ -72,23 +72,25 @@ RefinedPart refine_part(const RowMatrixX3i& T, const std::vector<std::array<bool
             if (border[static_cast<std::size_t>(t)][k]) border_edges[edge_key(T(t, k), T(t, (k + 1) % 3))] = true;
     std::unordered_set<std::int64_t> settled;  // edges tested and found within the tolerance (their ends stay)
     const VertexMap& preimage = correspondence.b_to_a;  // where every target vertex lies on the source part
+    // The refined triangle holding each target vertex's preimage (at first its part triangle), and per refined
+    // triangle the range of the triangles it was split into by the last round.
+    std::vector<int> owner(preimage.triangle.begin(), preimage.triangle.end());
+    std::vector<std::pair<int, int>> split_into(static_cast<std::size_t>(T.rows()));
+    for (Eigen::Index t = 0; t < T.rows(); ++t) split_into[static_cast<std::size_t>(t)] = {static_cast<int>(t), 1};
     for (int round = 0; round < rounds; ++round) {
         // Target vertices that the refined triangle holding their preimage misses by more than the tolerance (a
         // target feature squeezed into one source triangle, which no edge midpoint sees): its edges are split.
-        std::vector<std::vector<int>> children(static_cast<std::size_t>(T.rows()));
-        for (Eigen::Index t = 0; t < r.triangles.rows(); ++t)
-            children[static_cast<std::size_t>(r.original[static_cast<std::size_t>(t)])].push_back(static_cast<int>(t));
         std::unordered_map<std::int64_t, double> forced;  // edge -> the largest miss of a target vertex next to it
         for (Eigen::Index j = 0; j < VB.rows(); ++j) {
             const Vector3 beta = preimage.barycentric.row(j).transpose();
-            int best = -1;
+            int& best = owner[static_cast<std::size_t>(j)];
+            const auto [begin, count] = split_into[static_cast<std::size_t>(best)];
             Vector3 lambda = Vector3::Zero();
             double inside = -std::numeric_limits<double>::infinity();
-            for (const int c : children[static_cast<std::size_t>(preimage.triangle[static_cast<std::size_t>(j)])]) {
+            for (int c = begin; c < begin + count; ++c) {  // the piece of the last owner that holds beta
                 const Vector3 l = r.corners[static_cast<std::size_t>(c)].transpose().partialPivLu().solve(beta);
-                if (l.minCoeff() > inside) inside = l.minCoeff(), best = c, lambda = l;  // the child holding beta
+                if (l.minCoeff() > inside) inside = l.minCoeff(), best = c, lambda = l;
             }
-            if (best < 0) continue;
             const Vector3 linear = lambda(0) * r.image.row(r.triangles(best, 0)).transpose() +
                                    lambda(1) * r.image.row(r.triangles(best, 1)).transpose() +
                                    lambda(2) * r.image.row(r.triangles(best, 2)).transpose();
@@ -156,6 +158,7 @@ RefinedPart refine_part(const RowMatrixX3i& T, const std::vector<std::array<bool
         std::vector<std::array<int, 3>> triangles;
         std::vector<int> original;
         std::vector<Eigen::Matrix3d> corners;
+        split_into.resize(static_cast<std::size_t>(r.triangles.rows()));
         for (Eigen::Index t = 0; t < r.triangles.rows(); ++t) {
             std::array<Corner, 3> c;
             std::array<int, 3> midpoint{-1, -1, -1};
@@ -166,6 +169,7 @@ RefinedPart refine_part(const RowMatrixX3i& T, const std::vector<std::array<bool
             }
             const std::vector<std::array<Corner, 3>> pieces =
                 midpoint == std::array<int, 3>{-1, -1, -1} ? std::vector<std::array<Corner, 3>>{c} : split_triangle(c, midpoint);
+            split_into[static_cast<std::size_t>(t)] = {static_cast<int>(triangles.size()), static_cast<int>(pieces.size())};
             for (const auto& piece : pieces) {
                 Eigen::Matrix3d w;
                 for (int k = 0; k < 3; ++k) w.row(k) = piece[k].weights.transpose();
