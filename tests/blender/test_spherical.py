@@ -152,3 +152,19 @@ def test_panel_shows_the_source_topology_without_fill_holes():
     assert ("prop", "fill_holes") in helpers.draw_panel(SHAPEBLEND_PT_morph)
     settings.method = 'VERTEX_BLEND'
     assert ("prop", "topology") not in helpers.draw_panel(SHAPEBLEND_PT_morph)
+
+
+def test_source_topology_takes_landmark_vertex_groups_of_both_models():
+    """A vertex group 'landmark.tip' on both models pins the two vertices together: the box's vertex lands on the
+    ball's at the last key (an unlikely pair, so only the landmark puts it there)."""
+    box = helpers.add_sample(samples.box(size=(1.0, 1.4, 0.8), subdivisions=2), "Box")
+    ball = helpers.add_sample(samples.uv_sphere(radius=0.7, segments=16, rings=8), "Ball", location=(3.0, 0.0, 0.0))
+    s = int(np.argmax(helpers.mesh_vertices(box.data)[:, 0]))
+    t = int(np.argmin(helpers.mesh_vertices(ball.data)[:, 2]))
+    box.vertex_groups.new(name="landmark.tip").add([s], 1.0, 'REPLACE')
+    ball.vertex_groups.new(name="landmark.tip").add([t], 1.0, 'REPLACE')
+    helpers.select(box, ball)
+    ob = _spherical(key_count=2, topology='SOURCE', alignment='WORLD')
+    last = helpers.to_world(helpers.key_vertices(ob.data.shape_keys.key_blocks[-1]), helpers.matrix(ob))
+    tip = helpers.to_world(helpers.mesh_vertices(ball.data), helpers.matrix(ball))[t]
+    assert np.linalg.norm(last[s] - tip) < 1e-3
