@@ -38,13 +38,14 @@ void bind_morph(py::module_& m) {
     m.def(
         "morph_vertex_blend",
         [](const Shape& source, const Shape& target, std::vector<double> weights, const std::string& alignment,
-           double max_rotation_degrees, double similarity_threshold, int samples_per_part, std::optional<std::vector<std::int64_t>> blend_parts,
+           double max_rotation_degrees, const std::string& placement, const Vector3& up, const std::string& size,
+           double similarity_threshold, int samples_per_part, std::optional<std::vector<std::int64_t>> blend_parts,
            bool relink, const std::string& basic_part, double set_tolerance, std::uint64_t seed,
            std::optional<py::function> progress) {
             VertexBlendOptions options;
             options.weights = std::move(weights);
-            set_pair_options(options, source, alignment, max_rotation_degrees, similarity_threshold, samples_per_part,
-                             blend_parts, relink, basic_part, set_tolerance, seed);
+            set_pair_options(options, source, alignment, max_rotation_degrees, placement, up, size, similarity_threshold,
+                             samples_per_part, blend_parts, relink, basic_part, set_tolerance, seed);
             ProgressCallback callback = progress_callback(progress);
             VertexBlendResult result;
             {
@@ -56,7 +57,7 @@ void bind_morph(py::module_& m) {
             return out;
         },
         py::arg("source"), py::arg("target"), py::arg("weights"), py::kw_only(), py::arg("alignment") = "pca",
-        py::arg("max_rotation") = AlignmentOptions{}.max_rotation * 180.0 / std::numbers::pi,
+        py::arg("max_rotation") = AlignmentOptions{}.max_rotation * 180.0 / std::numbers::pi, SHAPEBLEND_PLACEMENT_ARGS,
         py::arg("similarity_threshold") = MatchingOptions{}.similarity_threshold,
         py::arg("samples_per_part") = VertexBlendOptions{}.samples_per_part, py::arg("blend_parts") = py::none(),
         py::arg("relink") = true, py::arg("basic_part") = "largest",

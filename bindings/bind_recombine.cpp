@@ -97,8 +97,8 @@ void bind_recombine(py::module_& m) {
         "morph_recombine",
         [](const std::vector<const Shape*>& shapes, const std::vector<const BoundAnalysis*>& analyses,
            std::vector<double> weights, const std::string& alignment, double max_rotation_degrees,
-           const std::string& order, bool symmetric_switch, std::vector<int> brush,
-           bool enforce_contacts, std::uint64_t seed, std::optional<py::function> progress) {
+           const std::string& placement, const Vector3& up, const std::string& size, const std::string& order,
+           bool symmetric_switch, std::vector<int> brush, bool enforce_contacts, std::uint64_t seed, std::optional<py::function> progress) {
             if (shapes.size() != analyses.size())
                 throw InvalidInput("got " + std::to_string(shapes.size()) + " shapes but " + std::to_string(analyses.size()) +
                                    " analyses; give one analysis per shape, in the same order");
@@ -107,7 +107,8 @@ void bind_recombine(py::module_& m) {
                     throw InvalidInput("shape or analysis " + std::to_string(i) + " is None");
             RecombineOptions options;
             options.weights = std::move(weights);
-            options.alignment = alignment_options(alignment, max_rotation_degrees, seed);
+            options.alignment = alignment_options(alignment, max_rotation_degrees, seed, placement, up);
+            options.size = parse_size(size);
             options.order = parse_order(order);
             options.symmetric_switch = symmetric_switch;
             options.brush = std::move(brush);  // the engine checks the part ids
@@ -149,7 +150,7 @@ void bind_recombine(py::module_& m) {
             return out;
         },
         py::arg("shapes"), py::arg("analyses"), py::arg("weights"), py::kw_only(), py::arg("alignment") = "pca",
-        py::arg("max_rotation") = AlignmentOptions{}.max_rotation * 180.0 / std::numbers::pi,
+        py::arg("max_rotation") = AlignmentOptions{}.max_rotation * 180.0 / std::numbers::pi, SHAPEBLEND_PLACEMENT_ARGS,
         py::arg("order") = "centred_by_size", py::arg("symmetric_switch") = true, py::arg("brush") = std::vector<int>{},
         py::arg("enforce_contacts") = true, py::arg("seed") = 0, py::arg("progress") = py::none(),
         "Jain et al. 2012 §3.2 part recombination of shapes[0] into shapes[1] (→ shapes[2] …: one chain)\n"

@@ -114,7 +114,8 @@ void bind_smooth(py::module_& m) {
     m.def(
         "morph_smooth",
         [](const std::vector<const Shape*>& keys, std::vector<double> weights, std::vector<double> key_times,
-           const std::string& alignment, double max_rotation_degrees, double similarity_threshold, int layers,
+           const std::string& alignment, double max_rotation_degrees, const std::string& placement, const Vector3& up,
+           const std::string& size, double similarity_threshold, int layers,
            double surface_smoothness,
            bool detail_transfer, double detail_smoothing, std::vector<std::vector<int>> landmarks,
            std::vector<std::vector<Vector3>> landmark_bulges, int landmark_level, bool align_landmarks,
@@ -125,7 +126,8 @@ void bind_smooth(py::module_& m) {
             SmoothBlendOptions options;
             options.weights = std::move(weights);
             options.key_times = std::move(key_times);
-            options.alignment = alignment_options(alignment, max_rotation_degrees, seed);
+            options.alignment = alignment_options(alignment, max_rotation_degrees, seed, placement, up);
+            options.size = parse_size(size);
             options.matching.similarity_threshold = similarity_threshold;
             options.layers = layers;
             options.interpolation.surface_smoothness = surface_smoothness;
@@ -172,6 +174,7 @@ void bind_smooth(py::module_& m) {
         },
         py::arg("keys"), py::arg("weights"), py::kw_only(), py::arg("key_times") = std::vector<double>{},
         py::arg("alignment") = "pca", py::arg("max_rotation") = AlignmentOptions{}.max_rotation * 180.0 / std::numbers::pi,
+        SHAPEBLEND_PLACEMENT_ARGS,
         py::arg("similarity_threshold") = MatchingOptions{}.similarity_threshold, py::arg("layers") = SmoothBlendOptions{}.layers,
         py::arg("surface_smoothness") = InterpolatorOptions{}.surface_smoothness, py::arg("detail_transfer") = true,
         py::arg("detail_smoothing") = SmoothBlendOptions{}.detail_smoothing,

@@ -30,17 +30,41 @@ inline AlignmentMode parse_alignment(const std::string& name) {
     throw InvalidInput("alignment '" + name + "' is not known; use 'pca', 'centres' or 'world'");
 }
 
+inline PlacementMode parse_placement(const std::string& name) {
+    if (name == "upright") return PlacementMode::Upright;
+    if (name == "pca") return PlacementMode::Pca;
+    throw InvalidInput("placement '" + name + "' is not known; use 'upright' (turn the target only about the up axis) "
+                       "or 'pca' (the full PCA turn)");
+}
+
+inline SizeMode parse_size(const std::string& name) {
+    if (name == "shape") return SizeMode::Shape;
+    if (name == "world") return SizeMode::World;
+    throw InvalidInput("size '" + name + "' is not known; use 'shape' (shape and size apart, the size geometric) or "
+                       "'world' (positions blended in world units)");
+}
+
 /// The alignment options of the morph bindings: mode "pca" | "centres" | "world", the largest rotation in
-/// degrees ([0, 180]), the seed of the fit samples.
-inline AlignmentOptions alignment_options(const std::string& mode, double max_rotation_degrees, std::uint64_t seed) {
+/// degrees ([0, 180]), the seed of the fit samples, placement "upright" | "pca" and the up axis.
+inline AlignmentOptions alignment_options(const std::string& mode, double max_rotation_degrees, std::uint64_t seed,
+                                          const std::string& placement, const Vector3& up) {
     AlignmentOptions options;
     options.mode = parse_alignment(mode);
+    options.placement = parse_placement(placement);
+    if (!up.allFinite() || !(up.norm() > 0.0))
+        throw InvalidInput("up must be a non-zero direction of 3 finite numbers, e.g. (0, 0, 1) for +Z");
+    options.up = up;
     if (!(max_rotation_degrees >= 0.0 && max_rotation_degrees <= 180.0))
         throw InvalidInput("max_rotation must lie in [0, 180] degrees, got " + std::to_string(max_rotation_degrees));
     options.max_rotation = max_rotation_degrees * std::numbers::pi / 180.0;
     options.seed = seed;
     return options;
 }
+
+/// The placement keywords every morph binding takes after max_rotation: placement, up, size.
+#define SHAPEBLEND_PLACEMENT_ARGS                                                                        \
+    py::arg("placement") = "upright", py::arg_v("up", Vector3(Vector3::UnitZ()), "(0.0, 0.0, 1.0)"), \
+        py::arg("size") = "shape"
 
 /// The engine's progress callback around progress(fraction, stage) -> False cancels; it takes the
 /// GIL (the engine runs without it) and turns Ctrl-C into the Python exception.
@@ -54,14 +78,18 @@ inline ProgressCallback progress_callback(const std::optional<py::function>& pro
     };
 }
 
-/// The report's "alignment": mode, winning candidate, residual, the target's rotation, centres, sizes.
+/// The report's "alignment": mode, winning candidate, residual, the target's matching rotation (the full PCA
+/// turn, §3) and placement rotation (how the output turns it: placement, up), centres, sizes.
 inline py::dict alignment_dict(const PairAlignment& a) {
     static const char* modes[] = {"pca", "centres", "world"};
     py::dict d;
     d["mode"] = modes[static_cast<int>(a.mode)];
     d["candidate"] = a.candidate;
     d["residual"] = a.residual;
-    d["rotation"] = Matrix3(a.target.rotation);
+    d["matching_rotation"] = Matrix3(a.target.rotation);
+    d["placement_rotation"] = Matrix3(a.placement_rotation);
+    d["placement"] = a.placement == PlacementMode::Upright ? "upright" : "pca";
+    d["up"] = Vector3(a.up);
     d["source_centre"] = Vector3(a.source.centre);
     d["target_centre"] = Vector3(a.target.centre);
     d["source_size"] = a.source_size;
@@ -95,10 +123,12 @@ inline py::list labels_of(const Shape& shape, const std::vector<int>& ids) {
 
 /// The part-pair morphs' common options (PairOptions) from the binding's keyword arguments.
 inline void set_pair_options(PairOptions& options, const Shape& source, const std::string& alignment,
-                             double max_rotation_degrees, double similarity_threshold, int samples_per_part,
+                             double max_rotation_degrees, const std::string& placement, const Vector3& up,
+                             const std::string& size, double similarity_threshold, int samples_per_part,
                              const std::optional<std::vector<std::int64_t>>& blend_parts, bool relink,
                              const std::string& basic_part, double set_tolerance, std::uint64_t seed) {
-    options.alignment = alignment_options(alignment, max_rotation_degrees, seed);
+    options.alignment = alignment_options(alignment, max_rotation_degrees, seed, placement, up);
+    options.size = parse_size(size);
     options.matching.similarity_threshold = similarity_threshold;
     options.samples_per_part = samples_per_part;
     if (blend_parts) options.blend_parts = ids_of_labels(source, *blend_parts);

@@ -146,19 +146,22 @@ def match_parts(source: Sequence[npt.ArrayLike], target: Sequence[npt.ArrayLike]
 
 
 def morph_vertex_blend(source: Shape, target: Shape, weights: Sequence[float], *, alignment: str = 'pca',
-                       max_rotation: float = 45.0, similarity_threshold: float = 0.25, samples_per_part: int = 400,
+                       max_rotation: float = 45.0, placement: str = 'upright', up: npt.ArrayLike = (0.0, 0.0, 1.0),
+                       size: str = 'shape', similarity_threshold: float = 0.25, samples_per_part: int = 400,
                        blend_parts: Optional[Sequence[int]] = None, relink: bool = True, basic_part: str = 'largest',
                        set_tolerance: float = 0.01, seed: int = 0, progress: Progress = None) -> dict[str, Any]: ...
 
 
 def morph_recombine(shapes: Sequence[Shape], analyses: Sequence[ShapeAnalysis], weights: Sequence[float], *,
-                    alignment: str = 'pca', max_rotation: float = 45.0, order: str = 'centred_by_size',
+                    alignment: str = 'pca', max_rotation: float = 45.0, placement: str = 'upright',
+                    up: npt.ArrayLike = (0.0, 0.0, 1.0), size: str = 'shape', order: str = 'centred_by_size',
                     symmetric_switch: bool = True, brush: Sequence[int] = [], enforce_contacts: bool = True,
                     seed: int = 0, progress: Progress = None) -> dict[str, Any]: ...
 
 
 def morph_spherical(source: Shape, target: Shape, weights: Sequence[float], *, alignment: str = 'pca',
-                    max_rotation: float = 45.0, similarity_threshold: float = 0.25, samples_per_part: int = 400,
+                    max_rotation: float = 45.0, placement: str = 'upright', up: npt.ArrayLike = (0.0, 0.0, 1.0),
+                    size: str = 'shape', similarity_threshold: float = 0.25, samples_per_part: int = 400,
                     blend_parts: Optional[Sequence[int]] = None, relink: bool = True, basic_part: str = 'largest',
                     set_tolerance: float = 0.01, normalize_parts: bool = True, fill_holes: bool = True,
                     vertex_blend_fallback: bool = False, relaxation_sweeps: int = 50, seed: int = 0,
@@ -170,7 +173,8 @@ def spherical_parameterization(vertices: npt.ArrayLike, triangles: npt.ArrayLike
 
 
 def morph_smooth(keys: Sequence[Shape], weights: Sequence[float], *, key_times: Sequence[float] = [],
-                 alignment: str = 'pca', max_rotation: float = 45.0, similarity_threshold: float = 0.25,
+                 alignment: str = 'pca', max_rotation: float = 45.0, placement: str = 'upright',
+                 up: npt.ArrayLike = (0.0, 0.0, 1.0), size: str = 'shape', similarity_threshold: float = 0.25,
                  layers: int = 41, surface_smoothness: float = 200.0, detail_transfer: bool = True,
                  detail_smoothing: float = -1.0, landmarks: Sequence[Sequence[int]] = [],
                  landmark_bulges: Sequence[Sequence[npt.ArrayLike]] = [], landmark_level: int = -1,

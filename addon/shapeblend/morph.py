@@ -49,6 +49,14 @@ OPTIONS: dict[str, Option] = {
                       "principal axes, seed 000 §3), 'centres' (centres and sizes) or 'world' (where it stands)"),
     "max_rotation": _row(_ALL, 45.0, "degrees the PCA alignment may turn the target (45: straightens tilts, keeps "
                          "upright models upright; 180: any orientation)"),
+    "placement": _row(_ALL, "upright", "how the target is turned where the morph shows it: 'upright' (only about "
+                      "the up axis, so it keeps its up direction) or 'pca' (the whole turn the alignment found, which may "
+                      "tilt it); parts are matched with the whole turn either way"),
+    "up": _row(_ALL, (0.0, 0.0, 1.0), "the up direction of both models (3 numbers): +Z as in Blender; (0, 1, 0) "
+               "for models made Y-up"),
+    "size": _row(_ALL, "shape", "how the size changes: 'shape' (the shape changes evenly and the size "
+                 "geometrically, s0^(1-w) s1^w, so a small and a large model morph evenly) or 'world' (positions "
+                 "blended in world units: the larger model's shape dominates)"),
     "seed": _row(_ALL, 0, "seed of every random choice (samples, RANSAC); the same seed gives the same result"),
     "similarity_threshold": _row(_PAIRS | {"smooth"}, 0.25, "θ of seed 000 §4, a fraction of the normalized shape "
                                  "size: parts farther apart in Hausdorff distance stay unmatched"),
@@ -173,7 +181,8 @@ class MorphSequence:
 
 def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "vertex_blend",
           weights: Optional[Iterable[float]] = None, *, key_count: Optional[int] = None,
-          alignment: Optional[str] = None, max_rotation: Optional[float] = None, seed: Optional[int] = None,
+          alignment: Optional[str] = None, max_rotation: Optional[float] = None, placement: Optional[str] = None,
+          up: Optional[Iterable[float]] = None, size: Optional[str] = None, seed: Optional[int] = None,
           similarity_threshold: Optional[float] = None, samples_per_part: Optional[int] = None,
           blend_parts: Optional[Iterable[int]] = None, relink: Optional[bool] = None, basic_part: Optional[str] = None,
           set_tolerance: Optional[float] = None, normalize_parts: Optional[bool] = None,
@@ -248,7 +257,7 @@ def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "verte
     if method == "smooth":
         return _smooth(shapes, weights, o, answer)
     pair_options = dict(
-        alignment=str(o["alignment"]), max_rotation=_real(o["max_rotation"], "max_rotation"),
+        **_placing(o),
         similarity_threshold=_real(o["similarity_threshold"], "similarity_threshold"),
         samples_per_part=_integer(o["samples_per_part"], "samples_per_part", 1, 2**31 - 1),
         blend_parts=None if o["blend_parts"] is None else _labels(o["blend_parts"]), relink=bool(o["relink"]),
@@ -313,7 +322,7 @@ def _recombine(shapes: list, weights: np.ndarray, o: dict, progress) -> MorphSeq
             brush_ids.append(part_labels.index(label))
     result = _core.morph_recombine(
         [shape._core for shape in shapes], [analysis._core for analysis in analyses], weights.tolist(),
-        alignment=str(o["alignment"]), max_rotation=_real(o["max_rotation"], "max_rotation"), order=order,
+        **_placing(o), order=order,
         symmetric_switch=bool(o["symmetric_switch"]), brush=brush_ids, enforce_contacts=bool(o["enforce_contacts"]),
         seed=_integer(seed, "seed", 0, 2**64 - 1), progress=progress)
     report = result.pop("report")
@@ -380,8 +389,7 @@ def _smooth(shapes: list, weights: np.ndarray, o: dict, progress) -> MorphSequen
                                     f"control values, got {warp!r}")
         control = array.ravel().tolist()
     result = _core.morph_smooth(
-        [shape._core for shape in shapes], weights.tolist(), key_times=times, alignment=str(o["alignment"]),
-        max_rotation=_real(o["max_rotation"], "max_rotation"),
+        [shape._core for shape in shapes], weights.tolist(), key_times=times, **_placing(o),
         similarity_threshold=_real(o["similarity_threshold"], "similarity_threshold"),
         layers=_integer(o["layers"], "layers", 3, 100000),
         surface_smoothness=_real(o["surface_smoothness"], "surface_smoothness"),
@@ -395,6 +403,20 @@ def _smooth(shapes: list, weights: np.ndarray, o: dict, progress) -> MorphSequen
         seed=_integer(o["seed"], "seed", 0, 2**64 - 1), progress=progress)
     report = result.pop("report")
     return MorphSequence(report=report, **result)
+
+
+def _placing(o: dict) -> dict:
+    """The engine's placement keywords (every method): alignment, max_rotation, placement, up, size (the engine
+    names a bad alignment, placement or size)."""
+    try:
+        up = np.asarray(o["up"], dtype=np.float64)
+    except (TypeError, ValueError):
+        up = None
+    if up is None or up.shape != (3,) or not np.isfinite(up).all() or not np.linalg.norm(up) > 0:
+        raise InvalidInputError(f"up must be a direction of 3 finite numbers, not all 0 (e.g. (0, 0, 1)), "
+                                f"got {o['up']!r}")
+    return dict(alignment=str(o["alignment"]), max_rotation=_real(o["max_rotation"], "max_rotation"),
+                placement=str(o["placement"]), up=up, size=str(o["size"]))
 
 
 def _sequence(value, what: str) -> list:

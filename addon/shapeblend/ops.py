@@ -68,6 +68,7 @@ class SHAPEBLEND_OT_morph(EngineOperator, bpy.types.Operator):
             source, target = reads
             keywords = dict(
                 key_count=self.key_count, alignment=self.alignment.lower(),
+                placement=self.placement.lower(), size=self.size.lower(),
                 similarity_threshold=self.similarity_threshold,
                 blend_parts=mesh_io.part_labels_named(source, self.blend_parts), relink=self.relink)
             if combined:

@@ -42,20 +42,33 @@ ALIGNMENT_ITEMS = (
     ('CENTRES', "Centres", "Match centres and sizes, keep both orientations"),
     ('WORLD', "World", "Leave the target where it stands in the world"),
 )
+PLACEMENT_ITEMS = (
+    ('UPRIGHT', "Upright", "The target keeps its up direction (+Z): it is only turned about the vertical axis to "
+                           "face the way the source faces"),
+    ('PCA', "Principal Axes", "The target is turned the whole way the alignment found (up to 45°), which may tilt "
+                              "it, e.g. a standing figure leaned over to match a four-legged one"),
+)
+SIZE_ITEMS = (
+    ('SHAPE', "Even", "The shape changes at an even pace and the size grows or shrinks steadily (by the same factor "
+                      "per step), so a small and a large model morph evenly"),
+    ('WORLD', "World", "Positions are blended as they are: with models of very different sizes the larger one's "
+                       "shape takes over early in the morph"),
+)
 
 
 #: Methods whose target may be a chain of models (the operator's `targets`, the panel's target list).
 CHAIN_METHODS = {'RECOMBINE', 'SMOOTH'}
-_PAIR_SETTINGS = ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers", "relink",
+_PLACING = ("alignment", "placement", "size")
+_PAIR_SETTINGS = ("method", "key_count", "part_source", *_PLACING, "similarity_threshold", "use_modifiers", "relink",
                   "blend_parts")
 #: The settings each method uses, in the order the panel and the redo panel show them (the others are not
 #: passed to shapeblend.morph: it refuses options of other methods).
 METHOD_SETTINGS = {
     'VERTEX_BLEND': _PAIR_SETTINGS,
     'SPHERICAL': _PAIR_SETTINGS + ("fill_holes", "vertex_blend_fallback"),
-    'RECOMBINE': ("method", "key_count", "alignment", "order", "symmetric_switch", "enforce_contacts", "brush",
+    'RECOMBINE': ("method", "key_count", *_PLACING, "order", "symmetric_switch", "enforce_contacts", "brush",
                   "live_preview"),
-    'SMOOTH': ("method", "key_count", "part_source", "alignment", "similarity_threshold", "use_modifiers", "layers",
+    'SMOOTH': ("method", "key_count", "part_source", *_PLACING, "similarity_threshold", "use_modifiers", "layers",
                "surface_smoothness", "detail_transfer", "use_sharp_edges", "fill_holes", "transition", "live_preview"),
 }
 
@@ -78,6 +91,13 @@ def morph_options():
         "part_source": bpy.props.EnumProperty(name="Parts", items=PART_SOURCES, default='AUTO',
                                               description="What makes a part"),
         "alignment": bpy.props.EnumProperty(name="Alignment", items=ALIGNMENT_ITEMS, default='PCA'),
+        "placement": bpy.props.EnumProperty(
+            name="Target Turn", items=PLACEMENT_ITEMS, default='UPRIGHT',
+            description="How the target is turned where the morph ends (parts are paired by the whole alignment "
+                        "either way)"),
+        "size": bpy.props.EnumProperty(
+            name="Size Change", items=SIZE_ITEMS, default='SHAPE',
+            description="How the size changes between models of different sizes"),
         "similarity_threshold": bpy.props.FloatProperty(
             name="Match Threshold", default=0.25, min=0.001, max=2.0, precision=3,
             description="How different two parts may be and still be paired, as a share of the model's size "

@@ -135,14 +135,15 @@ def hausdorff(vertices_a, triangles_a, vertices_b, triangles_b, *, samples: int 
 
 def target_placement(sequence: MorphSequence) -> tuple[np.ndarray, np.ndarray]:
     """(R (3, 3), t (3,)): where the morph placed its target (DESIGN.md "Placement"), x' = R x + t, from the
-    report's alignment (the last key's, for "smooth"): R (x − c_target) + c_source, each shape keeping its
-    own size; "world" (or no alignment in the report) keeps it where it stands. A method that changes how
+    report's alignment (the last key's, for "smooth"): R (x − c_target) + c_source with R its placement
+    rotation (not the matching rotation), each shape keeping its own size; "world" (or no alignment in the
+    report) keeps it where it stands. A method that changes how
     it places or reports the target must change this too: the ends' Hausdorff distances of
     measure_sequence then show it."""
     alignment = _alignment(sequence.report)
     if alignment is None or alignment.get("mode") == "world":
         return np.eye(3), np.zeros(3)
-    R = np.asarray(alignment["rotation"], dtype=np.float64)
+    R = np.asarray(alignment["placement_rotation"], dtype=np.float64)
     return R, np.asarray(alignment["source_centre"], dtype=np.float64) - R @ np.asarray(alignment["target_centre"])
 
 

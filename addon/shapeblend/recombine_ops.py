@@ -78,10 +78,12 @@ def release(cached: list):
 
 
 def recombine_sequence(shapes: list, analyses: list, recipe: dict, progress=None) -> MorphSequence:
-    """The engine call for `recipe` (the operator's settings: key_count, alignment, order,
+    """The engine call for `recipe` (the operator's settings: key_count, alignment, placement, size, order,
     symmetric_switch, enforce_contacts, brush labels), as the second half of `progress`."""
     return morph(shapes[0], shapes[1:], method="recombine", key_count=recipe["key_count"],
                  alignment=recipe["alignment"].lower(), analyses=analyses,
+                 # a recipe saved before issue 12 (no placement, size) was made with the full turn at world size
+                 placement=recipe.get("placement", 'PCA').lower(), size=recipe.get("size", 'WORLD').lower(),
                  order=recipe["order"].lower(), symmetric_switch=recipe["symmetric_switch"],
                  brush=recipe["brush"] or None, enforce_contacts=recipe["enforce_contacts"],
                  progress=None if progress is None else lambda f, stage: progress(0.5 + 0.5 * f, stage))
@@ -100,7 +102,8 @@ def prepare_recombine(operator, context, result_collection=None) -> Work:
     cache here; the missing analyses and the recombination on the worker; the result object at the end."""
     chain = pick_chain(context, operator.source, operator.target, operator.targets)
     recipe = {"models": [model.name for model in chain], "key_count": operator.key_count,
-              "alignment": operator.alignment, "order": operator.order,
+              "alignment": operator.alignment, "placement": operator.placement, "size": operator.size,
+              "order": operator.order,
               "symmetric_switch": operator.symmetric_switch, "enforce_contacts": operator.enforce_contacts,
               "brush": parse_brush(operator.brush)}
     lookups = look_up_chain(context, chain)

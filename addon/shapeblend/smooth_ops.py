@@ -61,6 +61,7 @@ def smooth_keywords(operator, reads: list) -> tuple[dict, list]:
         warp = ("sweep", axis, operator.sweep_strength if sign == '+' else -operator.sweep_strength)
     return dict(
         key_count=operator.key_count, alignment=operator.alignment.lower(),
+        placement=operator.placement.lower(), size=operator.size.lower(),
         similarity_threshold=operator.similarity_threshold, layers=operator.layers,
         surface_smoothness=operator.surface_smoothness, detail_transfer=operator.detail_transfer,
         landmarks=[[m.get(name, -1) for m in marks] for name in names] or None,

@@ -17,10 +17,7 @@ ShapeFrame shape_frame(const Shape& shape, const Triangulation& triangulation) {
     frame.centroid = moments.centroid;
     frame.axes = principal_axes(moments.covariance);
 
-    double radius2 = 0.0;
-    for (const int v : shape.face_indices)
-        radius2 = std::max(radius2, (shape.vertices.row(v).transpose() - frame.centroid).squaredNorm());
-    frame.size = 2.0 * std::sqrt(radius2);
+    frame.size = surface_extent(shape.vertices, triangulation.triangles, all).size;
     if (!(frame.size > 0.0))
         throw InvalidInput(shape.name + ": all faces lie on one point (size 0); the mesh has nothing to morph");
     return frame;

@@ -9,9 +9,9 @@ namespace shapeblend {
 struct ShapeFrame {
     Vector3 centroid = Vector3::Zero();  ///< area-weighted surface centroid
     PrincipalAxes axes;                  ///< PCA of the surface (area-weighted)
-    /// Diameter of the smallest sphere about the centroid that holds every face vertex: rotation
-    /// invariant and continuous (a bounding box in the PCA frame jumps when variances are equal),
-    /// and for a box it equals the bounding-box diagonal.
+    /// surface_extent's size: the diameter of the smallest sphere about the centroid that holds every
+    /// corner of a face of positive area — rotation invariant and continuous (a bounding box in the PCA
+    /// frame jumps when variances are equal), and for a box it equals the bounding-box diagonal.
     double size = 1.0;
 };
 

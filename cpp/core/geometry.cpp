@@ -4,7 +4,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <numeric>
 #include <vector>
 
 namespace shapeblend {
@@ -12,6 +14,28 @@ namespace shapeblend {
 double bounding_box_diagonal(const RowMatrixX3d& points) {
     if (points.rows() == 0) return 0.0;
     return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
+}
+
+SurfaceExtent surface_extent(const RowMatrixX3d& V, const RowMatrixX3i& T, std::span<const int> subset) {
+    std::vector<int> visible;
+    visible.reserve(subset.size());
+    for (const int t : subset)
+        if (triangle_area(V, T, t) > 0.0) visible.push_back(t);
+    const SurfaceMoments moments = surface_moments(V, T, visible.empty() ? subset : std::span<const int>(visible));
+    SurfaceExtent e;
+    e.centre = moments.centroid;
+    e.area = visible.empty() ? 0.0 : moments.area;
+    double farthest = 0.0;  // (no triangle of positive area: over every corner, as surface_moments falls back)
+    for (const int t : visible.empty() ? subset : std::span<const int>(visible))
+        for (int k = 0; k < 3; ++k) farthest = std::max(farthest, (V.row(T(t, k)).transpose() - e.centre).squaredNorm());
+    e.size = 2.0 * std::sqrt(farthest);
+    return e;
+}
+
+SurfaceExtent surface_extent(const RowMatrixX3d& V, const RowMatrixX3i& T) {
+    std::vector<int> all(static_cast<std::size_t>(T.rows()));
+    std::iota(all.begin(), all.end(), 0);
+    return surface_extent(V, T, all);
 }
 
 SurfaceMoments surface_moments(const RowMatrixX3d& V, const RowMatrixX3i& T, std::span<const int> subset) {

@@ -31,6 +31,21 @@ struct SurfaceMoments {
 SurfaceMoments surface_moments(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles,
                                std::span<const int> subset);
 
+/// Where a surface stands and how large it is — the one definition of a shape's "size" (README
+/// "Size"; ShapeFrame, the even change of issue 12 item 3 and shapeblend.quality use it): the
+/// area-weighted centroid of its triangles of positive area, and 2 × the largest distance of a corner
+/// of one of them from that centroid (the diameter of the smallest sphere about the centroid holding
+/// the surface; a box's diagonal). Triangles of zero area — collapsed parts — are left out; with none
+/// left (a degenerate shape), area is 0 and centre and size are those of subset's corners.
+struct SurfaceExtent {
+    Vector3 centre = Vector3::Zero();
+    double size = 0.0;
+    double area = 0.0;
+};
+SurfaceExtent surface_extent(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles, std::span<const int> subset);
+/// surface_extent of every triangle.
+SurfaceExtent surface_extent(const RowMatrixX3d& vertices, const RowMatrixX3i& triangles);
+
 /// Principal axes of a covariance (PCA, seed 000 §5.1.1, Jain et al. 2012 §3.1): axes.col(i) is
 /// the i-th principal component, variances descending (negative round-off clamped to 0); a
 /// right-handed frame (det = +1: the third axis is the cross product of the first two). Eigen's

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <numeric>
 
+#include "core/errors.h"
 #include "core/geometry.h"
 #include "core/spatial.h"
 
@@ -39,6 +40,11 @@ std::vector<Matrix3> cube_rotations() {
     return result;
 }
 
+Matrix3 turn_about(const Matrix3& R, const Vector3& up) {
+    const Vector3 axial(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
+    const double angle = std::atan2(up.dot(axial), R.trace() - up.dot(R * up));
+    return Eigen::AngleAxisd(angle, up).toRotationMatrix();
+}
 
 RowMatrixX3d Placement::apply(const RowMatrixX3d& world) const {
     return ((world.rowwise() - centre.transpose()) * rotation.transpose()) / scale;
@@ -47,8 +53,12 @@ RowMatrixX3d Placement::apply(const RowMatrixX3d& world) const {
 PairAlignment align_pair(const Shape& source, const Triangulation& source_triangles, const ShapeFrame& source_frame,
                          const Shape& target, const Triangulation& target_triangles, const ShapeFrame& target_frame,
                          const AlignmentOptions& options) {
+    if (!options.up.allFinite() || !(options.up.norm() > 0.0))
+        throw InvalidInput("the up axis must be a non-zero vector, e.g. (0, 0, 1) for +Z");
     PairAlignment result;
     result.mode = options.mode;
+    result.placement = options.placement;
+    result.up = options.up.normalized();
     result.source_size = source_frame.size;
     result.target_size = target_frame.size;
     result.source = {source_frame.centroid, Matrix3::Identity(), source_frame.size};
@@ -85,6 +95,8 @@ PairAlignment align_pair(const Shape& source, const Triangulation& source_triang
         result.residual = identity_residual;
         result.candidate = "identity";
     }
+    result.placement_rotation = options.placement == PlacementMode::Pca ? result.target.rotation
+                                                                        : turn_about(result.target.rotation, result.up);
     return result;
 }
 

@@ -16,6 +16,13 @@ enum class AlignmentMode {
               ///< world: the output's centre travels from the source's to the target's
 };
 
+/// How the target is turned where the output shows it (DESIGN.md "Placement"; issue 12 item 4). The
+/// matching (part matching, correspondences) always uses the alignment's full rotation.
+enum class PlacementMode {
+    Upright,  ///< only the matching rotation's turn about the up axis: the target keeps its up direction (default)
+    Pca,      ///< the full matching rotation (before issue 12: a tilted target's last key lies tilted)
+};
+
 /// Maps world coordinates into the common normalized space (centre at 0, size 1):
 /// p = rotation (x − centre) / scale.
 struct Placement {
@@ -28,7 +35,12 @@ struct Placement {
 
 struct PairAlignment {
     AlignmentMode mode = AlignmentMode::Pca;
-    Placement source, target;  ///< source.rotation is always the identity
+    Placement source, target;  ///< source.rotation is always the identity; target.rotation matches (§3)
+    /// How the output turns the target (world → the source's frame): target.rotation's turn about `up`
+    /// (PlacementMode::Upright) or target.rotation itself (Pca); the identity for the other modes.
+    Matrix3 placement_rotation = Matrix3::Identity();
+    PlacementMode placement = PlacementMode::Upright;
+    Vector3 up = Vector3::UnitZ();  ///< unit
     std::string candidate;     ///< which orientation won: "identity", "pca 12°", "world", ...
     double residual = 0.0;     ///< mean closest-sample distance of the placed pair (normalized units)
     double source_size = 1.0, target_size = 1.0;  ///< ShapeFrame::size of each, world units
@@ -42,7 +54,14 @@ struct AlignmentOptions {
     int samples = 300;                  ///< surface samples per shape for the fit residual
     double identity_preference = 0.05;  ///< keep the world orientation unless a PCA candidate fits this much better
     std::uint64_t seed = 0;
+    PlacementMode placement = PlacementMode::Upright;
+    Vector3 up = Vector3::UnitZ();  ///< the up axis of both shapes (any non-zero length; +Z in Blender)
 };
+
+/// The rotation about the unit axis `up` nearest to R (Frobenius norm): R's turn about up, the angle
+/// θ = atan2(up · a, tr R − upᵀ R up) with a = (R₃₂ − R₂₃, R₁₃ − R₃₁, R₂₁ − R₁₂), which maximizes
+/// tr(R_up(θ)ᵀ R). R itself when R turns about up only.
+Matrix3 turn_about(const Matrix3& R, const Vector3& up);
 
 /// The 24 rotations of the cube: signed axis permutations of determinant +1.
 std::vector<Matrix3> cube_rotations();
@@ -51,7 +70,8 @@ std::vector<Matrix3> cube_rotations();
 /// are therefore R = A_s P A_tᵀ for the 24 rotations P of the cube (signed axis permutations of
 /// determinant 1) that turn the target by at most max_rotation, plus the identity (so shapes
 /// modelled in the same orientation stay so). The candidate with the smallest symmetric mean
-/// closest-point distance between surface samples wins.
+/// closest-point distance between surface samples wins. placement_rotation follows options.placement.
+/// \throws InvalidInput for an up axis of zero or non-finite length.
 PairAlignment align_pair(const Shape& source, const Triangulation& source_triangles, const ShapeFrame& source_frame,
                          const Shape& target, const Triangulation& target_triangles, const ShapeFrame& target_frame,
                          const AlignmentOptions& options = {});

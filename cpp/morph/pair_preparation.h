@@ -11,6 +11,7 @@
 #include "layout/relink.h"
 #include "matching/alignment.h"
 #include "matching/part_matching.h"
+#include "morph/key_placement.h"
 
 namespace shapeblend {
 
@@ -29,6 +30,7 @@ struct PairOptions {
     bool relink = true;          ///< §6
     RelinkOptions relinking;
     std::uint64_t seed = 0;      ///< for the surface samples
+    SizeMode size = SizeMode::Shape;  ///< key_placement's size track (issue 12 item 3)
 };
 
 /// What every part-pair morph reports of the stages they share (each method's report extends it).

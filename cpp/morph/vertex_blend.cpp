@@ -91,24 +91,64 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     sequence.weights = options.weights;
     sequence.vertex_count = N;
     sequence.keys.resize(options.weights.size() * 3 * static_cast<std::size_t>(N));
-    RowMatrixX3d positions(N, 3), moved(N, 3);
+    RowMatrixX3d positions(N, 3), moved(N, 3), placed(N, 3);
+    // The source vertices at w (normalized space): eq. 7 per blended part, re-linked (§6).
+    const auto blend_at = [&](double w) {
+        blend_vertices(Vs, blended, uses, w, positions);
+        if (report.relinking.connections.empty()) return;
+        const std::vector<Vector3> t = relink_translations(report.relinking, positions, w, source.part_count());
+        moved = positions;
+        for (std::size_t p = 0; p < source_parts.size(); ++p)
+            if (!t[p].isZero())
+                for (const int v : source_parts[p].vertices) moved.row(v) += t[p].transpose() / uses[v];
+        positions.swap(moved);
+    };
+    // SizeMode::Shape: the normalized sizes of the ends (the last key only approximates the target), the
+    // in-betweens' size track between them, and eq. 7's straight path retimed so that its normalized form
+    // moves evenly: D(u), the mean distance of the path's normalized form at u from the source's, sampled
+    // at u = i/16, and w ↦ u with D(u)/D(1) = w (piecewise linear; D made non-decreasing).
+    double first_size = 1.0, last_size = 1.0;
+    constexpr int kTimes = 16;
+    std::vector<double> times, distance;
+    if (options.size == SizeMode::Shape) {
+        const SurfaceExtent first = surface_extent(Vs, source_triangles.triangles);
+        first_size = first.size;
+        const RowMatrixX3d first_form = (Vs.rowwise() - first.centre.transpose()) / first.size;
+        for (int i = 0; i <= kTimes; ++i) {
+            const double u = static_cast<double>(i) / kTimes;
+            blend_at(u);
+            const SurfaceExtent e = surface_extent(positions, source_triangles.triangles);
+            double sum = 0.0;
+            int used = 0;
+            for (Eigen::Index v = 0; v < N; ++v)
+                if (uses[v] > 0)
+                    sum += ((positions.row(v) - e.centre.transpose()) / e.size - first_form.row(v)).norm(), ++used;
+            times.push_back(u);
+            distance.push_back(std::max(distance.empty() ? 0.0 : distance.back(), used ? sum / used : 0.0));
+            if (i == kTimes) last_size = e.size;
+        }
+    }
+    const auto retimed = [&](double w) {
+        if (times.empty() || w >= 1.0 || !(distance.back() > 0.0)) return w;
+        const double goal = w * distance.back();
+        const auto i = static_cast<std::size_t>(std::upper_bound(distance.begin(), distance.end(), goal) - distance.begin());
+        if (i == 0) return 0.0;
+        if (i >= distance.size()) return 1.0;
+        const double span = distance[i] - distance[i - 1];
+        return times[i - 1] + (span > 0.0 ? (goal - distance[i - 1]) / span : 0.0) * (times[i] - times[i - 1]);
+    };
     for (std::size_t k = 0; k < options.weights.size(); ++k) {
         const double w = options.weights[k];
         Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(N) * k, N, 3);
         key = source.vertices.cast<float>();  // w = 0, and vertices no face uses, stay as they are
         if (w > 0.0) {
-            blend_vertices(Vs, blended, uses, w, positions);
-            if (!report.relinking.connections.empty()) {
-                const std::vector<Vector3> t = relink_translations(report.relinking, positions, w, source.part_count());
-                moved = positions;
-                for (std::size_t p = 0; p < source_parts.size(); ++p)
-                    if (!t[p].isZero())
-                        for (const int v : source_parts[p].vertices) moved.row(v) += t[p].transpose() / uses[v];
-                positions.swap(moved);
-            }
-            const KeyPlacement at = key_placement(report.alignment, w);
+            blend_at(retimed(w));
+            KeyPlacement at = key_placement(report.alignment, options.size, w);
+            at.unit = std::pow(first_size, 1.0 - w) * std::pow(last_size, w);
+            place_positions(at, at.renormalize ? surface_extent(positions, source_triangles.triangles) : SurfaceExtent{},
+                            positions, placed);
             for (Eigen::Index v = 0; v < N; ++v)
-                if (uses[v] > 0) key.row(v) = (positions.row(v) * at.scale + at.centre.transpose()).cast<float>();
+                if (uses[v] > 0) key.row(v) = placed.row(v).cast<float>();
         }
         progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / options.weights.size(), "write keys");
     }

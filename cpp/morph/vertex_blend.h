@@ -34,8 +34,10 @@ struct VertexBlendResult {
 };
 
 /// Morphs `source` towards `target`. Key k is the source's own mesh with every blended part at
-/// v(w_k) = (1 − w_k) v + w_k v_ave (eq. 7), re-linked (§6), placed in the source's world frame
-/// with its overall size interpolating from the source's to the target's (DESIGN.md Placement).
+/// v(w_k) = (1 − w_k) v + w_k v_ave (eq. 7), re-linked (§6), placed by key_placement. With
+/// SizeMode::Shape (default) eq. 7 is taken at the retimed u(w) at which its normalized form has moved
+/// the share w of the way (issue 12 item 3: the shape changes evenly), and the size follows the ends'
+/// geometric track; World: at w itself, the size blended linearly.
 /// A vertex shared by several parts takes the mean of their results. Key 0 (w = 0) is the
 /// source exactly. Target-only parts do not appear (the method keeps the source's topology).
 /// \throws InvalidInput for bad weights or part ids, Cancelled when `progress` says so.

@@ -297,19 +297,14 @@ StateQuality measure_state(const RowMatrixX3d& V, const RowMatrixX3i& T, std::sp
     q.visible_triangles = static_cast<int>(w.visible_ids.size());
     if (w.visible_ids.empty()) return q;
 
-    const SurfaceMoments moments = surface_moments(V, w.corners, w.visible_ids);
-    q.area = moments.area;
-    q.centre = moments.centroid;
+    const SurfaceExtent extent = surface_extent(V, w.corners, w.visible_ids);  // the engine's size (core/geometry.h)
+    q.area = extent.area;
+    q.centre = extent.centre;
+    q.size = extent.size;
     Vector3 lo = Vector3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-    double farthest = 0.0;
     for (const int t : w.visible_ids)
-        for (int k = 0; k < 3; ++k) {
-            const Vector3 p = V.row(w.corners(t, k));
-            lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-            farthest = std::max(farthest, (p - q.centre).squaredNorm());
-        }
+        for (int k = 0; k < 3; ++k) lo = lo.cwiseMin(V.row(w.corners(t, k)).transpose()), hi = hi.cwiseMax(V.row(w.corners(t, k)).transpose());
     q.diagonal = (hi - lo).norm();
-    q.size = 2.0 * std::sqrt(farthest);
 
     const std::vector<int> piece = connected_pieces(T, w, static_cast<int>(V.rows()), labels, q.pieces);
     const PieceTriangles by_piece = group_by_piece(piece, w.visible_ids, q.pieces);

@@ -30,7 +30,7 @@ struct StateQuality {
     int pieces = 0;                  ///< connected pieces of visible triangles (sharing vertex indices)
     int clusters = 0;                ///< pieces with those within cluster_distance·d of each other united
     Vector3 centre = Vector3::Zero();  ///< area-weighted centroid of the visible surface
-    /// 2 × the largest distance of a visible corner from `centre`: the engine's unit size (ShapeFrame::size,
+    /// 2 × the largest distance of a visible corner from `centre`: the engine's size (surface_extent, ShapeFrame::size,
     /// seed 000 §3), rotation invariant.
     double size = 0.0;
     std::vector<std::uint8_t> intersecting;  ///< #T: 1 for a triangle counted in intersecting_triangles

@@ -124,6 +124,25 @@ void check_options(const RecombineOptions& o) {
                            "; it must be at least 1");
 }
 
+/// Each part's area and placed area centroid, and the whole shape's extent at rest (its layout's rest
+/// positions: the placed input).
+void measure_parts(const Shape& shape, const ShapeAnalysis& a, ShapeLayout& layout) {
+    const Triangulation T = triangulate(shape);
+    const int P = a.part_count();
+    std::vector<std::vector<int>> of_part(static_cast<std::size_t>(P));
+    for (Eigen::Index t = 0; t < T.triangles.rows(); ++t)
+        of_part[static_cast<std::size_t>(a.face_parts[static_cast<std::size_t>(T.face[static_cast<std::size_t>(t)])])].push_back(static_cast<int>(t));
+    layout.part_area.resize(static_cast<std::size_t>(P));
+    layout.part_centre.resize(static_cast<std::size_t>(P));
+    for (int p = 0; p < P; ++p) {
+        const SurfaceMoments m = surface_moments(shape.vertices, T.triangles, of_part[static_cast<std::size_t>(p)]);
+        layout.part_area[static_cast<std::size_t>(p)] = m.area;
+        layout.part_centre[static_cast<std::size_t>(p)] = layout.placement.apply(m.centroid);
+    }
+    const SurfaceExtent e = surface_extent(shape.vertices, T.triangles);
+    layout.extent = {layout.placement.apply(e.centre), e.size, e.area};
+}
+
 /// Plans the blend of `source` (standing at `source_placement`) into `target`.
 RecombinePlan plan_impl(const Shape& source, const ShapeAnalysis& sa, const RigidPlacement& source_placement,
                         const Shape& target, const ShapeAnalysis& ta, const RecombineOptions& options,
@@ -144,14 +163,16 @@ RecombinePlan plan_impl(const Shape& source, const ShapeAnalysis& sa, const Rigi
         const Triangulation st = triangulate(source), tt = triangulate(target);
         plan.alignment = align_pair(source, st, shape_frame(source, st), target, tt, shape_frame(target, tt), options.alignment);
     }
-    RigidPlacement target_placement = source_placement;
-    if (plan.alignment.mode != AlignmentMode::World) {
-        // x ↦ X_s(R (x − c_t) + c_s)
-        const Matrix3& R = plan.alignment.target.rotation;
-        target_placement.rotation = source_placement.rotation * R;
-        target_placement.translation =
-            source_placement.apply(plan.alignment.source.centre - R * plan.alignment.target.centre);
-    }
+    // x ↦ X_s(R (x − c_t) + c_s): R the matching rotation for Algorithm 1, the placement rotation for the output.
+    const auto placed_by = [&](const Matrix3& R) {
+        RigidPlacement placement = source_placement;
+        if (plan.alignment.mode == AlignmentMode::World) return placement;
+        placement.rotation = source_placement.rotation * R;
+        placement.translation = source_placement.apply(plan.alignment.source.centre - R * plan.alignment.target.centre);
+        return placement;
+    };
+    const RigidPlacement target_matching = placed_by(plan.alignment.target.rotation);
+    const RigidPlacement target_placement = placed_by(plan.alignment.placement_rotation);
     plan.ms_align = ms_since(t0);
 
     // §3.2.1 Algorithm 1.
@@ -159,10 +180,17 @@ RecombinePlan plan_impl(const Shape& source, const ShapeAnalysis& sa, const Rigi
     t0 = Clock::now();
     const Vector3 so_raw = sa.hierarchy.levels[0][0].frame.centre, to_raw = ta.hierarchy.levels[0][0].frame.centre;
     const std::vector<PointMoments> sm = placed_moments(sa, source_placement, so_raw);
-    const std::vector<PointMoments> tm = placed_moments(ta, target_placement, to_raw);
+    const std::vector<PointMoments> tm = placed_moments(ta, target_matching, to_raw);
     const MatchingSide sside{sm, source_placement.apply(so_raw), sa.areas, sa.adjacency};
-    const MatchingSide tside{tm, target_placement.apply(to_raw), ta.areas, ta.adjacency};
+    const MatchingSide tside{tm, target_matching.apply(to_raw), ta.areas, ta.adjacency};
     plan.match = match_hierarchies(sa.hierarchy, sside, tside, options.matching);
+    if (!target_placement.rotation.isApprox(target_matching.rotation, 0.0)) {
+        // The target's node frames from where the matching placed it to where the output places it.
+        const Matrix3 Q = target_placement.rotation * target_matching.rotation.transpose();
+        const Vector3 d = target_placement.translation - Q * target_matching.translation;
+        for (std::vector<MatchedNode>& level : plan.match.target)
+            for (MatchedNode& node : level) node.frame.centre = Q * node.frame.centre + d, node.frame.rotation *= Q.transpose();
+    }
     plan.part_slot[0] = finest_node_of_parts(plan.match.source, sa.part_count());
     plan.part_slot[1] = finest_node_of_parts(plan.match.target, ta.part_count());
     plan.ms_match = ms_since(t0);
@@ -199,6 +227,8 @@ RecombinePlan plan_impl(const Shape& source, const ShapeAnalysis& sa, const Rigi
     t0 = Clock::now();
     plan.layout[0] = build_layout(source, sa, source_placement);
     plan.layout[1] = build_layout(target, ta, target_placement);
+    plan.renormalize = options.size == SizeMode::Shape;
+    if (plan.renormalize) measure_parts(source, sa, plan.layout[0]), measure_parts(target, ta, plan.layout[1]);
     plan.ms_layout = ms_since(t0);
     plan.ms_total = ms_since(start);
     return plan;
@@ -301,9 +331,53 @@ void write_positions(const RecombinePlan& plan, const ContactSolution& solution,
     }
 }
 
+namespace {
+
+/// Issue 12 item 3: the written in-between `out` (#N×3) scaled as a whole to the size track. Its extent
+/// from the present parts (collapsed ones have no area): the centroid Σ a_p (c_p + t_p) / Σ a_p exactly (the
+/// parts only translate), the size 2 × the farthest present vertex from it.
+void scale_to_track(const RecombinePlan& plan, const ContactSolution& solution, double w, float* out) {
+    double area = 0.0, farthest = 0.0;
+    Vector3 sum = Vector3::Zero();
+    const auto present_parts = [&](auto&& visit) {
+        for (int s = 0; s < 2; ++s) {
+            const auto& nodes = s == 0 ? plan.match.source_finest() : plan.match.target_finest();
+            for (int j = 0; j < plan.slot_count(); ++j)
+                if ((solution.from_target[static_cast<std::size_t>(j)] != 0) == (s == 1))
+                    for (const int p : nodes[static_cast<std::size_t>(j)].parts) visit(s, j, p);
+        }
+    };
+    present_parts([&](int s, int j, int p) {
+        const ShapeLayout& layout = plan.layout[static_cast<std::size_t>(s)];
+        const double a = layout.part_area[static_cast<std::size_t>(p)];
+        area += a;
+        sum += a * (layout.part_centre[static_cast<std::size_t>(p)] + solution.translation[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)]);
+    });
+    if (!(area > 0.0)) return;
+    const Vector3 centre = sum / area;
+    const std::array<float*, 2> base = {out, out + 3 * static_cast<std::size_t>(plan.layout[0].vertex_count())};
+    present_parts([&](int s, int, int p) {
+        const ShapeLayout& layout = plan.layout[static_cast<std::size_t>(s)];
+        for (int v = layout.part_begin[static_cast<std::size_t>(p)]; v < layout.part_begin[static_cast<std::size_t>(p) + 1]; ++v) {
+            const float* x = base[static_cast<std::size_t>(s)] + 3 * static_cast<std::size_t>(v);
+            farthest = std::max(farthest, (Vector3(x[0], x[1], x[2]) - centre).squaredNorm());
+        }
+    });
+    if (!(farthest > 0.0)) return;
+    const SurfaceExtent &a = plan.layout[0].extent, &b = plan.layout[1].extent;
+    const double k = std::pow(a.size, 1.0 - w) * std::pow(b.size, w) / (2.0 * std::sqrt(farthest));
+    const Vector3 to = (1.0 - w) * a.centre + w * b.centre;
+    Eigen::Map<RowMatrixX3f> X(out, plan.vertex_count(), 3);
+    const Eigen::RowVector3f from_f = centre.transpose().cast<float>(), to_f = to.transpose().cast<float>();
+    X = ((X.rowwise() - from_f) * static_cast<float>(k)).rowwise() + to_f;
+}
+
+}  // namespace
+
 void evaluate(const RecombinePlan& plan, double w, float* out) {
     const ContactSolution solution = solve_layout(plan, w);
     write_positions(plan, solution, out, out + 3 * static_cast<std::size_t>(plan.layout[0].vertex_count()));
+    if (plan.renormalize && w > 0.0 && w < 1.0) scale_to_track(plan, solution, w, out);
 }
 
 MorphSequence recombination_sequence(const RecombinePlan& plan, const Shape& source, const Shape& target,
@@ -369,7 +443,9 @@ void evaluate_chain(const ChainPlan& chain, double w, float* out) {
     for (int b = 0; b < segments; ++b) {
         const RecombinePlan& plan = chain.blends[static_cast<std::size_t>(b)];
         if (b == i) {
-            write_positions(plan, solve_layout(plan, local), at(b), at(b + 1));
+            const ContactSolution solution = solve_layout(plan, local);
+            write_positions(plan, solution, at(b), at(b + 1));  // (S_b and S_{b+1}: one contiguous block)
+            if (plan.renormalize && local > 0.0 && local < 1.0) scale_to_track(plan, solution, local, at(b));
         } else if (b < i) {
             // Blend b is over: its source S_b stays collapsed as it left it (w = 1); S_{b+1} is written by a later blend.
             write_positions(plan, solve_layout(plan, 1.0), at(b), nullptr);

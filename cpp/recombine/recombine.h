@@ -16,6 +16,7 @@
 #include "core/progress.h"
 #include "core/shape.h"
 #include "matching/alignment.h"
+#include "morph/key_placement.h"
 #include "morph/morph_sequence.h"
 #include "recombine/contact_enforcement.h"
 #include "recombine/hierarchy_matching.h"
@@ -28,6 +29,7 @@ struct RecombineOptions {
     /// DESIGN.md Placement, as in the vertex blend: the target aligned to the source (centres
     /// matched, PCA orientation within 45° by default, its own size kept); World keeps it in place.
     AlignmentOptions alignment;
+    SizeMode size = SizeMode::Shape;  ///< issue 12 item 3: the in-betweens at the size s(w) (World: at their own)
     /// A placement computed before (RecombinePlan::alignment): skips align_pair. Only the target's
     /// placement (centre, rotation) and the source's centre are used.
     std::optional<PairAlignment> placement;
@@ -59,6 +61,9 @@ struct ShapeLayout {
     std::vector<float> rest;      ///< #N_s×3: its position in the rest configuration (placed), float32
     std::vector<int> corner;      ///< #corners of the input's polygons: the output vertex of each corner
     RigidPlacement placement;
+    std::vector<double> part_area;      ///< #P: each part's surface area
+    std::vector<Vector3> part_centre;   ///< #P: its area centroid at rest (placed)
+    SurfaceExtent extent;               ///< the whole shape's at rest (surface_extent)
     int vertex_count() const { return static_cast<int>(vertex.size()); }
 };
 
@@ -73,6 +78,9 @@ struct RecombinePlan {
     SwitchInput switch_input;
     SwitchSchedule schedule;                     ///< §3.2.2 (with the brush)
     ContactEnforcementOptions enforcement;
+    /// SizeMode::Shape: every in-between scaled as a whole about its centroid to the size s(w) =
+    /// s₀^(1−w) s₁^w of the two shapes' extents, its centroid moved to the linear path between theirs.
+    bool renormalize = true;
     double ms_align = 0, ms_match = 0, ms_contacts = 0, ms_layout = 0, ms_total = 0;
 
     int slot_count() const { return static_cast<int>(match.source_finest().size()); }
@@ -104,8 +112,9 @@ ContactSolution solve_layout(const RecombinePlan& plan, double w);
 /// (either may be null: that shape is not written).
 void write_positions(const RecombinePlan& plan, const ContactSolution& solution, float* source_out, float* target_out);
 
-/// The in-between at w: out #N×3 float32 (N = plan.vertex_count(), the source's vertices first).
-/// w = 0 gives the source's vertices exactly (as float32), w = 1 the placed target's.
+/// The in-between at w: out #N×3 float32 (N = plan.vertex_count(), the source's vertices first), at the
+/// size track when plan.renormalize. w = 0 gives the source's vertices exactly (as float32), w = 1 the
+/// placed target's.
 void evaluate(const RecombinePlan& plan, double w, float* out);
 
 /// The morph sequence of a plan: keys at `weights` (check_weights), topology = all polygons of both

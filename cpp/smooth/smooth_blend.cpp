@@ -194,7 +194,8 @@ struct Block {
     std::vector<KeyMesh> mesh;       ///< per key
     std::vector<int> same_as;        ///< per key: an earlier key with the same mesh, or −1
     SharedSurface surface;
-    std::vector<RowMatrixX3d> P;     ///< per key: the shared vertices on it (output coordinates)
+    std::vector<RowMatrixX3d> P;     ///< per key: the shared vertices on it (the key's normalized form, KeyFrame)
+    std::vector<RowMatrixX3d> placed;  ///< per key: the same in output coordinates, placed (the key slices)
     std::optional<SurfaceFrames> frames;
     IMesh imesh, detail_mesh;
     int first = 0;                   ///< its first output vertex
@@ -266,7 +267,8 @@ void embed_block(Block& block, const std::vector<const Shape*>& keys, const Smoo
 
 /// The shared surface of a block (the TS-meshes' role, §2.2): the chained overlay of its keys'
 /// spheres, and every shared vertex's position on each key (output coordinates).
-void share_block_surface(Block& block, const SmoothBlendOptions& options, SmoothBlendReport& report) {
+void share_block_surface(Block& block, const SmoothBlendOptions& options, const std::vector<KeyFrame>& frames,
+                         SmoothBlendReport& report) {
     const int n = static_cast<int>(block.mesh.size());
     std::vector<KeySphere> spheres;
     for (int k = 0; k < n; ++k)
@@ -280,8 +282,15 @@ void share_block_surface(Block& block, const SmoothBlendOptions& options, Smooth
     report.shared_inverted += surface.inverted_triangles;
     report.overlay_rotated = report.overlay_rotated || surface.rotated;
     block.P.resize(static_cast<std::size_t>(n));
-    for (int k = 0; k < n; ++k)
-        block.P[k] = surface.positions_on(k, block.mesh[k].output, block.mesh[k].part.mesh.triangles);
+    block.placed.resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) {  // output coordinates → placed keys and normalized forms
+        const RowMatrixX3d X = surface.positions_on(k, block.mesh[k].output, block.mesh[k].part.mesh.triangles);
+        const KeyFrame& f = frames[static_cast<std::size_t>(k)];
+        block.placed[k] = X;
+        if (!f.turn.isIdentity(0.0))
+            block.placed[k] = ((X.rowwise() - f.centre.transpose()) * f.turn.transpose()).rowwise() + f.centre.transpose();
+        block.P[k] = (X.rowwise() - f.centre.transpose()) / f.size;
+    }
 }
 
 /// The shared vertex that a key's shape vertex became (−1: not in this block).
@@ -360,7 +369,8 @@ void detail_bases(const Block& block, const SparseMatrix& U, const SmoothBlendOp
 /// §2.4.1 feature correspondence: each landmark's line (eq. 6–7, bent by its bulge) between two
 /// consecutive keys that have it, sampled at up to landmark_samples layers.
 void landmark_constraints(const Block& block, const SharedVertices& shared, const SphereLocator& locator,
-                          const SmoothBlendOptions& options, const Layers& layers, const std::vector<RowMatrixX3d>& bases,
+                          const SmoothBlendOptions& options, const std::vector<KeyFrame>& frames, const Layers& layers,
+                          const std::vector<RowMatrixX3d>& bases,
                           std::vector<LayerConstraint>& constraints, SmoothBlendReport& report,
                           std::vector<int>& landmark_uses) {
     const int n = static_cast<int>(block.mesh.size());
@@ -375,7 +385,8 @@ void landmark_constraints(const Block& block, const SharedVertices& shared, cons
             ++landmark_uses[i];
             const Vector3 sa = surface.sphere.row(a), sb = surface.sphere.row(b);
             const Vector3 pa = P[k].row(a), pb = P[k + 1].row(b);
-            const Vector3 bulge = l.bulge.empty() ? Vector3::Zero() : l.bulge[k];
+            const Vector3 bulge =  // world units → the normalized forms' (their frames' mean size)
+                l.bulge.empty() ? Vector3::Zero() : Vector3(l.bulge[k] / std::sqrt(frames[k].size * frames[k + 1].size));
             const int first = layers.key_layer[k], last = layers.key_layer[k + 1], inside = last - first - 1;
             const int samples = std::min(options.landmark_samples, inside);
             for (int s = 1; s <= samples; ++s) {
@@ -402,8 +413,8 @@ void landmark_constraints(const Block& block, const SharedVertices& shared, cons
 
 /// §2.4.3 exaggeration: each pull as a displacement of its vertex at the layer nearest its t.
 void pull_constraints(const Block& block, const SharedVertices& shared, const SphereLocator& locator,
-                      const SmoothBlendOptions& options, const Layers& layers, std::vector<LayerConstraint>& constraints,
-                      SmoothBlendReport& report, std::vector<int>& pull_uses) {
+                      const SmoothBlendOptions& options, const SmoothPlan& plan, const Layers& layers,
+                      std::vector<LayerConstraint>& constraints, SmoothBlendReport& report, std::vector<int>& pull_uses) {
     for (std::size_t i = 0; i < options.pulls.size(); ++i) {
         const SmoothPull& p = options.pulls[i];
         const int v = shared(p.key, p.vertex);
@@ -417,7 +428,8 @@ void pull_constraints(const Block& block, const SharedVertices& shared, const Sp
         c.layer = nearest;
         c.vertices = {v}, c.weights = {1.0};
         locator.kernel(block.surface.sphere.row(v).transpose(), p.level, c.force_vertices, c.force_weights);
-        c.target = p.offset, c.displacement = true;
+        const KeyFrame f = plan.frame_at(layers.t[nearest]);  // world units → the normalized form's
+        c.target = f.turn.transpose() * p.offset / f.size, c.displacement = true;
         constraints.push_back(std::move(c));
         ++report.pull_constraints;
     }
@@ -445,9 +457,9 @@ void solve_imeshes(Block& block, const SparseMatrix& U, const Layers& layers, co
 /// One block through §2.2–§2.4: the shared surface, sharpness (§2.4.2), detail bases (beyond the
 /// paper), the controls (§2.4.1, §2.4.3) and the I-mesh (§2.3). Counts, per landmark and pull, the
 /// blocks that took it.
-void solve_block(Block& block, const SmoothBlendOptions& options, const Layers& layers, SmoothBlendReport& report,
-                 std::vector<int>& landmark_uses, std::vector<int>& pull_uses) {
-    share_block_surface(block, options, report);
+void solve_block(Block& block, const SmoothBlendOptions& options, const SmoothPlan& plan, const Layers& layers,
+                 SmoothBlendReport& report, std::vector<int>& landmark_uses, std::vector<int>& pull_uses) {
+    share_block_surface(block, options, plan.frames, report);
     const SharedSurface& surface = block.surface;
     const int V = static_cast<int>(surface.sphere.rows());
     const std::vector<std::array<int, 2>> sharp = sharp_shared_edges(block, options);
@@ -464,8 +476,9 @@ void solve_block(Block& block, const SmoothBlendOptions& options, const Layers& 
     if (!options.landmarks.empty() || !options.pulls.empty()) {
         const SphereLocator locator(surface);
         const SharedVertices shared(block);
-        landmark_constraints(block, shared, locator, options, layers, bases, constraints, report, landmark_uses);
-        pull_constraints(block, shared, locator, options, layers, constraints, report, pull_uses);
+        landmark_constraints(block, shared, locator, options, plan.frames, layers, bases, constraints, report,
+                             landmark_uses);
+        pull_constraints(block, shared, locator, options, plan, layers, constraints, report, pull_uses);
     }
 
     t0 = Clock::now();
@@ -502,7 +515,7 @@ struct LoosePart {
 void find_carrier(LoosePart& l, const std::vector<Block>& blocks) {
     double best = std::numeric_limits<double>::infinity();
     for (const Block& block : blocks) {
-        const RowMatrixX3d& on_key = block.P[static_cast<std::size_t>(l.shape)];
+        const RowMatrixX3d& on_key = block.placed[static_cast<std::size_t>(l.shape)];
         const PointIndex index(on_key);
         for (Eigen::Index v = 0; v < l.output.rows(); ++v) {
             const PointIndex::Hit hit = index.nearest(l.output.row(v).transpose());
@@ -552,6 +565,25 @@ void prepare_whole_shapes(const std::vector<const Shape*>& keys, const SmoothBle
     stages.blocks.push_back(std::move(block));
 }
 
+/// The placement's turn of a key placed against key 0: placement_rotation · matching rotationᵀ.
+Matrix3 key_turn(const PairAlignment& a) { return a.placement_rotation * a.target.rotation.transpose(); }
+
+/// Per key its KeyFrame: SizeMode::Shape the key's own centre (key 0's for keys moved onto it) and size;
+/// SizeMode::World one centre (key 0's) and size 1, so that the I-mesh sees the output coordinates as
+/// before issue 12 (shifted); either way the placement's turn (key 0: none).
+std::vector<KeyFrame> key_frames(const SmoothBlendOptions& options, const SmoothBlendReport& report) {
+    std::vector<KeyFrame> frames(report.keys.size());
+    const Vector3 c0 = report.keys[0].alignment.source.centre;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+        const PairAlignment& a = report.keys[k].alignment;
+        const bool world = k == 0 || options.alignment.mode == AlignmentMode::World;
+        if (k > 0) frames[k].turn = key_turn(a);
+        frames[k].centre = options.size == SizeMode::World || !world ? c0 : a.target.centre;
+        frames[k].size = options.size == SizeMode::World ? 1.0 : a.target.scale;
+    }
+    return frames;
+}
+
 /// A part of one key (0 or 1) without a partner, at its output position: where it stands in the
 /// world for key 0 and with AlignmentMode::World, else moved onto key 0's centre with its own size.
 LoosePart loose_part(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options,
@@ -567,6 +599,11 @@ LoosePart loose_part(const std::vector<const Shape*>& keys, const SmoothBlendOpt
             world ? Eigen::RowVector3d(keys[shape]->vertices.row(l.vertices[v]))
                   : Eigen::RowVector3d(normalized.row(l.vertices[v]) * placement.scale +
                                        report.keys[0].alignment.source.centre.transpose());
+    const Matrix3 turn = shape == 0 ? Matrix3::Identity() : key_turn(report.keys[shape].alignment);
+    if (!turn.isIdentity(0.0)) {  // placed as the key is (KeyFrame::turn about key 0's centre)
+        const Eigen::RowVector3d c = report.keys[0].alignment.source.centre.transpose();
+        l.output = ((l.output.rowwise() - c) * turn.transpose()).rowwise() + c;
+    }
     l.centroid = l.output.colwise().mean().transpose();
     return l;
 }
@@ -615,8 +652,8 @@ void prepare_part_pairs(const std::vector<const Shape*>& keys, const SmoothBlend
 
 /// Per block: the embeddings, the shared surface, the I-mesh; then every landmark and pull must
 /// have found a surface.
-void solve_blocks(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options, const Layers& layers,
-                  SmoothBlendReport& report, BlendStages& stages, const Progress& progress) {
+void solve_blocks(const std::vector<const Shape*>& keys, const SmoothBlendOptions& options, const SmoothPlan& plan,
+                  const Layers& layers, SmoothBlendReport& report, BlendStages& stages, const Progress& progress) {
     std::vector<Block>& blocks = stages.blocks;
     const auto t0 = Clock::now();
     for (std::size_t b = 0; b < blocks.size(); ++b) {
@@ -627,7 +664,7 @@ void solve_blocks(const std::vector<const Shape*>& keys, const SmoothBlendOption
     std::vector<int> landmark_uses(options.landmarks.size(), 0), pull_uses(options.pulls.size(), 0);
     for (std::size_t b = 0; b < blocks.size(); ++b) {
         progress.report(0.35 + 0.45 * static_cast<double>(b) / static_cast<double>(blocks.size()), "solve the I-mesh");
-        solve_block(blocks[b], options, layers, report, landmark_uses, pull_uses);
+        solve_block(blocks[b], options, plan, layers, report, landmark_uses, pull_uses);
     }
     for (std::size_t i = 0; i < options.landmarks.size(); ++i)
         if (landmark_uses[i] == 0)
@@ -716,20 +753,42 @@ RowMatrixX3d warp_coordinates(const SmoothBlendOptions& options, const std::vect
     return normalized;
 }
 
-/// What the slices need, kept as the result's plan (the live preview slices it at any T); the
-/// I-meshes move out of the stages into it.
-void keep_plan(const SmoothBlendOptions& options, const SmoothBlendReport& report, BlendStages& stages,
-               RowMatrixX3d warp, int vertex_count, SmoothPlan& plan) {
-    plan.key_times = report.key_times;
+/// What the slices need, kept as the result's plan (the live preview slices it at any T; key_times and
+/// frames are set before): the I-meshes move out of the stages into it, the placed keys too; the keys'
+/// normalized forms are returned (per surface, per key) for max_key_error.
+std::vector<std::vector<RowMatrixX3d>> keep_plan(const SmoothBlendOptions& options, BlendStages& stages, RowMatrixX3d warp,
+                                                 int vertex_count, SmoothPlan& plan) {
     plan.warp = options.warp;
     plan.detail_transfer = options.detail_transfer;
     plan.warp_coordinates = std::move(warp);
     plan.vertex_count = vertex_count;
-    for (Block& block : stages.blocks)
+    // The measured size (a farthest vertex) has kinks where the farthest vertex changes — at a round middle
+    // key all at once — so the slices follow it only between two keys; through middle keys the frames' C2
+    // track alone (exact at every key) keeps the paths free of velocity jumps (seed 002).
+    plan.renormalize = options.size == SizeMode::Shape && plan.frames.size() == 2;
+    Eigen::Index triangles = 0;
+    for (const Block& block : stages.blocks) triangles += block.surface.triangles.rows();
+    plan.triangles.resize(triangles, 3);
+    triangles = 0;
+    for (const Block& block : stages.blocks) {
+        plan.triangles.middleRows(triangles, block.surface.triangles.rows()) = block.surface.triangles.array() + block.first;
+        triangles += block.surface.triangles.rows();
+    }
+    const std::size_t n = plan.frames.size();
+    for (std::size_t k = 0; k < n; ++k) {  // the size track's keys: the blended surfaces' normalized extents
+        RowMatrixX3d normalized = RowMatrixX3d::Zero(vertex_count, 3);
+        for (const Block& block : stages.blocks) normalized.middleRows(block.first, block.P[k].rows()) = block.P[k];
+        plan.key_extents.push_back(surface_extent(normalized, plan.triangles));
+    }
+    std::vector<std::vector<RowMatrixX3d>> normalized_keys;
+    for (Block& block : stages.blocks) {
+        normalized_keys.push_back(std::move(block.P));
         plan.surfaces.push_back({std::move(block.imesh), std::move(block.detail_mesh), std::move(block.frames),
-                                 std::move(block.P), block.first, static_cast<int>(block.surface.sphere.rows())});
+                                 std::move(block.placed), block.first, static_cast<int>(block.surface.sphere.rows())});
+    }
     for (LoosePart& l : stages.loose)
         plan.kept.push_back({l.shape, std::move(l.output), l.centroid, l.first, l.carrier, l.carrier_at_key});
+    return normalized_keys;
 }
 
 /// §2.2 step 4: the plan's slice at every weight (a key's own positions at its t without a warp).
@@ -747,15 +806,18 @@ void write_slices(const SmoothBlendOptions& options, SmoothBlendResult& result, 
 }
 
 /// How well the I-mesh's own slices reproduce the keys (no shortcut): the largest distance of a
-/// surface's slice at a key's t from that key's positions.
-double max_key_error(const SmoothBlendOptions& options, const SmoothPlan& plan) {
+/// surface's slice at a key's t from that key's normalized form, × the key's frame size (world units).
+double max_key_error(const SmoothBlendOptions& options, const SmoothPlan& plan,
+                     const std::vector<std::vector<RowMatrixX3d>>& normalized_keys) {
     double error = 0.0;
     RowMatrixX3d X;
-    for (const SmoothPlan::Surface& s : plan.surfaces)
+    for (std::size_t i = 0; i < plan.surfaces.size(); ++i) {
+        const SmoothPlan::Surface& s = plan.surfaces[i];
         for (std::size_t k = 0; k < plan.key_times.size(); ++k) {
             evaluate(s, options, std::vector<double>(static_cast<std::size_t>(s.count), plan.key_times[k]), X);
-            error = std::max(error, (X - s.keys[k]).rowwise().norm().maxCoeff());
+            error = std::max(error, (X - normalized_keys[i][k]).rowwise().norm().maxCoeff() * plan.frames[k].size);
         }
+    }
     return error;
 }
 
@@ -791,16 +853,19 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
     else prepare_whole_shapes(keys, options, report, stages);
     report.ms_preprocess = ms_since(t0);
     // The shared surfaces and their I-meshes.
-    solve_blocks(keys, options, layers, report, stages, progress);
+    result.plan.key_times = report.key_times;
+    result.plan.frames = key_frames(options, report);
+    solve_blocks(keys, options, result.plan, layers, report, stages, progress);
     // Extract: the topology, the warp's argument, the slices.
     progress.report(0.8, "write keys");
     t0 = Clock::now();
     write_topology(keys, stages, result.sequence);
     const int V = result.sequence.vertex_count;
-    keep_plan(options, report, stages, warp_coordinates(options, stages.blocks, V), V, result.plan);
+    const std::vector<std::vector<RowMatrixX3d>> normalized_keys =
+        keep_plan(options, stages, warp_coordinates(options, stages.blocks, V), V, result.plan);
     result.warp_coordinates = result.plan.warp_coordinates;
     write_slices(options, result, progress);
-    report.max_key_error = max_key_error(options, result.plan);
+    report.max_key_error = max_key_error(options, result.plan, normalized_keys);
     report.ms_keys = ms_since(t0);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

@@ -20,6 +20,7 @@
 #include "core/shape.h"
 #include "matching/alignment.h"
 #include "matching/part_matching.h"
+#include "morph/key_placement.h"
 #include "morph/morph_sequence.h"
 #include "smooth/interpolator.h"
 #include "smooth/smooth_plan.h"
@@ -54,6 +55,9 @@ struct SmoothBlendOptions {
     std::vector<double> key_times;  ///< t of each key shape, ascending from 0 to 1; empty = evenly spaced
     /// Placement of key k against key 0 (DESIGN.md "Placement"; the pair alignment of seed 000 §3).
     AlignmentOptions alignment;
+    /// SizeMode::Shape: the I-mesh is solved in the keys' normalized forms and every slice placed at the
+    /// size s(T), geometric between keys, and the centre, linear (issue 12 item 3); World: the old blend.
+    SizeMode size = SizeMode::Shape;
     /// Two keys of several parts each blend part pair by part pair: seed 000 §4's matching (θ).
     MatchingOptions matching;
     int layers = 41;                ///< t-layers of the I-mesh (≥ 3 and ≥ n)

@@ -357,29 +357,27 @@ std::vector<Block> write_topology(const Shape& source, const Shape& target, cons
     return blocks;
 }
 
-/// One block of key `out` at w: eq. 10 on M_c, eq. 7 on a fallback pair, the part as it is, or §7's
+/// One block of the key at w: eq. 10 on M_c, eq. 7 on a fallback pair, the part as it is, or §7's
 /// one-to-null parts shown on their side of w = 0.5 and collapsed on the other; moved by the block's
-/// re-linking translation and placed.
-void write_block(const Block& block, const PreparedPair& pair, const std::vector<PairBlend>& blends, const Shape& source,
-                 double w, const KeyPlacement& at, const Vector3& moved_by, Eigen::Ref<RowMatrixX3f> out,
-                 RowMatrixX3d& positions) {
+/// re-linking translation. Writes its normalized positions into `positions` (the block's rows), or, at
+/// w = 0 for the source's own blocks, the source's world positions into `out` and returns true.
+bool write_block(const Block& block, const PreparedPair& pair, const std::vector<PairBlend>& blends, const Shape& source,
+                 double w, const Vector3& moved_by, Eigen::Ref<RowMatrixX3f> out, Eigen::Ref<RowMatrixX3d> positions) {
     const RowMatrixX3d& Vs = pair.source_vertices;
     const Part& part = block.kind == Block::TargetOnly ? pair.target_parts[block.part] : pair.source_parts[block.part];
     if (w == 0.0 && block.kind == Block::Combined) {  // key 0: the source surface, in its own coordinates
         out = blends[static_cast<std::size_t>(block.pair)].source_world.cast<float>();
-        return;
+        return true;
     }
     if (w == 0.0 && (block.kind == Block::SourcePart || block.kind == Block::SourceOnly)) {  // likewise
         for (int j = 0; j < block.count; ++j) out.row(j) = source.vertices.row(part.vertices[j]).cast<float>();
-        return;
+        return true;
     }
-    if (block.kind == Block::Combined) {  // eq. 10 (w = 0 the source), moved and placed in one pass
+    if (block.kind == Block::Combined) {  // eq. 10 (w = 0 the source), moved
         const PairBlend& b = blends[static_cast<std::size_t>(block.pair)];
-        out = ((b.source * ((1.0 - w) * at.scale) + b.target * (w * at.scale)).rowwise() +
-               (at.centre + at.scale * moved_by).transpose()).cast<float>();
-        return;
+        positions = (b.source * (1.0 - w) + b.target * w).rowwise() + moved_by.transpose();
+        return false;
     }
-    positions.resize(block.count, 3);
     if (block.kind == Block::SourcePart) {
         for (int j = 0; j < block.count; ++j) {
             const int v = part.vertices[j];
@@ -394,18 +392,22 @@ void write_block(const Block& block, const PreparedPair& pair, const std::vector
             positions.row(j) = shown ? Eigen::RowVector3d(V.row(part.vertices[j])) : block.attachment.transpose();
     }
     positions.rowwise() += moved_by.transpose();
-    out = ((positions * at.scale).rowwise() + at.centre.transpose()).cast<float>();
+    return false;
 }
 
-/// Every key: the re-linking translations at w (§6, from the blended source vertices), then each block.
+/// Every key: the re-linking translations at w (§6, from the blended source vertices), then each block,
+/// then the key placed as a whole (key_placement over the output's triangles).
 void write_keys(const std::vector<Block>& blocks, const PreparedPair& pair, const std::vector<PairBlend>& blends,
                 const std::vector<BlendedPart>& blended, const Shape& source, const SphericalBlendReport& report,
-                const std::vector<double>& weights, MorphSequence& sequence, const Progress& progress) {
+                const SphericalBlendOptions& options, MorphSequence& sequence, const Progress& progress) {
+    const std::vector<double>& weights = options.weights;
     const int vertex_count = sequence.vertex_count;
     const std::vector<int> uses = part_uses(pair.source_parts, source.vertex_count());
+    const RowMatrixX3i triangles = output_triangles(sequence);
     sequence.weights = weights;
     sequence.keys.resize(weights.size() * 3 * static_cast<std::size_t>(vertex_count));
-    RowMatrixX3d moved(pair.source_vertices.rows(), 3), positions;
+    RowMatrixX3d moved(pair.source_vertices.rows(), 3), normalized = RowMatrixX3d::Zero(vertex_count, 3), placed;
+    std::vector<char> exact(blocks.size());
     for (std::size_t k = 0; k < weights.size(); ++k) {
         const double w = weights[k];
         Eigen::Map<RowMatrixX3f> key(sequence.keys.data() + 3 * static_cast<std::size_t>(vertex_count) * k, vertex_count, 3);
@@ -414,10 +416,15 @@ void write_keys(const std::vector<Block>& blocks, const PreparedPair& pair, cons
             blend_vertices(pair.source_vertices, blended, uses, w, moved);  // the source vertices at w, for the re-linking
             translation = relink_translations(report.relinking, moved, w, source.part_count());
         }
-        const KeyPlacement at = key_placement(report.alignment, w);
-        for (const Block& block : blocks)
-            write_block(block, pair, blends, source, w, at, block.mover >= 0 ? translation[block.mover] : Vector3::Zero(),
-                        key.middleRows(block.first, block.count), positions);
+        for (std::size_t b = 0; b < blocks.size(); ++b) {
+            const Block& block = blocks[b];
+            exact[b] = write_block(block, pair, blends, source, w, block.mover >= 0 ? translation[block.mover] : Vector3::Zero(),
+                                   key.middleRows(block.first, block.count), normalized.middleRows(block.first, block.count));
+        }
+        const KeyPlacement at = key_placement(report.alignment, options.size, w);
+        place_positions(at, at.renormalize ? surface_extent(normalized, triangles) : SurfaceExtent{}, normalized, placed);
+        for (std::size_t b = 0; b < blocks.size(); ++b)
+            if (!exact[b]) key.middleRows(blocks[b].first, blocks[b].count) = placed.middleRows(blocks[b].first, blocks[b].count).cast<float>();
         progress.report(0.8 + 0.2 * static_cast<double>(k + 1) / static_cast<double>(weights.size()), "write keys");
     }
 }
@@ -450,7 +457,7 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
     // The keys: eq. 10 (w = 0 the source), re-linked and placed.
     progress.report(0.8, "write keys");
     t0 = Clock::now();
-    write_keys(blocks, pair, blends, blended, source, report, options.weights, result.sequence, progress);
+    write_keys(blocks, pair, blends, blended, source, report, options, result.sequence, progress);
     report.ms_keys = ms_since(t0);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

@@ -70,7 +70,7 @@ def test_paired_landmark_groups_make_the_features_correspond():
     ball.vertex_groups.new(name="landmark.tip").add([side], 1.0, 'REPLACE')
     box.vertex_groups.new(name="landmark.unpaired").add([0], 1.0, 'REPLACE')
     helpers.select(box, ball)
-    ob = _smooth(key_count=5, alignment='WORLD')
+    ob = _smooth(key_count=5, alignment='WORLD', size='WORLD')  # the midpoint of the line in world units
     assert list(ob["shapeblend"]["landmarks"]) == ["tip"]
     keys = _keys(ob)
     a = helpers.mesh_vertices(box.data)[top]
@@ -142,7 +142,8 @@ def test_models_of_several_parts_blend_part_by_part():
                            samples.uv_sphere(center=(0, 0, 2.0), radius=0.3))
     source = helpers.add_sample(pair, "Pair")
     target = helpers.add_sample(trio, "Trio", location=(0, 6, 0))
-    ob = _smooth(source="Pair", target="Trio", key_count=5, alignment='WORLD')  # parts: the loose pieces
+    ob = _smooth(source="Pair", target="Trio", key_count=5, alignment='WORLD',
+                 size='WORLD')  # parts: the loose pieces (world size: the kept ball moves rigidly)
     keys = _keys(ob)
     for model, key in ((source, keys[0]), (target, keys[-1])):
         world = helpers.to_world(helpers.mesh_vertices(model.data), helpers.matrix(model))

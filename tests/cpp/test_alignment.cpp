@@ -7,7 +7,9 @@
 #include <string>
 
 #include "analysis/normalization.h"
+#include "core/errors.h"
 #include "matching/alignment.h"
+#include "morph/key_placement.h"
 #include "generators.h"
 
 namespace shapeblend {
@@ -166,6 +168,63 @@ TEST(AlignPair, DeterministicForASeed) {
     const PairAlignment a = align(source, target, {.seed = 5}), b = align(source, target, {.seed = 5});
     EXPECT_EQ(a.residual, b.residual);
     EXPECT_EQ(a.target.rotation, b.target.rotation);
+}
+
+// ---- issue 12 item 4: upright by default; item 3: the size track of key_placement ----
+
+TEST(TurnAbout, KeepsTheTurnAboutUpAndDropsTheTilt) {
+    const Matrix3 R = test::rotation_deg(30, Vector3(0, 0, 1)) * test::rotation_deg(40, Vector3(1, 0, 0));
+    EXPECT_NEAR((turn_about(R, Vector3::UnitZ()) - test::rotation_deg(30, Vector3(0, 0, 1))).norm(), 0.0, 1e-12);
+    const Matrix3 Z = test::rotation_deg(-75, Vector3(0, 0, 1));  // a turn about up only: itself
+    EXPECT_NEAR((turn_about(Z, Vector3::UnitZ()) - Z).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((turn_about(test::rotation_deg(40, Vector3(0, 1, 0)), Vector3::UnitZ()) - Matrix3::Identity()).norm(), 0.0, 1e-12);
+    // about another up axis (+Y): the same, in that axis
+    const Matrix3 Y = test::rotation_deg(50, Vector3(0, 1, 0)) * test::rotation_deg(20, Vector3(0, 0, 1));
+    EXPECT_NEAR((turn_about(Y, Vector3::UnitY()) - test::rotation_deg(50, Vector3(0, 1, 0))).norm(), 0.0, 1e-12);
+}
+
+TEST(AlignPair, TheUprightPlacementKeepsAHorizontalTiltWhileTheMatchingUndoesIt) {
+    const Prepared source(bump_box());
+    const Matrix3 tilt = test::rotation_deg(20, Vector3(0, 0, 1)) * test::rotation_deg(30, Vector3(1, 0, 0));
+    const Prepared target(test::transformed(source.shape, tilt, Vector3(3, 1, -2), 1.5));
+    const PairAlignment upright = align(source, target);
+    EXPECT_NEAR((upright.target.rotation - tilt.transpose()).norm(), 0.0, 1e-6);  // matching: the whole turn back
+    EXPECT_EQ(upright.placement, PlacementMode::Upright);
+    EXPECT_NEAR((upright.placement_rotation - turn_about(upright.target.rotation, Vector3::UnitZ())).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((upright.placement_rotation * Vector3::UnitZ() - Vector3::UnitZ()).norm(), 0.0, 1e-12);  // up stays up
+    const PairAlignment pca = align(source, target, {.placement = PlacementMode::Pca});
+    EXPECT_EQ(pca.placement_rotation, pca.target.rotation);
+    EXPECT_THROW(align(source, target, {.up = Vector3::Zero()}), InvalidInput);
+}
+
+TEST(KeyPlacement, TheSizeIsGeometricTheEndsAreTheWorldBlendsAndTheTurnReachesThePlacement) {
+    PairAlignment a;
+    a.source = {Vector3(1, 2, 3), Matrix3::Identity(), 2.0};
+    a.target = {Vector3(-4, 0, 1), test::rotation_deg(30, Vector3(1, 0, 0)), 50.0};
+    a.placement_rotation = Matrix3::Identity();
+    const RowMatrixX3d unit = test::transformed(bump_box(), Matrix3::Identity(), Vector3::Zero(), 1.0).vertices;
+    const Triangulation T = triangulate(bump_box());
+    const SurfaceExtent e = surface_extent(unit, T.triangles);
+    for (const double w : {0.0, 0.25, 0.5, 1.0}) {
+        const KeyPlacement shape = key_placement(a, SizeMode::Shape, w), world = key_placement(a, SizeMode::World, w);
+        EXPECT_DOUBLE_EQ(shape.scale, std::pow(2.0, 1.0 - w) * std::pow(50.0, w));
+        EXPECT_DOUBLE_EQ(world.scale, (1.0 - w) * 2.0 + w * 50.0);
+        EXPECT_EQ(shape.renormalize, w > 0.0 && w < 1.0);
+        RowMatrixX3d placed, old;
+        place_positions(shape, e, unit, placed);
+        place_positions(world, e, unit, old);
+        const SurfaceExtent p = surface_extent(placed, T.triangles);
+        if (w > 0.0 && w < 1.0) {  // the key's own extent: size s(w), centre the source's
+            EXPECT_NEAR(p.size, shape.scale, 1e-9 * shape.scale);
+            EXPECT_NEAR((p.centre - a.source.centre).norm(), 0.0, 1e-9 * shape.scale);
+        } else {
+            EXPECT_EQ(shape.scale, world.scale);  // the ends: bit for bit the same placement
+        }
+        // the turn goes from none to placement · matchingᵀ = the inverse of the target's matching turn
+        const Matrix3 expected = Eigen::AngleAxisd(-w * 30.0 * std::numbers::pi / 180.0, Vector3::UnitX()).toRotationMatrix();
+        EXPECT_NEAR((shape.turn - expected).norm(), 0.0, 1e-12);
+        EXPECT_EQ(shape.turned, w > 0.0);
+    }
 }
 
 }  // namespace

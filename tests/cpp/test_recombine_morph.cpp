@@ -402,10 +402,12 @@ TEST(RecombineContacts, EnforcedGapsCloseOnAChairIntoATableAndARobotWithMoreArms
         const double cd = blend->plan.contacts.contact_distance;
         ASSERT_GT(cd, 0.0);
         int cross = 0;
+        RecombinePlan layout = blend->plan;
+        layout.renormalize = false;  // the gaps of the layout itself (the size track scales the whole in-between)
         for (const double w : sweep(21)) {
             const ContactSolution solution = solve_layout(blend->plan, w);
             EXPECT_LE(solution.residual, 1e-3 * cd) << blend->source.shape.name << " w " << w;
-            const std::vector<float> x = positions(blend->plan, w);
+            const std::vector<float> x = positions(layout, w);
             for (const ContactSpring& e : solution.springs) {
                 cross += e.shape_a != e.shape_b;
                 EXPECT_LT(contact_gap(*blend, x, e, solution.translation[static_cast<std::size_t>(e.shape_a)][static_cast<std::size_t>(e.node_a)]), cd)

@@ -109,6 +109,7 @@ TEST(SmoothBlend, ALandmarkPairsTrajectoryFollowsItsLineConstraint) {
     const Shape a = make_ellipsoid(4, {1, 1, 1}, "sphere");
     const Shape b = make_ellipsoid(5, {1.6, 0.8, 0.7}, "long");
     SmoothBlendOptions options;
+    options.size = SizeMode::World;  // world units: the controls and the old blend
     options.alignment.mode = AlignmentMode::Centres;
     options.weights = {0.0, 0.25, 0.5, 0.75, 1.0};
     SmoothLandmark landmark;  // the sphere's +y pole becomes the long one's +x tip
@@ -137,6 +138,7 @@ TEST(SmoothBlend, CoarseLevelPullsActGloballyFineLevelPullsLocally) {
     const Shape a = make_ellipsoid(5, {1, 1, 1}, "sphere");
     const Shape b = make_ellipsoid(4, {1.4, 0.9, 0.8}, "long");
     SmoothBlendOptions options;
+    options.size = SizeMode::World;  // world units: the controls and the old blend
     options.alignment.mode = AlignmentMode::Centres;
     options.weights = {0.5};
     options.detail_transfer = false;
@@ -271,6 +273,7 @@ TEST(SmoothBlend, DetailTransferKeepsABumpOfBothEndsInTheMiddle) {
     const Shape a = make_ellipsoid(6, {1, 1, 1}, "bumpy sphere", 0.3, 0.25);
     const Shape b = make_ellipsoid(5, {1.3, 1.0, 0.9}, "bumpy ellipsoid", 0.3, 0.25);
     SmoothBlendOptions options;
+    options.size = SizeMode::World;  // world units: the controls and the old blend
     options.alignment.mode = AlignmentMode::Centres;
     options.weights = {0.0, 0.5, 1.0};
     options.interpolation.surface_smoothness = 1e4;
@@ -357,6 +360,7 @@ TEST(SmoothBlend, TwoShapesOfSeveralPartsBlendTheirMatchedPairsAndKeepTheRest) {
     add_shape(t, make_ellipsoid(3, {0.3, 0.3, 0.3}), {0, 0, 2.2}, 2);
     const Shape source = s.build("ball and box"), target = t.build("three parts");
     SmoothBlendOptions options;
+    options.size = SizeMode::World;  // world units: the controls and the old blend
     options.alignment.mode = AlignmentMode::World;
     options.weights = {0.0, 0.25, 0.75, 1.0};
     const SmoothBlendResult r = morph_smooth({&source, &target}, options);

@@ -28,6 +28,13 @@ VertexBlendOptions with_weights(std::vector<double> weights) {
     return o;
 }
 
+/// with_weights in world size (before issue 12 item 3): eq. 7 at w itself, the size blended linearly.
+VertexBlendOptions world_sized(std::vector<double> weights) {
+    VertexBlendOptions o = with_weights(std::move(weights));
+    o.size = SizeMode::World;
+    return o;
+}
+
 Vector3 centroid_of(const Shape& s) { return shape_frame(s, triangulate(s)).centroid; }
 
 double max_abs(const RowMatrixX3d& m) { return m.cwiseAbs().maxCoeff(); }
@@ -66,7 +73,7 @@ TEST(VertexBlend, MovedAndScaledCopyEndsAtTheSourceCentreWithTheTargetSize) {
     const Shape source = test::make_table("source");
     const Shape target = test::transformed(source, Matrix3::Identity(), Vector3(3, -2, 1), 1.5);
     const std::vector<double> weights = {0.0, 0.25, 0.5, 1.0};
-    const VertexBlendResult r = morph_vertex_blend(source, target, with_weights(weights));
+    const VertexBlendResult r = morph_vertex_blend(source, target, world_sized(weights));
     EXPECT_EQ(r.report.alignment.candidate, "identity");
     EXPECT_EQ(r.report.matching.target_of_source, (std::vector<int>{0, 1, 2, 3, 4}));
     EXPECT_EQ(r.report.blended_parts, (std::vector<int>{0, 1, 2, 3, 4}));
@@ -122,7 +129,7 @@ TEST(VertexBlend, KeysInterpolateLinearlyForASingleTranslatedPart) {
     const Shape source = three_in_a_row(-0.1, "source"), target = three_in_a_row(0.15, "target");
     const std::vector<double> weights = {0.0, 0.2, 0.5, 0.7, 1.0};
     for (const bool relink : {false, true}) {
-        VertexBlendOptions options = with_weights(weights);
+        VertexBlendOptions options = world_sized(weights);
         options.relink = relink;
         const VertexBlendResult r = morph_vertex_blend(source, target, options);
         SCOPED_TRACE(relink ? "relinked" : "not relinked");
@@ -182,7 +189,7 @@ TEST(VertexBlend, PartialBlendKeepsUnselectedPartsAsInTheSource) {
     const std::vector<Part> parts = split_parts(source, triangulate(source));
     const std::vector<double> weights = {0.0, 0.5, 1.0};
     for (const bool relink : {true, false}) {
-        VertexBlendOptions options = with_weights(weights);
+        VertexBlendOptions options = world_sized(weights);
         options.blend_parts = {1};
         options.relink = relink;
         const VertexBlendResult r = morph_vertex_blend(source, target, options);

@@ -202,7 +202,8 @@ def check_report(report, source, target):
     for d in report["deviations"]:
         assert np.isfinite(d["max_distance"]) and 0 <= d["mean_distance"] <= d["max_distance"] + 1e-12
     a = report["alignment"]
-    assert np.isfinite(a["rotation"]).all() and a["source_size"] > 0 and a["target_size"] > 0
+    assert np.isfinite(a["matching_rotation"]).all() and np.isfinite(a["placement_rotation"]).all()
+    assert a["source_size"] > 0 and a["target_size"] > 0
 
 
 # ------------------------------------------------------------------------------- public API

@@ -115,7 +115,8 @@ def test_world_alignment_leaves_the_target_where_it_stands(box, box_mesh, moved,
     np.testing.assert_allclose(seq.keys[-1], target.vertices, **F32)
     a = seq.report["alignment"]
     assert a["mode"] == "world" and a["candidate"] == "world"
-    np.testing.assert_array_equal(a["rotation"], np.eye(3))
+    np.testing.assert_array_equal(a["matching_rotation"], np.eye(3))
+    np.testing.assert_array_equal(a["placement_rotation"], np.eye(3))
     centre_t, _ = surface_frame(target.vertices, fan_triangles(target)[0])
     np.testing.assert_allclose(a["target_centre"], centre_t, atol=1e-9)  # the output travels to the target's centre
 
@@ -140,9 +141,11 @@ def test_pca_alignment_turns_a_tilted_target_back_and_reports_the_rotation(plane
     seq = shapeblend.morph(plane_pair[0], target)
     a = seq.report["alignment"]
     assert a["candidate"] == "pca 20°"
-    np.testing.assert_allclose(a["rotation"] @ R, np.eye(3), atol=1e-6)  # the inverse of the tilt
+    np.testing.assert_allclose(a["matching_rotation"] @ R, np.eye(3), atol=1e-6)  # the inverse of the tilt
+    # a turn about +Z (the up axis): the upright placement turns it back the whole way too
+    np.testing.assert_allclose(a["placement_rotation"], a["matching_rotation"], atol=1e-12)
     np.testing.assert_allclose(seq.keys[-1], plane_pair[0].vertices, atol=2e-6)  # tilted copy: back to the source
-    np.testing.assert_allclose(seq.keys[-1], (target.vertices - a["target_centre"]) @ a["rotation"].T
+    np.testing.assert_allclose(seq.keys[-1], (target.vertices - a["target_centre"]) @ a["placement_rotation"].T
                                + a["source_centre"], atol=2e-6)
 
 
@@ -150,7 +153,8 @@ def test_max_rotation_zero_keeps_the_tilt(plane_meshes, plane_pair, moved, rotat
     target = moved(plane_meshes[0], 1.0, (0.0, 0.0, 0.0), rotate_z(20.0))
     a = shapeblend.morph(plane_pair[0], target, max_rotation=0.0).report["alignment"]
     assert a["candidate"] == "identity"
-    np.testing.assert_array_equal(a["rotation"], np.eye(3))
+    np.testing.assert_array_equal(a["matching_rotation"], np.eye(3))
+    np.testing.assert_array_equal(a["placement_rotation"], np.eye(3))
 
 
 def test_a_moved_copy_of_a_cube_keeps_its_size_through_the_morph(moved):
@@ -175,7 +179,7 @@ def test_single_translated_box_interpolates_linearly(box, box_mesh, moved):
 
 
 def test_a_scaled_box_grows_linearly_about_the_source_centre(box, box_mesh, moved):
-    seq = shapeblend.morph(box, moved(box_mesh, 3.0, (10.0, 0.0, 0.0)), weights=[0, 0.25, 0.5, 1])
+    seq = shapeblend.morph(box, moved(box_mesh, 3.0, (10.0, 0.0, 0.0)), weights=[0, 0.25, 0.5, 1], size="world")
     for k, w in enumerate(seq.weights):
         np.testing.assert_allclose(seq.keys[k], box.vertices * ((1 - w) + 3.0 * w), atol=1e-5)
 
@@ -183,9 +187,9 @@ def test_a_scaled_box_grows_linearly_about_the_source_centre(box, box_mesh, move
 @pytest.mark.parametrize("pair", ["tables", "planes"])
 def test_keys_follow_eq_7_with_the_interpolated_size(table, table3, plane_pair, pair):
     # without re-linking, key(w) = c_s + ((1 - w) v + w v_ave) * ((1 - w) size_s + w size_t), where
-    # v = (source - c_s) / size_s and v_ave = (key(1) - c_s) / size_t (normalized, seed 000 eq. 7)
+    # v = (source - c_s) / size_s and v_ave = (key(1) - c_s) / size_t (normalized, seed 000 eq. 7), in world size
     source, target = (table, table3) if pair == "tables" else plane_pair
-    seq = shapeblend.morph(source, target, weights=np.linspace(0, 1, 9), relink=False)
+    seq = shapeblend.morph(source, target, weights=np.linspace(0, 1, 9), relink=False, size="world")
     a = seq.report["alignment"]
     c, ss, st = a["source_centre"], a["source_size"], a["target_size"]
     v = (source.vertices - c) / ss
@@ -268,13 +272,13 @@ def test_one_part_shapes_always_match_even_beyond_the_threshold(box):
 
 
 def test_one_part_source_against_a_many_part_target(box, table):
-    seq = shapeblend.morph(box, table)
+    seq = shapeblend.morph(box, table, size="world")
     assert seq.keys.shape == (6, 8, 3) and np.isfinite(seq.keys).all()
     m = seq.report["matching"]
     assert m["pairs"] == [] and m["unmatched_source"] == [0] and m["unmatched_target"] == [0, 1, 2, 3, 4]
     for k, w in enumerate(seq.weights):  # nothing matched: the source, only its size interpolates
         np.testing.assert_allclose(seq.keys[k], scaled_source(box, seq.report, w), atol=2e-6)
-    loose = shapeblend.morph(box, table, similarity_threshold=10.0)  # now the box finds a part
+    loose = shapeblend.morph(box, table, similarity_threshold=10.0, size="world")  # now the box finds a part
     assert len(loose.report["matching"]["pairs"]) == 1 and loose.report["blended_parts"] == [0]
     assert not np.allclose(loose.keys[-1], scaled_source(box, loose.report, 1.0), atol=1e-3)
 
@@ -286,7 +290,7 @@ def test_many_part_source_against_a_one_part_target(table, box):
 
 
 def test_tiny_threshold_matches_nothing_and_every_key_is_the_scaled_source(table, table3):
-    seq = shapeblend.morph(table, table3, similarity_threshold=1e-9)
+    seq = shapeblend.morph(table, table3, similarity_threshold=1e-9, size="world")
     assert seq.report["matching"]["pairs"] == [] and seq.report["blended_parts"] == []
     assert seq.report["deviations"] == []
     a = seq.report["alignment"]
@@ -311,8 +315,8 @@ def test_deviations_measure_how_far_w1_lies_from_the_reference_part(table, table
 # ------------------------------------------------------------------------- partial blends (§7)
 
 def test_partial_blend_keeps_the_other_parts_as_in_the_source(table, table3):
-    full = shapeblend.morph(table, table3, relink=False, similarity_threshold=0.2)  # legs 3 and 4 stay unmatched
-    part = shapeblend.morph(table, table3, blend_parts=[1], relink=False, similarity_threshold=0.2)
+    full = shapeblend.morph(table, table3, relink=False, similarity_threshold=0.2, size="world")  # legs 3, 4 unmatched
+    part = shapeblend.morph(table, table3, blend_parts=[1], relink=False, similarity_threshold=0.2, size="world")
     assert part.report["blended_parts"] == [1] and full.report["blended_parts"] == [0, 1, 2]
     leg = np.zeros(table.vertex_count, bool)
     leg[part_vertices(table, 1)] = True
@@ -324,7 +328,7 @@ def test_partial_blend_keeps_the_other_parts_as_in_the_source(table, table3):
 
 
 def test_partial_blend_with_relinking_only_translates_the_other_parts(table, table3):
-    seq = shapeblend.morph(table, table3, blend_parts=[0])
+    seq = shapeblend.morph(table, table3, blend_parts=[0], size="world")
     for label in (1, 2, 3, 4):
         v = part_vertices(table, label)
         for k, w in enumerate(seq.weights):
@@ -376,11 +380,13 @@ def test_timings_are_reported(table, table3):
 
 def test_alignment_report_is_complete(table, table3):
     a = shapeblend.morph(table, table3).report["alignment"]
-    assert set(a) == {"mode", "candidate", "residual", "rotation", "source_centre", "target_centre",
-                      "source_size", "target_size"}
-    R = a["rotation"]
-    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
-    assert np.linalg.det(R) == pytest.approx(1.0)
+    assert set(a) == {"mode", "candidate", "residual", "matching_rotation", "placement_rotation", "placement", "up",
+                      "source_centre", "target_centre", "source_size", "target_size"}
+    assert a["placement"] == "upright"
+    np.testing.assert_array_equal(a["up"], [0.0, 0.0, 1.0])
+    for R in (a["matching_rotation"], a["placement_rotation"]):
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0)
     assert a["residual"] >= 0 and a["source_size"] > 0 and a["target_size"] > 0
 
 

@@ -84,8 +84,11 @@ def test_no_part_goes_missing(pair, method):
 # ---- issue 12 item 3: even change ---------------------------------------------------------------------
 
 @pytest.mark.parametrize("pair, method", [
-    case("two_scales", m, xfail("issue 12 item 3", "positions blend in world size")) for m in
-    ("vertex_blend", "recombine", "spherical", "smooth")])
+    case("two_scales", "vertex_blend", xfail("issue 12 item 3", "the last key only approximates the box (eq. 7's "
+                                              "v_ave): 12 % smaller, so the size misses the aim there")),
+    case("two_scales", "recombine", xfail("issue 12 item 3", "a model of one part swaps all at once at w = 0.5: "
+                                           "evenness ±0.4, as the default swap order allows (the size meets the aim)")),
+    case("two_scales", "spherical"), case("two_scales", "smooth")])
 def test_two_scales_change_evenly_and_size_follows_the_geometric_curve(pair, method):
     _, q = morphed(pair, method)
     assert q.worst("size_error") <= quality.AIMS.size
@@ -95,8 +98,7 @@ def test_two_scales_change_evenly_and_size_follows_the_geometric_curve(pair, met
 # ---- issue 12 item 4: upright by default --------------------------------------------------------------
 
 @pytest.mark.parametrize("pair, method", [
-    case("upright_quadruped", m, xfail("issue 12 item 4", "the PCA placement tilts the quadruped by 16°"))
-    for m in ("vertex_blend", "recombine", "spherical", "smooth")])
+    case("upright_quadruped", m) for m in ("vertex_blend", "recombine", "spherical", "smooth")])
 def test_the_target_keeps_its_up_direction(pair, method):
     seq, _ = morphed(pair, method)
     R, _ = quality.target_placement(seq)

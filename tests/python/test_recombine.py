@@ -50,7 +50,7 @@ def test_w0_is_the_source_and_w1_the_placed_target(tables, blend):
     target = ~source
     placed = blend.keys[-1][target]
     original = six.vertices[blend.vertex_index[target]]
-    rotation = blend.report["alignment"]["rotation"]
+    rotation = blend.report["alignment"]["placement_rotation"]
     assert np.allclose(rotation, np.eye(3))  # upright tables stay upright
     shift = placed - original  # centres matched, the target's own size: one translation
     assert np.abs(shift - shift.mean(axis=0)).max() < 1e-5

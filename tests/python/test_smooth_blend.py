@@ -68,13 +68,14 @@ def test_paths_through_a_middle_key_bend_without_a_velocity_jump(three):
 
 
 def test_a_landmark_pair_follows_its_line(three):
+    # (world size: the line and the bulge are in world units; the default meets them in the normalized form)
     cube, ball = three[0], three[1]
     top = int(np.argmax(np.asarray(cube.vertices)[:, 1]))
     side = int(np.argmax(np.asarray(ball.vertices)[:, 0]))
     weights = [0.0, 0.25, 0.5, 0.75, 1.0]
-    seq = shapeblend.morph(cube, ball, method="smooth", weights=weights, alignment="world",
+    seq = shapeblend.morph(cube, ball, method="smooth", weights=weights, alignment="world", size="world",
                            landmarks=[[top, side]])
-    free = shapeblend.morph(cube, ball, method="smooth", weights=weights, alignment="world")
+    free = shapeblend.morph(cube, ball, method="smooth", weights=weights, alignment="world", size="world")
     assert seq.report["landmark_constraints"] == 8
     a, b = np.asarray(cube.vertices)[top], np.asarray(ball.vertices)[side]
     here = np.flatnonzero((seq.vertex_shape == 0) & (seq.vertex_index == top))[0]
@@ -84,19 +85,20 @@ def test_a_landmark_pair_follows_its_line(three):
         assert np.linalg.norm(seq.keys[k][here] - line) < 0.05   # the shapes are 1.2 across
         assert np.linalg.norm(free.keys[k][there] - line) > 0.25  # (where it goes without the landmark)
     # a bulge bends the line: the middle moves by the bulge
-    bent = shapeblend.morph(cube, ball, method="smooth", weights=weights, alignment="world",
+    bent = shapeblend.morph(cube, ball, method="smooth", weights=weights, alignment="world", size="world",
                             landmarks=[[top, side]], landmark_bulges=[[[0.0, 0.6, 0.0]]])
     assert np.linalg.norm(bent.keys[2][here] - (0.5 * (a + b) + [0.0, 0.6, 0.0])) < 0.05
 
 
 def test_a_pull_moves_its_vertex_by_its_offset_and_its_level_sets_the_reach(three):
+    # (world size: the offset exactly; the default rescales the pulled slice to the size track)
     cube, ball = three[0], three[1]
     top = int(np.argmax(np.asarray(cube.vertices) @ [0.3, 1.0, 0.2]))
-    plain = shapeblend.morph(cube, ball, method="smooth", weights=[0.5], alignment="world", detail_transfer=False)
+    plain = shapeblend.morph(cube, ball, method="smooth", weights=[0.5], alignment="world", size="world", detail_transfer=False)
     i = np.flatnonzero((plain.vertex_shape == 0) & (plain.vertex_index == top))[0]
     moved = {}
     for level in (0, 4):
-        seq = shapeblend.morph(cube, ball, method="smooth", weights=[0.5], alignment="world", detail_transfer=False,
+        seq = shapeblend.morph(cube, ball, method="smooth", weights=[0.5], alignment="world", size="world", detail_transfer=False,
                                pulls=[dict(vertex=top, t=0.5, offset=(0.0, 0.5, 0.0), level=level)])
         d = seq.keys[0].astype(np.float64) - plain.keys[0]
         np.testing.assert_allclose(d[i], [0.0, 0.5, 0.0], atol=1e-5)
@@ -162,7 +164,8 @@ def pair_and_trio():
 
 def test_two_shapes_of_several_parts_blend_their_matched_pairs():
     source, target = pair_and_trio()
-    seq = shapeblend.morph(source, target, method="smooth", weights=[0, 0.25, 0.75, 1], alignment="world")
+    seq = shapeblend.morph(source, target, method="smooth", weights=[0, 0.25, 0.75, 1], alignment="world",
+                           size="world")  # (the default also scales the kept ball with the model)
     r = seq.report
     assert r["by_parts"] and sorted(r["part_pairs"]) == [(0, 0), (1, 1)] and r["target_only"] == [2]
     assert r["matching"]["pairs"] and r["max_key_error"] < 1e-9
