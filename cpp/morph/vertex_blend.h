@@ -8,6 +8,7 @@
 #include "core/progress.h"
 #include "core/shape.h"
 #include "layout/relink.h"
+#include "morph/key_placement.h"
 #include "morph/pair_preparation.h"
 #include "morph/morph_sequence.h"
 
@@ -34,8 +35,10 @@ struct VertexBlendResult {
 };
 
 /// Morphs `source` towards `target`. Key k is the source's own mesh with every blended part at
-/// v(w_k) = (1 − w_k) v + w_k v_ave (eq. 7), re-linked (§6), placed in the source's world frame
-/// with its overall size interpolating from the source's to the target's (DESIGN.md Placement).
+/// v(w_k) = (1 − w_k) v + w_k v_ave (eq. 7), re-linked (§6), placed by key_placement. With
+/// SizeMode::Shape (default) eq. 7 is taken at the retimed u(w) at which its normalized form has moved
+/// the share w of the way (issue 12 item 3: the shape changes evenly), and the size follows the ends'
+/// geometric track; World: at w itself, the size blended linearly.
 /// A vertex shared by several parts takes the mean of their results. Key 0 (w = 0) is the
 /// source exactly. Target-only parts do not appear (the method keeps the source's topology).
 /// \throws InvalidInput for bad weights or part ids, Cancelled when `progress` says so.
@@ -46,10 +49,12 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
 /// is eq. 7 per blended part at w_k (a vertex of several parts by the mean of their moves), re-linked (§6, the plan in
 /// report.relinking) and placed (key_placement of report.alignment); key 0 and vertices no part uses are `world`.
 /// world: #N×3 the source's vertices as they stand; Vs: #N×3 the same in the common normalized space; parts: the
-/// source's parts over those N vertices; blended: per part its w = 1 positions (BlendedPart::average) or none.
-void write_source_keys(const RowMatrixX3d& world, const RowMatrixX3d& Vs, const std::vector<Part>& parts,
-                       const PairReport& report, const std::vector<BlendedPart>& blended, const std::vector<double>& weights,
-                       MorphSequence& sequence, const Progress& progress);
+/// source's parts over those N vertices; blended: per part its w = 1 positions (BlendedPart::average) or none;
+/// triangles: #T×3 the source's triangles (their surface gives the size of SizeMode::Shape, over the first vertices).
+/// size: SizeMode::Shape retimes eq. 7 so the normalized form moves evenly and the size follows s₀^(1−w) s₁^w.
+void write_source_keys(const RowMatrixX3d& world, const RowMatrixX3d& Vs, const RowMatrixX3i& triangles,
+                       const std::vector<Part>& parts, const PairReport& report, const std::vector<BlendedPart>& blended,
+                       const std::vector<double>& weights, SizeMode size, MorphSequence& sequence, const Progress& progress);
 
 /// The source's own polygons and vertices as the output topology (every element names itself in shape 0).
 void copy_source_topology(const Shape& source, MorphSequence& sequence);

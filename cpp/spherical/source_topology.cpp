@@ -431,7 +431,8 @@ SphericalBlendResult morph_source_topology(const Shape& source, const Shape& tar
 
     progress.report(0.8, "write keys");
     t0 = Clock::now();
-    write_source_keys(world, normalized, parts, report, blended, options.weights, result.sequence, progress);
+    write_source_keys(world, normalized, T, parts, report, blended, options.weights, options.size, result.sequence,
+                      progress);
     report.ms_keys = ms_since(t0);
     if (vertex_count == source.vertex_count()) {
         copy_source_topology(source, result.sequence);
