@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "core/timing.h"
 
 namespace shapeblend {
@@ -36,7 +37,7 @@ Surface prepare(const RowMatrixX3d& V, const RowMatrixX3i& T, const char* name) 
     if (s.flipped) s.outward.col(1).swap(s.outward.col(2));
     s.topology = corner_table(s.outward, static_cast<int>(V.rows()));
     s.graph = edge_graph(V, s.outward, s.topology);
-    s.diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+    s.diagonal = bounding_box_diagonal(V);
     s.normalized = normalized_positions(V, T);
     return s;
 }

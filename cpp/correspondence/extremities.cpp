@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "core/errors.h"
+#include "core/geometry.h"
 
 namespace shapeblend {
 
@@ -26,7 +27,7 @@ Extremities find_extremities(const RowMatrixX3d& V, const RowMatrixX3i& T, const
     // so the average is an area integral and not biased towards where the samples happen to crowd
     std::vector<double> vertex_area(static_cast<std::size_t>(n), 0.0);
     for (Eigen::Index t = 0; t < T.rows(); ++t) {
-        const double a = (V.row(T(t, 1)) - V.row(T(t, 0))).cross(V.row(T(t, 2)) - V.row(T(t, 0))).norm() / 6.0;
+        const double a = triangle_area(V, T, t) / 3.0;
         for (int k = 0; k < 3; ++k) vertex_area[static_cast<std::size_t>(T(t, k))] += a;
     }
     std::vector<double> cell(fields.size(), 0.0);

@@ -71,7 +71,7 @@ RowMatrixX3d normalized_positions(const RowMatrixX3d& V, const RowMatrixX3i& T) 
     std::vector<int> all(static_cast<std::size_t>(T.rows()));
     std::iota(all.begin(), all.end(), 0);
     const SurfaceMoments moments = surface_moments(V, T, all);
-    const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+    const double diagonal = bounding_box_diagonal(V);
     if (!(diagonal > 0.0)) throw InvalidInput("the surface has a zero bounding box (all vertices coincide)");
     RowMatrixX3d out = V.rowwise() - moments.centroid.transpose();
     return out / diagonal;

@@ -10,8 +10,10 @@
 #include <random>
 #include <string>
 
+#include "core/disjoint_sets.h"
 #include "core/errors.h"
 #include "core/geometry.h"
+#include "core/random.h"
 #include "core/spatial.h"
 
 namespace shapeblend {
@@ -34,22 +36,6 @@ struct TriangleBox : CGAL::Box_intersection_d::Box_d<double, 3, CGAL::Box_inters
 /// Boxes below which box_intersection_d scans instead of splitting further (CGAL's default is 10;
 /// PMP::self_intersections uses 2000, which measured 2x faster here on a 1 M-triangle mesh).
 constexpr std::ptrdiff_t kBoxCutoff = 2000;
-
-/// Union-find with path halving.
-struct DisjointSets {
-    std::vector<int> parent;
-    explicit DisjointSets(int n) : parent(static_cast<std::size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
-    int find(int x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    }
-    bool unite(int a, int b) {
-        a = find(a), b = find(b);
-        if (a == b) return false;
-        parent[std::max(a, b)] = std::min(a, b);
-        return true;
-    }
-};
 
 /// Per vertex the smallest vertex index at exactly the same position: triangles of one piece that meet at
 /// such copies (a seam) share them, and a triangle through two of them is collapsed.
@@ -106,7 +92,7 @@ std::vector<int> connected_pieces(const RowMatrixX3i& T, const WeldedTriangles& 
     std::vector<int> incident(static_cast<std::size_t>(start.back())), fill(start.begin(), start.end() - 1);
     for (const int t : w.visible_ids)
         for (int k = 0; k < 3; ++k) incident[fill[T(t, k)]++] = t;
-    DisjointSets sets(static_cast<int>(w.corners.rows()));
+    DisjointSets sets(static_cast<std::size_t>(w.corners.rows()));
     const auto label = [&](int t) { return labels.empty() ? 0 : labels[t]; };
     for (int v = 0; v < vertex_count; ++v)
         for (int i = start[v]; i < start[v + 1]; ++i)
@@ -252,7 +238,7 @@ std::vector<int> cluster_pieces(const RowMatrixX3d& V, const WeldedTriangles& w,
         candidates.emplace_back(std::min(a.triangle, b.triangle), std::max(a.triangle, b.triangle));
     });
     std::sort(candidates.begin(), candidates.end());  // deterministic order
-    DisjointSets sets(P);
+    DisjointSets sets(static_cast<std::size_t>(P));
     for (const auto& [p, q] : candidates)
         if (sets.find(p) != sets.find(q) && pieces_within(V, w.corners, pieces.of(p), box[p], pieces.of(q), box[q], distance))
             sets.unite(p, q);
@@ -333,8 +319,8 @@ RowMatrixX3d probe_points(const RowMatrixX3d& V, const WeldedTriangles& w, const
         for (int k = 0; k < 3; ++k)
             if (!seen[w.corners(t, k)]) seen[w.corners(t, k)] = 1, corners.push_back(w.corners(t, k));
     if (static_cast<int>(corners.size()) > options.max_corners) {
-        std::mt19937_64 rng(options.seed);
-        std::shuffle(corners.begin(), corners.end(), rng);
+        std::mt19937_64 rng(options.seed);  // a Fisher-Yates shuffle by core/random.h: the same corners everywhere
+        for (std::size_t i = corners.size() - 1; i > 0; --i) std::swap(corners[i], corners[static_cast<std::size_t>(uniform_index(rng, i + 1))]);
         corners.resize(static_cast<std::size_t>(options.max_corners));
     }
     const RowMatrixX3d samples = options.samples > 0
