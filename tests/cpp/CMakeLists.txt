@@ -41,7 +41,7 @@ target_link_libraries(shapeblend_tests PRIVATE shapeblend_engine shapeblend_warn
 gtest_discover_tests(shapeblend_tests
   DISCOVERY_MODE PRE_TEST
   DISCOVERY_TIMEOUT 60
-  PROPERTIES TIMEOUT 120 LABELS engine)
+  PROPERTIES TIMEOUT 400 LABELS engine)  # the generated creatures take 2-3 min each under ASan on a busy machine
 # CGAL's Arrangement_on_surface_2 (the overlay's oracle) casts DCEL records to their derived types in
 # its headers, which UBSan's vptr check rejects; the rest of the sanitizers stay on for this file.
 if(SHAPEBLEND_SANITIZE)
