@@ -127,9 +127,11 @@ def small_models(method: str):
 def long_models(method: str):
     """A pair on which the method's engine call runs for seconds here (Esc lands while it works)."""
     if method in {'SPHERICAL', 'SMOOTH'}:
-        large = method == 'SPHERICAL'  # (the spherical blend is the faster one)
-        helpers.add_sample(samples.blob(segments=192 if large else 80, rings=128 if large else 50), "A")
-        helpers.add_sample(samples.box(size=(1.6, 1.2, 1.4), subdivisions=80 if large else 24), "B", location=(4, 0, 0))
+        # (the spherical blend is the faster one: on a quiet machine 25 k + 38 k vertices were done before Esc
+        # reached it, so it gets about 2.5 times as many)
+        large = method == 'SPHERICAL'
+        helpers.add_sample(samples.blob(segments=320 if large else 80, rings=200 if large else 50), "A")
+        helpers.add_sample(samples.box(size=(1.6, 1.2, 1.4), subdivisions=128 if large else 24), "B", location=(4, 0, 0))
     else:
         light, airliner = samples.plane_pair()
         fleet(airliner, 48, "A")
