@@ -166,7 +166,7 @@ void bind_smooth(py::module_& m) {
             py::dict out = sequence_dict(std::move(result.sequence));
             out["report"] = report_dict(keys, result.report);
             out["progress"] = to_numpy(std::move(progress_values), {K, V});
-            out["warp_coordinates"] = result.warp_coordinates;
+            out["warp_coordinates"] = result.plan.warp_coordinates;
             out["plan"] = std::make_shared<SmoothPlan>(std::move(result.plan));
             return out;
         },

@@ -473,16 +473,6 @@ void solve_block(Block& block, const SmoothBlendOptions& options, const Layers& 
     report.ms_solve += ms_since(t0);
 }
 
-/// A blended surface's slice at per-vertex progress `at` (its vertices), with the details added back.
-void evaluate(const SmoothPlan::Surface& s, const SmoothBlendOptions& options, const std::vector<double>& at,
-              RowMatrixX3d& out) {
-    RowMatrixX3d base, detail;
-    slice(s.imesh, at, base);
-    if (!options.detail_transfer) return void(out = std::move(base));
-    slice(s.detail_mesh, at, detail);
-    add_detail(*s.frames, base, detail, out);
-}
-
 /// A part that one key has and the other lacks (§7): shown on its side of w = 0.5, else collapsed to
 /// its centroid; either way carried along by the blended surface it is nearest to (the way that
 /// surface's nearest vertex moves from its key), so it stays attached while the rest changes size.
@@ -748,12 +738,12 @@ void write_slices(const SmoothBlendOptions& options, SmoothBlendResult& result, 
 
 /// How well the I-mesh's own slices reproduce the keys (no shortcut): the largest distance of a
 /// surface's slice at a key's t from that key's positions.
-double max_key_error(const SmoothBlendOptions& options, const SmoothPlan& plan) {
+double max_key_error(const SmoothPlan& plan) {
     double error = 0.0;
     RowMatrixX3d X;
     for (const SmoothPlan::Surface& s : plan.surfaces)
         for (std::size_t k = 0; k < plan.key_times.size(); ++k) {
-            evaluate(s, options, std::vector<double>(static_cast<std::size_t>(s.count), plan.key_times[k]), X);
+            plan.evaluate(s, std::vector<double>(static_cast<std::size_t>(s.count), plan.key_times[k]), X);
             error = std::max(error, (X - s.keys[k]).rowwise().norm().maxCoeff());
         }
     return error;
@@ -798,9 +788,8 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
     write_topology(keys, stages, result.sequence);
     const int V = result.sequence.vertex_count;
     keep_plan(options, report, stages, warp_coordinates(options, stages.blocks, V), V, result.plan);
-    result.warp_coordinates = result.plan.warp_coordinates;
     write_slices(options, result, progress);
-    report.max_key_error = max_key_error(options, result.plan);
+    report.max_key_error = max_key_error(result.plan);
     report.ms_keys = ms_since(t0);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

@@ -112,11 +112,9 @@ struct SmoothBlendResult {
     SmoothBlendReport report;
     /// Per written key, per vertex: the t its slice took (the §2.4.4 progress); #K × #V.
     std::vector<std::vector<float>> progress;
-    /// #V×3: each vertex's argument of the warp (its mean I-mesh position in the I-mesh's box, [0, 1]³;
-    /// zeros without a warp).
-    RowMatrixX3d warp_coordinates;
     /// The I-meshes and the rest of what the slices need: the slice at any weight (the keys are its
-    /// slices at options.weights).
+    /// slices at options.weights); plan.warp_coordinates is each vertex's argument of the warp (#V×3, its
+    /// mean I-mesh position in the I-mesh's box, [0, 1]³; zeros without a warp).
     SmoothPlan plan;
 };
 

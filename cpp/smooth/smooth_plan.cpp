@@ -8,23 +8,26 @@
 
 namespace shapeblend {
 
+void SmoothPlan::evaluate(const Surface& s, const std::vector<double>& at, RowMatrixX3d& out) const {
+    if (!detail_transfer) return shapeblend::slice(s.imesh, at, out);
+    RowMatrixX3d base, detail;
+    shapeblend::slice(s.imesh, at, base);
+    shapeblend::slice(s.detail_mesh, at, detail);
+    add_detail(*s.frames, base, detail, out);
+}
+
 void SmoothPlan::slice(double T, float* out, float* progress) const {
     if (!std::isfinite(T) || T < 0.0 || T > 1.0)
         throw InvalidInput("blend value " + std::to_string(T) + " is outside [0, 1] (0 = the first key, 1 = the last)");
     Eigen::Map<RowMatrixX3f> positions(out, vertex_count, 3);
     const auto key = std::find(key_times.begin(), key_times.end(), T);
-    RowMatrixX3d base, detail, X;
+    RowMatrixX3d X;
     for (const Surface& s : surfaces) {
         const std::vector<double> at = vertex_progress(warp, warp_coordinates.middleRows(s.first, s.count), T);
         if (warp.control.empty() && key != key_times.end()) {
             positions.middleRows(s.first, s.count) = s.keys[static_cast<std::size_t>(key - key_times.begin())].cast<float>();
-        } else if (!detail_transfer) {
-            shapeblend::slice(s.imesh, at, X);
-            positions.middleRows(s.first, s.count) = X.cast<float>();
         } else {
-            shapeblend::slice(s.imesh, at, base);
-            shapeblend::slice(s.detail_mesh, at, detail);
-            add_detail(*s.frames, base, detail, X);
+            evaluate(s, at, X);
             positions.middleRows(s.first, s.count) = X.cast<float>();
         }
         if (progress)

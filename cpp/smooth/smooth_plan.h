@@ -46,6 +46,8 @@ struct SmoothPlan {
     /// key's time without a warp gives that key's positions exactly. progress (may be null): #V, the t
     /// each vertex's slice took.
     void slice(double T, float* out, float* progress = nullptr) const;
+    /// Surface s's slice at per-vertex progress `at` (#s.count), with the details added back: out #s.count×3.
+    void evaluate(const Surface& s, const std::vector<double>& at, RowMatrixX3d& out) const;
 };
 
 }  // namespace shapeblend

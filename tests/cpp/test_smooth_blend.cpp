@@ -189,7 +189,7 @@ TEST(SmoothBlend, ASweepMakesProgressMonotoneAlongItsAxis) {
     options.weights = {0.25, 0.5, 0.75};
     options.warp = Warp::sweep(0, 0.5);
     const SmoothBlendResult r = blend({&a, &b}, options);
-    const RowMatrixX3d& x = r.warp_coordinates;
+    const RowMatrixX3d& x = r.plan.warp_coordinates;
     std::vector<int> order(static_cast<std::size_t>(x.rows()));
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](int i, int j) { return x(i, 0) < x(j, 0); });
