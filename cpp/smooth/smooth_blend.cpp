@@ -486,16 +486,6 @@ void solve_block(Block& block, const SmoothBlendOptions& options, const SmoothPl
     report.ms_solve += ms_since(t0);
 }
 
-/// A blended surface's slice at per-vertex progress `at` (its vertices), with the details added back.
-void evaluate(const SmoothPlan::Surface& s, const SmoothBlendOptions& options, const std::vector<double>& at,
-              RowMatrixX3d& out) {
-    RowMatrixX3d base, detail;
-    slice(s.imesh, at, base);
-    if (!options.detail_transfer) return void(out = std::move(base));
-    slice(s.detail_mesh, at, detail);
-    add_detail(*s.frames, base, detail, out);
-}
-
 /// A part that one key has and the other lacks (§7): shown on its side of w = 0.5, else collapsed to
 /// its centroid; either way carried along by the blended surface it is nearest to (the way that
 /// surface's nearest vertex moves from its key), so it stays attached while the rest changes size.
@@ -807,14 +797,13 @@ void write_slices(const SmoothBlendOptions& options, SmoothBlendResult& result, 
 
 /// How well the I-mesh's own slices reproduce the keys (no shortcut): the largest distance of a
 /// surface's slice at a key's t from that key's normalized form, × the key's frame size (world units).
-double max_key_error(const SmoothBlendOptions& options, const SmoothPlan& plan,
-                     const std::vector<std::vector<RowMatrixX3d>>& normalized_keys) {
+double max_key_error(const SmoothPlan& plan, const std::vector<std::vector<RowMatrixX3d>>& normalized_keys) {
     double error = 0.0;
     RowMatrixX3d X;
     for (std::size_t i = 0; i < plan.surfaces.size(); ++i) {
         const SmoothPlan::Surface& s = plan.surfaces[i];
         for (std::size_t k = 0; k < plan.key_times.size(); ++k) {
-            evaluate(s, options, std::vector<double>(static_cast<std::size_t>(s.count), plan.key_times[k]), X);
+            plan.evaluate(s, std::vector<double>(static_cast<std::size_t>(s.count), plan.key_times[k]), X);
             error = std::max(error, (X - normalized_keys[i][k]).rowwise().norm().maxCoeff() * plan.frames[k].size);
         }
     }
@@ -863,9 +852,8 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
     const int V = result.sequence.vertex_count;
     const std::vector<std::vector<RowMatrixX3d>> normalized_keys =
         keep_plan(options, stages, warp_coordinates(options, stages.blocks, V), V, result.plan);
-    result.warp_coordinates = result.plan.warp_coordinates;
     write_slices(options, result, progress);
-    report.max_key_error = max_key_error(options, result.plan, normalized_keys);
+    report.max_key_error = max_key_error(result.plan, normalized_keys);
     report.ms_keys = ms_since(t0);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

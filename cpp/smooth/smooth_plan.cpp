@@ -67,13 +67,21 @@ KeyFrame SmoothPlan::frame_at(double T) const {
     return f;
 }
 
+void SmoothPlan::evaluate(const Surface& s, const std::vector<double>& at, RowMatrixX3d& out) const {
+    if (!detail_transfer) return shapeblend::slice(s.imesh, at, out);
+    RowMatrixX3d base, detail;
+    shapeblend::slice(s.imesh, at, base);
+    shapeblend::slice(s.detail_mesh, at, detail);
+    add_detail(*s.frames, base, detail, out);
+}
+
 void SmoothPlan::slice(double T, float* out, float* progress) const {
     if (!std::isfinite(T) || T < 0.0 || T > 1.0)
         throw InvalidInput("blend value " + std::to_string(T) + " is outside [0, 1] (0 = the first key, 1 = the last)");
     Eigen::Map<RowMatrixX3f> positions(out, vertex_count, 3);
     const auto key = std::find(key_times.begin(), key_times.end(), T);
     const bool exact = warp.control.empty() && key != key_times.end();
-    RowMatrixX3d base, detail, X, normalized(exact ? 0 : vertex_count, 3);
+    RowMatrixX3d X, normalized(exact ? 0 : vertex_count, 3);
     std::vector<std::vector<double>> progressed(surfaces.size());
     for (std::size_t i = 0; i < surfaces.size(); ++i) {  // the normalized forms (or, at a key's time, the key)
         const Surface& s = surfaces[i];
@@ -81,13 +89,8 @@ void SmoothPlan::slice(double T, float* out, float* progress) const {
         const std::vector<double>& at = progressed[i];
         if (exact) {
             positions.middleRows(s.first, s.count) = s.keys[static_cast<std::size_t>(key - key_times.begin())].cast<float>();
-        } else if (!detail_transfer) {
-            shapeblend::slice(s.imesh, at, X);
-            normalized.middleRows(s.first, s.count) = X;
         } else {
-            shapeblend::slice(s.imesh, at, base);
-            shapeblend::slice(s.detail_mesh, at, detail);
-            add_detail(*s.frames, base, detail, X);
+            evaluate(s, at, X);
             normalized.middleRows(s.first, s.count) = X;
         }
         if (progress)
