@@ -9,6 +9,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/shape.h"
+#include "morph/key_placement.h"
 #include "quality/morph_quality.h"
 #include "spherical/source_topology.h"
 #include "generators.h"
@@ -24,17 +25,6 @@ SphericalBlendOptions source_topology(std::vector<double> weights = {0.0, 0.5, 1
     options.weights = std::move(weights);
     options.alignment.mode = AlignmentMode::World;
     return options;
-}
-
-/// The output polygons fan-triangulated.
-RowMatrixX3i output_triangles(const MorphSequence& s) {
-    std::vector<std::array<int, 3>> t;
-    for (std::size_t f = 0; f + 1 < s.face_offsets.size(); ++f)
-        for (int c = s.face_offsets[f] + 1; c + 1 < s.face_offsets[f + 1]; ++c)
-            t.push_back({s.face_indices[s.face_offsets[f]], s.face_indices[c], s.face_indices[c + 1]});
-    RowMatrixX3i T(static_cast<Eigen::Index>(t.size()), 3);
-    for (std::size_t i = 0; i < t.size(); ++i) T.row(static_cast<Eigen::Index>(i)) << t[i][0], t[i][1], t[i][2];
-    return T;
 }
 
 TEST(SourceTopology, KeepsTheSourceMeshAndCarriesTheTargetOntoIt) {
