@@ -251,6 +251,7 @@ TEST(RelinkInMorph, ConnectionsFollowTheInterpolatedOffsetsAtEveryKey) {
     const Shape source = s.build("source"), target = t.build("target");
     VertexBlendOptions options;
     options.weights = {0.0, 0.25, 0.5, 0.75, 1.0};
+    options.size = SizeMode::World;  // the normalized space below is the world blend's: scale (1-w)s0 + w s1
     const VertexBlendResult r = morph_vertex_blend(source, target, options);
     ASSERT_EQ(r.report.blended_parts, (std::vector<int>{0, 1}));
     ASSERT_EQ(r.report.relinking.connections.size(), 1u);

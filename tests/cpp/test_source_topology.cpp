@@ -30,7 +30,9 @@ SphericalBlendOptions source_topology(std::vector<double> weights = {0.0, 0.5, 1
 TEST(SourceTopology, KeepsTheSourceMeshAndCarriesTheTargetOntoIt) {
     const Shape source = make_ellipsoid(6, {1.0, 0.8, 0.6}, "source");
     const Shape target = make_ellipsoid(10, {1.0, 0.8, 0.6}, "target", 0.3);  // a bump the source must follow
-    const SphericalBlendResult r = morph_spherical(source, target, source_topology());
+    SphericalBlendOptions options = source_topology();
+    options.size = SizeMode::World;  // the in-between below is eq. 7's plain blend of the ends
+    const SphericalBlendResult r = morph_spherical(source, target, options);
     const MorphSequence& s = r.sequence;
     const int V = source.vertex_count();
     ASSERT_GE(s.vertex_count, V);
@@ -50,7 +52,7 @@ TEST(SourceTopology, KeepsTheSourceMeshAndCarriesTheTargetOntoIt) {
     EXPECT_LE(measured, 0.0075);  // an independent measurement (other samples), within sampling error
     // key 0 of the refined mesh is the source surface (new vertices lie in source faces)
     EXPECT_LE(hausdorff_distance(key0, T, source.vertices, triangulate(source).triangles), 1e-6 * diagonal);
-    // the in-between is the blend of the ends (up to the placement's size curve: both ends have nearly one size)
+    // the in-between is the blend of the ends (size="world")
     const RowMatrixX3d middle = key(s, 1);
     EXPECT_LE((middle - 0.5 * (key0 + last)).cwiseAbs().maxCoeff(), 1e-3 * diagonal);
 }
