@@ -17,6 +17,8 @@ add_library(shapeblend_engine STATIC
   spherical/hole_filling.cpp spherical/part_normalization.cpp spherical/corner_maps.cpp
   spherical/spherical_blend.cpp spherical/source_topology.cpp
   smooth/shared_surface.cpp smooth/interpolator.cpp smooth/detail_transfer.cpp smooth/smooth_blend.cpp smooth/smooth_plan.cpp
+  contour/contour_set.cpp contour/loop_pairing.cpp contour/initial_imesh.cpp contour/imesh_subdivision.cpp
+  contour/imesh_optimization.cpp contour/imesh_slice.cpp contour/contour_blend.cpp
   quality/morph_quality.cpp quality/skeleton_surface.cpp
   correspondence/corner_table.cpp correspondence/geodesics.cpp correspondence/extremities.cpp
   correspondence/feature_matching.cpp correspondence/orbifold_tutte.cpp correspondence/orbifold_flow.cpp

@@ -33,7 +33,8 @@ add_executable(shapeblend_tests
   test_morph_quality.cpp
   test_skeleton_surface.cpp
   test_correspondence.cpp
-  test_source_topology.cpp)
+  test_source_topology.cpp
+  test_contour_blend.cpp)
 target_include_directories(shapeblend_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shapeblend_tests PRIVATE SHAPEBLEND_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shapeblend_tests PRIVATE shapeblend_engine shapeblend_warnings GTest::gtest_main)

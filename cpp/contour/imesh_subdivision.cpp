@@ -1,0 +1,53 @@
+#include "contour/imesh_subdivision.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <unordered_map>
+
+namespace shapeblend {
+
+ContourIMesh subdivide(const ContourIMesh& mesh) {
+    const auto key = [](int a, int b) {
+        return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+    };
+    const Eigen::Index F = mesh.triangles.rows();
+    std::unordered_map<std::uint64_t, int> midpoint;
+    midpoint.reserve(static_cast<std::size_t>(2 * F));
+    std::vector<std::array<int, 2>> new_edges;  // the edge of each new vertex, in order
+    const int N = mesh.vertex_count();
+    for (Eigen::Index f = 0; f < F; ++f)
+        for (int e = 0; e < 3; ++e) {
+            const int a = mesh.triangles(f, e), b = mesh.triangles(f, (e + 1) % 3);
+            if (midpoint.emplace(key(a, b), N + static_cast<int>(new_edges.size())).second) new_edges.push_back({a, b});
+        }
+    ContourIMesh out;
+    const Eigen::Index M = N + static_cast<Eigen::Index>(new_edges.size());
+    out.vertices.resize(M, 3);
+    out.vertices.topRows(N) = mesh.vertices;
+    out.key_of = mesh.key_of, out.pinned = mesh.pinned;
+    out.key_of.resize(static_cast<std::size_t>(M), -1), out.pinned.resize(static_cast<std::size_t>(M), 0);
+    for (std::size_t i = 0; i < new_edges.size(); ++i) {
+        const auto [a, b] = new_edges[i];
+        const Eigen::Index v = N + static_cast<Eigen::Index>(i);
+        out.vertices.row(v) = 0.5 * (mesh.vertices.row(a) + mesh.vertices.row(b));
+        if (mesh.key_of[a] >= 0 && mesh.key_of[a] == mesh.key_of[b]) out.key_of[v] = mesh.key_of[a];  // a contour edge
+    }
+    out.triangles.resize(4 * F, 3);
+    for (Eigen::Index f = 0; f < F; ++f) {
+        const int a = mesh.triangles(f, 0), b = mesh.triangles(f, 1), c = mesh.triangles(f, 2);
+        const int ab = midpoint.at(key(a, b)), bc = midpoint.at(key(b, c)), ca = midpoint.at(key(c, a));
+        out.triangles.row(4 * f) << a, ab, ca;
+        out.triangles.row(4 * f + 1) << ab, b, bc;
+        out.triangles.row(4 * f + 2) << ca, bc, c;
+        out.triangles.row(4 * f + 3) << ab, bc, ca;
+    }
+    for (const auto& [a, b] : mesh.sharp_edges) {
+        const int m = midpoint.at(key(a, b));
+        out.sharp_edges.push_back({std::min(a, m), std::max(a, m)});
+        out.sharp_edges.push_back({std::min(b, m), std::max(b, m)});
+    }
+    out.key_times = mesh.key_times;
+    return out;
+}
+
+}  // namespace shapeblend
