@@ -14,5 +14,6 @@ void bind_spherical(pybind11::module_& m);
 void bind_smooth(pybind11::module_& m);
 void bind_quality(pybind11::module_& m);
 void bind_correspondence(pybind11::module_& m);
+void bind_contour(pybind11::module_& m);
 
 }  // namespace shapeblend::python

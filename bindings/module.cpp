@@ -12,4 +12,5 @@ PYBIND11_MODULE(_core, m) {
     shapeblend::python::bind_smooth(m);
     shapeblend::python::bind_quality(m);
     shapeblend::python::bind_correspondence(m);
+    shapeblend::python::bind_contour(m);
 }

@@ -35,11 +35,13 @@ except ImportError as error:  # the Blender extension (bl_ext.<repo>.shapeblend)
 
 from ._core import CancelledError, Error, InvalidInputError, UnsupportedError
 from .analysis import ShapeAnalysis, analyze, load_analysis
+from .contours import ContourSequence, blend_contours
 from .morph import METHODS, MorphSequence, morph
 from .shape import Shape, read_mesh
 
 __all__ = [
     "Shape", "read_mesh", "morph", "MorphSequence", "METHODS", "analyze", "ShapeAnalysis", "load_analysis",
+    "blend_contours", "ContourSequence",
     "Error", "InvalidInputError", "UnsupportedError", "CancelledError",
 ]
 __version__ = ".".join(map(str, bl_info["version"]))

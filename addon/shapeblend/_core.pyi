@@ -123,6 +123,38 @@ class SmoothPlan:
     def key_times(self) -> list[float]: ...
 
 
+class ContourBlend:
+    """The I-mesh of a 2D contour blend (seed 002 §2.1, Fig. 1c): triangles in (x, y, t) whose slice at t = w is
+    the blended contour set. Made by blend_contours."""
+
+    @property
+    def vertices(self) -> Float64Array:
+        """(N, 3) float64: x, y and the blending axis t"""
+    @property
+    def triangles(self) -> Int32Array:
+        """(F, 3) int32"""
+    @property
+    def key_of(self) -> Int32Array:
+        """(N,) int32: the key whose contour a vertex lies on, -1 for the free vertices"""
+    @property
+    def key_times(self) -> list[float]: ...
+    @property
+    def loop_pairs(self) -> list[list[tuple[int, int]]]:
+        """per span, the related loops (loop of the lower key, loop of the upper key)"""
+    @property
+    def report(self) -> dict[str, Any]: ...
+    def slice(self, w: float) -> list[Float64Array]:
+        """The blended contours at w in [0, 1]: closed (n, 2) float64 loops, outer boundaries counter-clockwise,
+        holes clockwise. Releases the GIL."""
+
+
+def blend_contours(keys: Sequence[Sequence[npt.ArrayLike]], key_times: Sequence[float], *, subdivision: int = 2,
+                   optimize: bool = True, loop_pairs: Optional[Sequence[Sequence[tuple[int, int]]]] = None,
+                   sharp: Optional[Sequence[Sequence[npt.ArrayLike]]] = None, sweep_axis: int = -1,
+                   sweep_strength: float = 0.0) -> ContourBlend:
+    """The I-mesh of a 2D contour blend (seed 002 §2.1); use shapeblend.blend_contours, which validates first."""
+
+
 def read_mesh_file(path: str) -> dict[str, Any]: ...
 
 

@@ -99,17 +99,21 @@ void check_contour_key(const ContourKey& key, int key_index) {
             throw InvalidInput(where(key_index, l) + " has " + std::to_string(n) +
                                " vertices; a closed contour needs at least 3 (an open polyline or a point cannot bound a shape)");
         if (!c.allFinite()) throw InvalidInput(where(key_index, l) + " has a NaN or infinite coordinate");
-        double extent = (c.colwise().maxCoeff() - c.colwise().minCoeff()).norm();
+        const double extent = (c.colwise().maxCoeff() - c.colwise().minCoeff()).norm();
         for (Eigen::Index i = 0; i < n; ++i)
             if ((c.row((i + 1) % n) - c.row(i)).norm() <= 1e-12 * extent)
                 throw InvalidInput(where(key_index, l) + ": vertices " + std::to_string(i) + " and " +
                                    std::to_string((i + 1) % n) +
                                    " coincide (a zero-length edge); remove the duplicate (a closing copy of the first "
                                    "vertex is removed by the Python API)");
-        if (std::abs(twice_signed_area(c)) <= 1e-9 * extent * extent)
-            throw InvalidInput(where(key_index, l) + " encloses no area (its vertices are collinear); it is not a closed contour");
         points.push_back(points_of(c));
-        if (!CGAL::is_simple_2(points.back().begin(), points.back().end(), Kernel()))
+        const std::vector<Point2>& p = points.back();
+        bool collinear = true;
+        for (std::size_t i = 2; i < p.size() && collinear; ++i) collinear = CGAL::collinear(p[0], p[1], p[i]);
+        if (collinear || std::abs(twice_signed_area(c)) <= 1e-9 * extent * extent)
+            if (collinear || CGAL::is_simple_2(p.begin(), p.end(), Kernel()))
+                throw InvalidInput(where(key_index, l) + " encloses no area (its vertices are collinear); it is not a closed contour");
+        if (!CGAL::is_simple_2(p.begin(), p.end(), Kernel()))
             throw InvalidInput(where(key_index, l) + " crosses itself; split it into simple loops");
         if (l < key.sharp.size() && !key.sharp[l].empty() && key.sharp[l].size() != static_cast<std::size_t>(n))
             throw InvalidInput(where(key_index, l) + " has " + std::to_string(n) + " vertices but " +

@@ -1,6 +1,7 @@
 #include "contour/imesh_optimization.h"
 
 #include <Eigen/SparseCholesky>
+#include <Eigen/SparseLU>
 
 #include <algorithm>
 #include <cstdint>
@@ -47,13 +48,40 @@ void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report) {
         }
     SparseMatrix Uf(rows, free_count);
     Uf.setFromTriplets(entries.begin(), entries.end());
-    const SparseMatrix Uft = Uf.transpose();
-    const SparseMatrix A = Uft * Uf;
-    Eigen::SimplicialLDLT<SparseMatrix> solver(A);
-    if (solver.info() != Eigen::Success || (solver.vectorD().array() <= 1e-14 * solver.vectorD().cwiseAbs().maxCoeff()).any())
-        throw Error("the I-mesh optimization is singular (a free vertex has no smoothing row); this is a bug, please "
-                    "report it with the contours");
-    const Eigen::MatrixXd X = solver.solve(Eigen::MatrixXd(Uft * B));
+    // Rows and unknowns are the same vertices (two keys): the minimum is U_ff X = B itself. Without
+    // crease rows, the degree times U is the symmetric graph Laplacian (a sparse Cholesky factor of
+    // the Laplacian instead of its square); with them the square system is solved by sparse LU.
+    bool square = rows == free_count;
+    for (int v = 0; v < N && square; ++v) square = (row_of[v] >= 0) == (free_of[v] >= 0) && row_of[v] == free_of[v];
+    const auto singular = [] {
+        return Error("the I-mesh optimization is singular (a free vertex has no smoothing row); this is a bug, please "
+                     "report it with the contours");
+    };
+    Eigen::MatrixXd X;
+    if (square && mesh.sharp_edges.empty()) {
+        Eigen::VectorXd degree(free_count);
+        std::vector<int> ring(static_cast<std::size_t>(free_count), 0);
+        for (Eigen::Index c = 0; c < U.outerSize(); ++c)
+            for (SparseMatrix::InnerIterator it(U, c); it; ++it)
+                if (it.row() != c && row_of[it.row()] >= 0) ++ring[row_of[it.row()]];
+        for (int r = 0; r < free_count; ++r) degree(r) = ring[r];
+        const SparseMatrix L = degree.asDiagonal() * Uf;
+        Eigen::SimplicialLDLT<SparseMatrix> solver(L);
+        if (solver.info() != Eigen::Success) throw singular();
+        X = solver.solve(Eigen::MatrixXd(degree.asDiagonal() * B));
+    } else if (square) {
+        Eigen::SparseLU<SparseMatrix> solver;
+        Uf.makeCompressed();
+        solver.compute(Uf);
+        if (solver.info() != Eigen::Success) throw singular();
+        X = solver.solve(B);
+    } else {
+        const SparseMatrix Uft = Uf.transpose();
+        Eigen::SimplicialLDLT<SparseMatrix> solver(Uft * Uf);
+        if (solver.info() != Eigen::Success || (solver.vectorD().array() <= 1e-14 * solver.vectorD().cwiseAbs().maxCoeff()).any())
+            throw singular();
+        X = solver.solve(Eigen::MatrixXd(Uft * B));
+    }
     for (int v = 0; v < N; ++v)
         if (free_of[v] >= 0) mesh.vertices.row(v) = X.row(free_of[v]);
     if (report) {

@@ -18,8 +18,9 @@ struct ContourOptimizationReport {
 /// constraints (eq. 5). Between two keys R is exactly the free vertices and the minimum is U X = 0
 /// there: the fixed point Appendix A's local smoothing converges to (a discrete membrane, whose
 /// t stays between the keys); the rows of middle keys' vertices keep the I-mesh smooth across
-/// them (the surface term of the 3D interpolator). The coordinates separate, so one sparse Cholesky factorization (Eigen's
-/// SimplicialLDLT of the normal equations) solves x, y and t.
+/// them (the surface term of the 3D interpolator). The coordinates separate, so one factorization
+/// solves x, y and t: Eigen's SimplicialLDLT of the graph Laplacian (two keys, no sharp edges),
+/// SparseLU of U_ff (two keys with crease rows), or SimplicialLDLT of the normal equations.
 /// \throws Error if the system is singular (a free vertex without an energy row).
 void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report = nullptr);
 

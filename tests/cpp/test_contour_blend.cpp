@@ -82,6 +82,11 @@ double area(const std::vector<Contour>& loops) {
     return a;
 }
 
+/// Every in-between (41 slices) is a valid key shape itself: simple loops that neither cross nor touch.
+void expect_simple_slices(const ContourBlend& blend) {
+    for (int i = 0; i <= 40; ++i) EXPECT_NO_THROW(check_contour_key(ContourKey{blend.slice(i / 40.0), {}}, i)) << "w = " << i / 40.0;
+}
+
 TEST(ContourBlend, SliceAtEveryKeyIsThatKey) {
     const std::vector<ContourKey> keys{key({square(1.0, 6)}), key({circle(40, 0.8, 0.2, 0.1), circle(12, 0.1, 0.2, 0.1)}),
                                        key({circle(24, 1.2, 0.0, 0.3, 0.3)})};
@@ -116,6 +121,7 @@ TEST(ContourBlend, SquareSplitsIntoTwoCircles) {
     }
     EXPECT_NEAR(previous, 2 * kPi * 0.16 * 32 / (2 * kPi) * std::sin(2 * kPi / 32), 1e-9);
     EXPECT_EQ(changes, 1);
+    expect_simple_slices(blend);
 }
 
 TEST(ContourBlend, TwoCirclesJoinIntoOneMirrorsTheSplit) {
@@ -123,6 +129,7 @@ TEST(ContourBlend, TwoCirclesJoinIntoOneMirrorsTheSplit) {
     const ContourBlend blend = blend_contours(keys, {0.0, 1.0});
     EXPECT_EQ(blend.slice(0.05).size(), 2u);
     EXPECT_EQ(blend.slice(0.95).size(), 1u);
+    expect_simple_slices(blend);
 }
 
 /// An "8": outer boundary and two holes; the middle key keeps the upper hole only; a "7" has none.
@@ -150,6 +157,7 @@ TEST(ContourBlend, EightIntoSevenThroughATopologicalKeyShape) {
     }
     // Holes are clockwise (negative area), the outer boundary counter-clockwise.
     for (const Contour& c : blend.slice(0.05)) EXPECT_NE(twice_signed_area(c) > 0, c.col(0).maxCoeff() < 0.5);
+    expect_simple_slices(blend);
 }
 
 TEST(ContourBlend, ScaledCircleStraightAndOptimized) {
@@ -212,6 +220,7 @@ TEST(ContourBlend, LoopWithoutPartnerClosesHalfwayAndShrinks) {
         EXPECT_LT(hole, previous) << "w = " << i / 20.0;
         previous = hole;
     }
+    expect_simple_slices(blend);
 }
 
 /// The exterior angle (radians) of the slice at the vertex nearest to direction (0, 1), the top tip.
@@ -237,6 +246,8 @@ TEST(ContourBlend, SharpStarCornersStaySharp) {
     const double a_smooth = angle_at_top(smooth.slice(0.25)), a_sharp = angle_at_top(sharp.slice(0.25));
     EXPECT_GT(a_sharp, 1.5 * a_smooth) << a_sharp << " vs " << a_smooth;
     EXPECT_LT(hausdorff(sharp.slice(0.0), sharp_keys[0].loops), 1e-9);
+    expect_simple_slices(sharp);
+    expect_simple_slices(smooth);
 }
 
 TEST(ContourBlend, SweepWarpLetsTheLowEndLead) {

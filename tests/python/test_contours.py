@@ -1,0 +1,147 @@
+"""shapeblend.blend_contours (seed 002 §2.1): the I-mesh sequence, slices that reproduce the keys, loops that
+split, join and close off, the straight and optimized scaled circle, sharp corners, the warp, and the input
+errors."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import shapeblend
+from shapeblend.contours import corner_flags
+
+
+def circle(n, r, cx=0.0, cy=0.0):
+    a = 2 * np.pi * np.arange(n) / n
+    return np.c_[cx + r * np.cos(a), cy + r * np.sin(a)]
+
+
+def polygon(corners, per_side):
+    corners = np.asarray(corners, float)
+    s = np.arange(per_side)[:, None] / per_side
+    return np.concatenate([c + s * (d - c) for c, d in zip(corners, np.roll(corners, -1, axis=0))])
+
+
+def square(half=1.0, per_side=10):
+    return polygon([(-half, -half), (half, -half), (half, half), (-half, half)], per_side)
+
+
+def star(inner=0.45):
+    a = np.pi / 2 + np.pi * np.arange(10) / 5
+    r = np.where(np.arange(10) % 2 == 0, 1.0, inner)
+    return np.c_[r * np.cos(a), r * np.sin(a)]
+
+
+def point_to_loop(p, loop):
+    a, b = loop, np.roll(loop, -1, axis=0)
+    d = b - a
+    s = np.clip(((p[:, None, :] - a) * d).sum(-1) / (d * d).sum(-1), 0, 1)
+    return np.linalg.norm(a + s[..., None] * d - p[:, None, :], axis=-1).min(1)
+
+
+def hausdorff(A, B):
+    def one_way(X, Y):
+        return max(np.min([point_to_loop(x, y) for y in Y], axis=0).max() for x in X)
+    return max(one_way(A, B), one_way(B, A))
+
+
+def area(loops):
+    return sum(0.5 * np.sum(c[:, 0] * np.roll(c[:, 1], -1) - np.roll(c[:, 0], -1) * c[:, 1]) for c in loops)
+
+
+def test_sequence_holds_the_imesh_and_baked_slices():
+    seq = shapeblend.blend_contours([[square()], [circle(30, 0.8)]], weights=[0, 0.3, 1])
+    assert seq.vertices.shape[1] == 3 and seq.vertices.dtype == np.float64
+    assert seq.triangles.shape[1] == 3 and seq.triangles.max() < len(seq.vertices)
+    assert set(np.unique(seq.key_of)) == {-1, 0, 1}
+    assert seq.vertices[:, 2].min() == 0.0 and seq.vertices[:, 2].max() == 1.0
+    assert len(seq) == 3 and seq.loop_pairs == [[(0, 0)]]
+    for w, baked in zip(seq.weights, seq.baked):
+        again = seq.slice(w)
+        assert len(again) == len(baked) and all(np.array_equal(a, b) for a, b in zip(again, baked))
+
+
+def test_slice_at_each_key_reproduces_it():
+    keys = [[square(1.0, 6)], [circle(40, 0.8, 0.2, 0.1), circle(12, 0.1, 0.2, 0.1)], [circle(24, 1.2, 0, 0.3)]]
+    seq = shapeblend.blend_contours(keys, key_times=[0, 0.4, 1])
+    for t, key in zip([0, 0.4, 1], keys):
+        s = seq.slice(t)
+        assert len(s) == len(key)
+        assert hausdorff(s, key) < 1e-9
+
+
+def test_square_into_two_circles_splits_once_and_shrinks_continuously():
+    seq = shapeblend.blend_contours([square(), [circle(32, 0.4, -0.5), circle(32, 0.4, 0.5)]])
+    assert len(seq.slice(0.05)) == 1 and len(seq.slice(0.95)) == 2
+    areas = [area(seq.slice(w)) for w in np.linspace(0, 1, 41)]
+    counts = [len(seq.slice(w)) for w in np.linspace(0, 1, 41)]
+    assert areas[0] == pytest.approx(4.0) and areas[-1] == pytest.approx(2 * 0.5 * 32 * 0.16 * np.sin(2 * np.pi / 32))
+    assert np.all(np.diff(areas) <= 1e-6) and np.max(-np.diff(areas)) < 0.3
+    assert np.count_nonzero(np.diff(counts)) == 1
+
+
+def test_eight_into_seven_through_a_topological_key_shape():
+    outer8 = polygon([(-0.6, -1), (0.6, -1), (0.6, 1), (-0.6, 1)], 8)
+    middle = polygon([(-0.6, -1), (0.5, -1), (0.6, 1), (-0.6, 1)], 8)
+    seven = polygon([(-0.1, -1), (0.2, -1), (0.6, 1), (-0.6, 1), (-0.6, 0.7), (0.25, 0.7)], 5)
+    keys = [[outer8, circle(16, 0.3, 0, 0.5), circle(16, 0.3, 0, -0.5)], [middle, circle(16, 0.2, 0, 0.6)], [seven]]
+    seq = shapeblend.blend_contours(keys, key_times=[0, 0.5, 1])
+    assert seq.loop_pairs == [[(0, 0), (1, 1)], [(0, 0)]]  # the lower hole, then the upper one, close off
+    counts = [len(seq.slice(w)) for w in np.linspace(0, 1, 41)]
+    assert counts[0] == 3 and counts[20] == 2 and counts[-1] == 1
+    assert all(a >= b for a, b in zip(counts, counts[1:]))
+
+
+def test_scaled_circle_straight_and_optimized():
+    keys = [[circle(64, 1.0)], [circle(64, 2.0)]]
+    straight = np.linalg.norm(shapeblend.blend_contours(keys, optimize=False).slice(0.5)[0], axis=1)
+    assert straight.max() <= 1.5 + 1e-9 and straight.min() >= 1.5 * np.cos(np.pi / 64) - 1e-9
+    r = np.linalg.norm(shapeblend.blend_contours(keys).slice(0.5)[0], axis=1)
+    assert np.ptp(r) < 0.02 and 1.4 < r.mean() <= straight.mean() + 1e-9
+
+
+def test_star_corners_stay_sharp():
+    def top_angle(loop):
+        i = np.argmax(loop[:, 1])
+        u, v = loop[i] - loop[i - 1], loop[(i + 1) % len(loop)] - loop[i]
+        return np.arccos(np.clip(u @ v / np.linalg.norm(u) / np.linalg.norm(v), -1, 1))
+    assert corner_flags(star(), 100).tolist() == [True, False] * 5
+    keys = [[star()], [circle(40, 0.7)]]
+    smooth = shapeblend.blend_contours(keys)
+    sharp = shapeblend.blend_contours(keys, sharp=100)
+    assert sharp.report["sharp_edges"] == 20 and smooth.report["sharp_edges"] == 0
+    assert top_angle(sharp.slice(0.25)[0]) > 1.5 * top_angle(smooth.slice(0.25)[0])
+
+
+def test_sweep_lets_the_low_end_lead():
+    keys = [[square()], [circle(40, 1.0)]]
+    def remaining(loops, low):
+        p = loops[0]
+        p = p[p[:, 1] < -0.5] if low else p[p[:, 1] > 0.5]
+        return (np.linalg.norm(p, axis=1) - 1).mean()
+    u, w = shapeblend.blend_contours(keys).slice(0.4), shapeblend.blend_contours(keys, sweep=("y", 0.6)).slice(0.4)
+    assert remaining(w, True) < remaining(u, True) - 0.01 and remaining(w, False) > remaining(u, False) + 0.01
+
+
+@pytest.mark.parametrize("keys, key_times, message", [
+    ([[circle(8, 1)]], None, "at least two key shapes"),
+    ([[circle(8, 1)], [np.array([[0.0, 0.0], [1.0, 0.0]])]], None, "open polyline"),
+    ([[circle(8, 1)], [np.array([[0, 0], [1, 1], [1, 0], [0, 1]], float)]], None, "crosses itself"),
+    ([[circle(8, 1)], [np.array([[0, 0], [1, 0], [2, 0]], float)]], None, "no area"),
+    ([[circle(8, 1)], [circle(8, 1)], [circle(8, 1)]], [0, 0.7, 0.5], "strictly increasing"),
+    ([[circle(8, 1)], [circle(8, 1)]], [0, 0.5], "end at 1"),
+    ([[circle(8, 1)], [np.zeros((5, 3))]], None, "(n, 2)"),
+])
+def test_bad_input_says_what_is_wrong(keys, key_times, message):
+    with pytest.raises(shapeblend.InvalidInputError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        shapeblend.blend_contours(keys, key_times)
+
+
+def test_loops_that_split_and_join_at_once_ask_for_a_key_shape():
+    wide = [polygon([(-1, -0.6), (1, -0.6), (1, -0.1), (-1, -0.1)], 4), polygon([(-1, 0.1), (1, 0.1), (1, 0.6), (-1, 0.6)], 4)]
+    tall = [polygon([(-0.6, -1), (-0.1, -1), (-0.1, 1), (-0.6, 1)], 4), polygon([(0.1, -1), (0.6, -1), (0.6, 1), (0.1, 1)], 4)]
+    with pytest.raises(shapeblend.UnsupportedError, match="topological key-shape"):
+        shapeblend.blend_contours([wide, tall])
+    seq = shapeblend.blend_contours([wide, tall], loop_pairs=[[(0, 0), (1, 1)]])
+    assert len(seq.slice(0.5)) == 2
+    with pytest.raises(shapeblend.InvalidInputError, match="out of range"):
+        shapeblend.blend_contours([wide, tall], loop_pairs=[[(0, 2)]])
