@@ -15,15 +15,18 @@ struct ContourIMesh {
     /// Per vertex: the key whose contour it lies on (a source vertex or a point of a source edge,
     /// fixed by the optimization as eq. 5's point constraints), or −1.
     std::vector<int> key_of;
-    /// Per vertex: a point constraint besides the keys (the apex where a loop closes off).
-    std::vector<std::uint8_t> pinned;
+    /// Per vertex: its t stays as built (a branch's level t_m, and every vertex of a cap), so the
+    /// optimization moves it in x, y only and a loop closes off (or splits) halfway between its keys.
+    std::vector<std::uint8_t> t_fixed;
+    /// Per triangle: part of a cap (where a loop closes off); subdivision passes it on.
+    std::vector<std::uint8_t> in_cap;
     /// Sharp edges (§2.4.2): vertex pairs whose chain carries a sharp source corner along t.
     std::vector<std::array<int, 2>> sharp_edges;
     /// The key times t_0 < … < t_{K−1} (t_0 = 0, t_{K−1} = 1).
     std::vector<double> key_times;
 
     int vertex_count() const { return static_cast<int>(vertices.rows()); }
-    bool fixed(int v) const { return key_of[v] >= 0 || pinned[v]; }
+    bool fixed(int v) const { return key_of[v] >= 0; }
 };
 
 }  // namespace shapeblend

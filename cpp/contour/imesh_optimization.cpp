@@ -13,38 +13,29 @@
 
 namespace shapeblend {
 
-void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report) {
-    const auto t0 = Clock::now();
+namespace {
+
+/// Minimizes Σ_{v ∈ R} |(U X)_v|² for the columns `cols` of the vertices (x, y: 0, 1; t: 2) over
+/// the vertices not `fixed`; R: the rows of row_of ≥ 0. Returns the unknowns' count.
+int solve_columns(ContourIMesh& mesh, const SparseMatrix& U, const std::vector<int>& row_of, int rows,
+                  const std::vector<bool>& fixed, const std::vector<int>& cols) {
     const int N = mesh.vertex_count();
-    const Eigen::Index F = mesh.triangles.rows();
-    // Boundary vertices: on an edge of one triangle.
-    std::unordered_map<std::uint64_t, int> uses;
-    uses.reserve(static_cast<std::size_t>(3 * F));
-    for (Eigen::Index f = 0; f < F; ++f)
-        for (int e = 0; e < 3; ++e) {
-            const int a = mesh.triangles(f, e), b = mesh.triangles(f, (e + 1) % 3);
-            ++uses[(static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b))];
-        }
-    std::vector<bool> boundary(static_cast<std::size_t>(N), false);
-    for (const auto& [k, n] : uses)
-        if (n == 1) boundary[k >> 32] = boundary[k & 0xffffffffu] = true;
-    std::vector<int> free_of(static_cast<std::size_t>(N), -1), row_of(static_cast<std::size_t>(N), -1);
-    int free_count = 0, rows = 0;
-    for (int v = 0; v < N; ++v) {
-        if (!mesh.fixed(v)) free_of[v] = free_count++;
-        if (!boundary[v] && !mesh.pinned[v]) row_of[v] = rows++;
-    }
-    if (free_count == 0) return;
-    const SparseMatrix U = umbrella_operator(N, mesh.triangles, mesh.sharp_edges);
+    std::vector<int> free_of(static_cast<std::size_t>(N), -1);
+    int free_count = 0;
+    for (int v = 0; v < N; ++v)
+        if (!fixed[v]) free_of[v] = free_count++;
+    if (free_count == 0) return 0;
+    const Eigen::Index C = static_cast<Eigen::Index>(cols.size());
     std::vector<Eigen::Triplet<double>> entries;
     entries.reserve(static_cast<std::size_t>(U.nonZeros()));
-    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(rows, 3);  // −(U X)_R of the fixed vertices
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(rows, C);  // −(U X)_R of the fixed vertices
     for (Eigen::Index c = 0; c < U.outerSize(); ++c)
         for (SparseMatrix::InnerIterator it(U, c); it; ++it) {
             const int r = row_of[it.row()];
             if (r < 0) continue;
             if (free_of[c] >= 0) entries.emplace_back(r, free_of[c], it.value());
-            else B.row(r) -= it.value() * mesh.vertices.row(c);
+            else
+                for (Eigen::Index j = 0; j < C; ++j) B(r, j) -= it.value() * mesh.vertices(c, cols[j]);
         }
     SparseMatrix Uf(rows, free_count);
     Uf.setFromTriplets(entries.begin(), entries.end());
@@ -52,19 +43,17 @@ void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report) {
     // crease rows, the degree times U is the symmetric graph Laplacian (a sparse Cholesky factor of
     // the Laplacian instead of its square); with them the square system is solved by sparse LU.
     bool square = rows == free_count;
-    for (int v = 0; v < N && square; ++v) square = (row_of[v] >= 0) == (free_of[v] >= 0) && row_of[v] == free_of[v];
+    for (int v = 0; v < N && square; ++v) square = row_of[v] == free_of[v];
     const auto singular = [] {
         return Error("the I-mesh optimization is singular (a free vertex has no smoothing row); this is a bug, please "
                      "report it with the contours");
     };
     Eigen::MatrixXd X;
     if (square && mesh.sharp_edges.empty()) {
-        Eigen::VectorXd degree(free_count);
-        std::vector<int> ring(static_cast<std::size_t>(free_count), 0);
+        Eigen::VectorXd degree = Eigen::VectorXd::Zero(free_count);
         for (Eigen::Index c = 0; c < U.outerSize(); ++c)
             for (SparseMatrix::InnerIterator it(U, c); it; ++it)
-                if (it.row() != c && row_of[it.row()] >= 0) ++ring[row_of[it.row()]];
-        for (int r = 0; r < free_count; ++r) degree(r) = ring[r];
+                if (it.row() != c && row_of[it.row()] >= 0) degree(row_of[it.row()]) += 1.0;
         const SparseMatrix L = degree.asDiagonal() * Uf;
         Eigen::SimplicialLDLT<SparseMatrix> solver(L);
         if (solver.info() != Eigen::Success) throw singular();
@@ -83,10 +72,49 @@ void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report) {
         X = solver.solve(Eigen::MatrixXd(Uft * B));
     }
     for (int v = 0; v < N; ++v)
-        if (free_of[v] >= 0) mesh.vertices.row(v) = X.row(free_of[v]);
+        if (free_of[v] >= 0)
+            for (Eigen::Index j = 0; j < C; ++j) mesh.vertices(v, cols[j]) = X(free_of[v], j);
+    return free_count;
+}
+
+}  // namespace
+
+void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report) {
+    const auto t0 = Clock::now();
+    const int N = mesh.vertex_count();
+    const Eigen::Index F = mesh.triangles.rows();
+    // Boundary vertices: on an edge of one triangle.
+    std::unordered_map<std::uint64_t, int> uses;
+    uses.reserve(static_cast<std::size_t>(3 * F));
+    for (Eigen::Index f = 0; f < F; ++f)
+        for (int e = 0; e < 3; ++e) {
+            const int a = mesh.triangles(f, e), b = mesh.triangles(f, (e + 1) % 3);
+            ++uses[(static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b))];
+        }
+    std::vector<bool> boundary(static_cast<std::size_t>(N), false);
+    for (const auto& [k, n] : uses)
+        if (n == 1) boundary[k >> 32] = boundary[k & 0xffffffffu] = true;
+    std::vector<bool> fixed_xy(static_cast<std::size_t>(N)), fixed_t(static_cast<std::size_t>(N));
+    for (int v = 0; v < N; ++v) fixed_xy[v] = mesh.key_of[v] >= 0, fixed_t[v] = fixed_xy[v] || mesh.t_fixed[v];
+    // x, y: every interior vertex's row (smooth across middle keys); t: only the rows of its unknowns,
+    // so t is discrete-harmonic between the levels that hold it and stays within them.
+    std::vector<int> rows_xy(static_cast<std::size_t>(N), -1), rows_t(static_cast<std::size_t>(N), -1);
+    int count_xy = 0, count_t = 0;
+    for (int v = 0; v < N; ++v) {
+        if (!boundary[v]) rows_xy[v] = count_xy++;
+        if (!boundary[v] && !fixed_t[v]) rows_t[v] = count_t++;
+    }
+    const SparseMatrix U = umbrella_operator(N, mesh.triangles, mesh.sharp_edges);
+    int unknowns = 0;
+    if (rows_xy == rows_t && fixed_xy == fixed_t) {
+        unknowns = solve_columns(mesh, U, rows_xy, count_xy, fixed_xy, {0, 1, 2});
+    } else {
+        unknowns = solve_columns(mesh, U, rows_xy, count_xy, fixed_xy, {0, 1});
+        solve_columns(mesh, U, rows_t, count_t, fixed_t, {2});
+    }
     if (report) {
-        report->free_vertices = free_count;
-        report->energy_rows = rows;
+        report->free_vertices = unknowns;
+        report->energy_rows = count_xy;
         report->ms = ms_since(t0);
     }
 }

@@ -3,13 +3,47 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <unordered_map>
 
 #include "core/errors.h"
 
 namespace shapeblend {
+namespace {
+
+/// A closed chain that touches itself — a slice exactly at a branch's level runs along each bridge
+/// and back — split at its repeated points into sub-loops (the bridges' back-and-forth pieces come
+/// out with fewer than three points).
+std::vector<std::vector<Eigen::Vector2d>> split_at_repeats(std::vector<Eigen::Vector2d> chain) {
+    const auto key = [](const Eigen::Vector2d& p) { return std::pair{p.x(), p.y()}; };
+    std::map<std::pair<double, double>, int> count;
+    for (const Eigen::Vector2d& p : chain) ++count[key(p)];
+    if (count.size() == chain.size()) return {std::move(chain)};
+    const auto once = std::find_if(chain.begin(), chain.end(), [&](const Eigen::Vector2d& p) { return count[key(p)] == 1; });
+    if (once == chain.end()) return {};  // nothing but back-and-forth pieces
+    std::rotate(chain.begin(), once, chain.end());
+    std::vector<std::vector<Eigen::Vector2d>> out;
+    std::vector<Eigen::Vector2d> stack;
+    std::map<std::pair<double, double>, std::size_t> at;
+    for (const Eigen::Vector2d& p : chain) {
+        const auto found = at.find(key(p));
+        if (found == at.end()) {
+            at.emplace(key(p), stack.size());
+            stack.push_back(p);
+            continue;
+        }
+        out.emplace_back(stack.begin() + static_cast<std::ptrdiff_t>(found->second), stack.end());
+        for (std::size_t i = found->second + 1; i < stack.size(); ++i) at.erase(key(stack[i]));
+        stack.resize(found->second + 1);
+    }
+    out.push_back(std::move(stack));
+    return out;
+}
+
+}  // namespace
 
 std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::vector<double>& level) {
+    constexpr double kSnap = 1e-6;  // of an edge: crossings this close to an end are taken at the end
     const int N = mesh.vertex_count();
     const bool inclusive = T >= mesh.key_times.back();
     std::vector<double> f(static_cast<std::size_t>(N));
@@ -27,7 +61,9 @@ std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::
         if (added) {
             if (above[a]) std::swap(a, b);  // a below, b above
             const double denominator = f[b] - f[a];
-            const double s = denominator > 0.0 ? std::clamp(-f[a] / denominator, 0.0, 1.0) : 0.0;
+            double s = denominator > 0.0 ? std::clamp(-f[a] / denominator, 0.0, 1.0) : 0.0;
+            if (s < kSnap) s = 0.0;  // at a vertex within rounding: one point for all its edges
+            if (s > 1.0 - kSnap) s = 1.0;
             points.push_back((1.0 - s) * mesh.vertices.row(a).head<2>().transpose() + s * mesh.vertices.row(b).head<2>().transpose());
             next.push_back({-1, -1});
         }
@@ -68,11 +104,13 @@ std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::
         if (current < 0)
             throw Error("a slice of the I-mesh ends on its boundary; this is a bug, please report it with the contours");
         while (chain.size() > 1 && (chain.front() - chain.back()).norm() <= tolerance) chain.pop_back();
-        if (chain.size() < 3) continue;
-        Contour loop(static_cast<Eigen::Index>(chain.size()), 2);
-        for (std::size_t i = 0; i < chain.size(); ++i) loop.row(static_cast<Eigen::Index>(i)) = chain[i].transpose();
-        if (std::abs(twice_signed_area(loop)) <= tolerance * tolerance) continue;
-        loops.push_back(std::move(loop));
+        for (const std::vector<Eigen::Vector2d>& piece : split_at_repeats(std::move(chain))) {
+            if (piece.size() < 3) continue;
+            Contour loop(static_cast<Eigen::Index>(piece.size()), 2);
+            for (std::size_t i = 0; i < piece.size(); ++i) loop.row(static_cast<Eigen::Index>(i)) = piece[i].transpose();
+            if (std::abs(twice_signed_area(loop)) <= tolerance * tolerance) continue;
+            loops.push_back(std::move(loop));
+        }
     }
     orient_by_nesting(loops);
     return loops;

@@ -12,9 +12,10 @@ namespace shapeblend {
 /// t_v > level_v (level_v = T, or per vertex the t where its warped trajectory meets T: see
 /// smooth/interpolator.h vertex_progress); at T ≥ the last key time "above" includes equality,
 /// so the slice at every key time is that key's polygon. Crossing points are interpolated
-/// linearly along the edges, chained through shared edges, repeated points removed, loops of
-/// fewer than three points (a loop vanishing at its apex) dropped, and the loops oriented by
-/// orient_by_nesting. level: empty or #N values.
+/// linearly along the edges (within 10⁻⁶ of an edge's end: at the end), chained through shared
+/// edges, repeated points removed, a chain that touches itself (exactly at a branch's level) split
+/// there, loops of fewer than three points (a loop vanishing at its apex) dropped, and the loops
+/// oriented by orient_by_nesting. level: empty or #N values.
 std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::vector<double>& level = {});
 
 }  // namespace shapeblend

@@ -24,15 +24,21 @@ ContourIMesh subdivide(const ContourIMesh& mesh) {
     const Eigen::Index M = N + static_cast<Eigen::Index>(new_edges.size());
     out.vertices.resize(M, 3);
     out.vertices.topRows(N) = mesh.vertices;
-    out.key_of = mesh.key_of, out.pinned = mesh.pinned;
-    out.key_of.resize(static_cast<std::size_t>(M), -1), out.pinned.resize(static_cast<std::size_t>(M), 0);
+    out.key_of = mesh.key_of, out.t_fixed = mesh.t_fixed;
+    out.key_of.resize(static_cast<std::size_t>(M), -1), out.t_fixed.resize(static_cast<std::size_t>(M), 0);
+    for (Eigen::Index f = 0; f < F; ++f)  // a cap's new points keep their t, as do those on a branch's level
+        for (int e = 0; e < 3 && mesh.in_cap[f]; ++e)
+            out.t_fixed[midpoint.at(key(mesh.triangles(f, e), mesh.triangles(f, (e + 1) % 3)))] = 1;
     for (std::size_t i = 0; i < new_edges.size(); ++i) {
         const auto [a, b] = new_edges[i];
         const Eigen::Index v = N + static_cast<Eigen::Index>(i);
         out.vertices.row(v) = 0.5 * (mesh.vertices.row(a) + mesh.vertices.row(b));
         if (mesh.key_of[a] >= 0 && mesh.key_of[a] == mesh.key_of[b]) out.key_of[v] = mesh.key_of[a];  // a contour edge
+        if (mesh.t_fixed[a] && mesh.t_fixed[b] && mesh.vertices(a, 2) == mesh.vertices(b, 2)) out.t_fixed[v] = 1;
     }
     out.triangles.resize(4 * F, 3);
+    out.in_cap.resize(static_cast<std::size_t>(4 * F));
+    for (Eigen::Index f = 0; f < 4 * F; ++f) out.in_cap[f] = mesh.in_cap[f / 4];
     for (Eigen::Index f = 0; f < F; ++f) {
         const int a = mesh.triangles(f, 0), b = mesh.triangles(f, 1), c = mesh.triangles(f, 2);
         const int ab = midpoint.at(key(a, b)), bc = midpoint.at(key(b, c)), ca = midpoint.at(key(c, a));

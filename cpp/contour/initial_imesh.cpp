@@ -16,11 +16,11 @@ namespace {
 struct Builder {
     std::vector<Eigen::Vector3d> positions;
     std::vector<int> key_of;
-    std::vector<std::uint8_t> pinned;
+    std::vector<std::uint8_t> t_fixed, in_cap;
     std::vector<std::array<int, 3>> triangles;
 
-    int add(const Eigen::Vector3d& p, int key, bool pin) {
-        positions.push_back(p), key_of.push_back(key), pinned.push_back(pin ? 1 : 0);
+    int add(const Eigen::Vector3d& p, int key, bool fixed_t = false) {
+        positions.push_back(p), key_of.push_back(key), t_fixed.push_back(fixed_t ? 1 : 0);
         return static_cast<int>(positions.size()) - 1;
     }
     Eigen::Vector2d xy(int v) const { return positions[v].head<2>(); }
@@ -63,7 +63,7 @@ void strip(Builder& b, const std::vector<int>& A, const std::vector<int>& B) {
     }
 }
 
-/// The loop closes off at a pinned apex above its area centroid at t_apex (a fan).
+/// The loop closes off at an apex above its area centroid at t_apex (a fan).
 void cap(Builder& b, const std::vector<int>& loop, double t_apex, bool upper) {
     double area = 0.0;
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
@@ -78,6 +78,7 @@ void cap(Builder& b, const std::vector<int>& loop, double t_apex, bool upper) {
     for (std::size_t i = 0; i < n; ++i) {
         const int u = loop[i], v = loop[(i + 1) % n];
         b.triangles.push_back(upper ? std::array<int, 3>{v, u, apex} : std::array<int, 3>{u, v, apex});
+        b.in_cap.resize(b.triangles.size(), 0), b.in_cap.back() = 1;
     }
 }
 
@@ -130,7 +131,7 @@ std::vector<int> composite(Builder& b, const std::vector<std::vector<int>>& loop
         const int s = std::clamp(static_cast<int>(std::lround(bridge[y].length / mean_edge)), 1, 64);
         for (int r = 1; r <= s; ++r) {
             const Eigen::Vector2d p = u + (v - u) * (static_cast<double>(r) / (s + 1));
-            arch[y].push_back(b.add(Eigen::Vector3d(p.x(), p.y(), t_mid), -1, false));
+            arch[y].push_back(b.add(Eigen::Vector3d(p.x(), p.y(), t_mid), -1, true));
         }
     }
     std::vector<int> out;
@@ -169,7 +170,7 @@ ContourIMesh initial_imesh(const std::vector<ContourKey>& keys, const std::vecto
             const Contour& c = keys[k].loops[l];
             std::vector<int>& loop = ids[k].emplace_back();
             for (Eigen::Index i = 0; i < c.rows(); ++i) {
-                loop.push_back(b.add(Eigen::Vector3d(c(i, 0), c(i, 1), key_times[k]), static_cast<int>(k), false));
+                loop.push_back(b.add(Eigen::Vector3d(c(i, 0), c(i, 1), key_times[k]), static_cast<int>(k)));
                 if (l < keys[k].sharp.size() && !keys[k].sharp[l].empty() && keys[k].sharp[l][i])
                     sharp_vertices.push_back(loop.back());
             }
@@ -184,8 +185,17 @@ ContourIMesh initial_imesh(const std::vector<ContourKey>& keys, const std::vecto
             if (upper.empty()) cap(b, lower[0], t_mid, false);
             else if (lower.empty()) cap(b, upper[0], t_mid, true);
             else if (lower.size() == 1 && upper.size() == 1) strip(b, lower[0], upper[0]);
-            else if (lower.size() == 1) strip(b, lower[0], composite(b, upper, t_mid));
-            else strip(b, composite(b, lower, t_mid), upper[0]);
+            else {  // a split (or a join): copies of the many loops at t_mid, their composite stitched to the one loop
+                const bool split = lower.size() == 1;
+                std::vector<std::vector<int>> copies;
+                for (const std::vector<int>& loop : split ? upper : lower) {
+                    std::vector<int>& copy = copies.emplace_back();
+                    for (const int v : loop) copy.push_back(b.add(Eigen::Vector3d(b.xy(v).x(), b.xy(v).y(), t_mid), -1, true));
+                    split ? strip(b, copy, loop) : strip(b, loop, copy);
+                }
+                const std::vector<int> joined = composite(b, copies, t_mid);
+                split ? strip(b, lower[0], joined) : strip(b, joined, upper[0]);
+            }
         }
         std::unordered_map<std::uint64_t, int> uses;
         for (std::size_t f = first_triangle; f < b.triangles.size(); ++f)
@@ -204,7 +214,9 @@ ContourIMesh initial_imesh(const std::vector<ContourKey>& keys, const std::vecto
     for (std::size_t f = 0; f < b.triangles.size(); ++f)
         for (int e = 0; e < 3; ++e) mesh.triangles(static_cast<Eigen::Index>(f), e) = b.triangles[f][e];
     mesh.key_of = std::move(b.key_of);
-    mesh.pinned = std::move(b.pinned);
+    mesh.t_fixed = std::move(b.t_fixed);
+    b.in_cap.resize(b.triangles.size(), 0);
+    mesh.in_cap = b.in_cap;
     mesh.key_times = key_times;
     // Sharp corners (§2.4.2): the rung to the nearest neighbour below and above each sharp vertex.
     std::vector<std::vector<int>> neighbours(static_cast<std::size_t>(N));

@@ -6,14 +6,17 @@
 ///   et al.'s closest-vertex pairing) on, walking both by normalized arc length and adding the
 ///   triangle whose next vertex comes first, so every vertex connects to the other loop.
 /// - 1 ↔ 0 (or 0 ↔ 1), a cap: the loop closes off at an apex above its area centroid, halfway
-///   between the keys, a fan; the apex is a point constraint (eq. 5) so the loop shrinks to it.
-/// - 1 ↔ q (a split; p ↔ 1, a join, is the same mirrored in t), the branching I-mesh: the q loops
-///   are joined into one composite loop by bridges along a minimum spanning tree of their closest
-///   vertex pairs (u, v). Each bridge is an arch u → r_1 … r_s → v whose inner vertices lie on the
-///   chord at the span's middle t; the composite walks every loop once and each arch twice (there
-///   and back, an Euler tour), and the single loop is stitched to it as a strip. The two passes of
-///   an arch are the same vertices, so the strip closes around each arch into a saddle: slices
-///   below the arch's middle t cross one loop, slices above cross the q loops.
+///   between the keys, a fan; the apex's t stays there (the optimization moves x, y only), so the
+///   loop shrinks to a point at the span's middle.
+/// - 1 ↔ q (a split; p ↔ 1, a join, is the same mirrored in t), the branching I-mesh: each of the
+///   q loops is stitched to a copy of itself at the span's middle t_m (a plain strip above t_m),
+///   and the q copies are joined into one composite loop by bridges along a minimum spanning tree
+///   of their closest vertex pairs (u, v). Each bridge is a chain u → r_1 … r_s → v of new vertices
+///   on the chord at t_m; the composite walks every copy once and each bridge twice (there and
+///   back, an Euler tour), and the single loop is stitched to it as a strip below t_m. The two passes
+///   of a bridge are the same vertices, so the strip closes around each bridge into a saddle at t_m:
+///   slices below t_m are one loop, pinched along the bridges as t → t_m, slices at and above t_m are
+///   q loops. Every triangle spans at most two levels of t, so its slices stay simple.
 /// All vertices of the keys are fixed (key_of), everything else is free for the optimization.
 #include <vector>
 
