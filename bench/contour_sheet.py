@@ -13,37 +13,17 @@ import zlib
 import numpy as np
 
 import shapeblend
-
-
-def circle(n, r, cx=0.0, cy=0.0):
-    a = 2 * np.pi * np.arange(n) / n
-    return np.c_[cx + r * np.cos(a), cy + r * np.sin(a)]
-
-
-def polygon(corners, per_side):
-    corners = np.asarray(corners, float)
-    s = np.arange(per_side)[:, None] / per_side
-    return np.concatenate([c + s * (d - c) for c, d in zip(corners, np.roll(corners, -1, axis=0))])
-
-
-def star(inner=0.45):
-    a = np.pi / 2 + np.pi * np.arange(10) / 5
-    r = np.where(np.arange(10) % 2 == 0, 1.0, inner)
-    return np.c_[r * np.cos(a), r * np.sin(a)]
+from shapeblend.contour_samples import circle, eight, eight_to_seven_middle, seven, square, star
 
 
 def cases():
-    square = polygon([(-1, -1), (1, -1), (1, 1), (-1, 1)], 10)
-    yield "square → two circles (a split)", shapeblend.blend_contours([[square], [circle(32, 0.4, -0.5), circle(32, 0.4, 0.5)]])
-    outer8 = polygon([(-0.6, -1), (0.6, -1), (0.6, 1), (-0.6, 1)], 8)
-    middle = polygon([(-0.6, -1), (0.5, -1), (0.6, 1), (-0.6, 1)], 8)
-    seven = polygon([(-0.1, -1), (0.2, -1), (0.6, 1), (-0.6, 1), (-0.6, 0.7), (0.25, 0.7)], 5)
-    yield "8 → key-shape (t = 0.5) → 7", shapeblend.blend_contours(
-        [[outer8, circle(16, 0.3, 0, 0.5), circle(16, 0.3, 0, -0.5)], [middle, circle(16, 0.2, 0, 0.6)], [seven]])
+    yield "square → two circles (a split)", shapeblend.blend_contours(
+        [[square()], [circle(32, 0.4, -0.5), circle(32, 0.4, 0.5)]])
+    yield "8 → key-shape (t = 0.5) → 7", shapeblend.blend_contours([eight(), eight_to_seven_middle(), seven()])
     yield "star → circle, smooth", shapeblend.blend_contours([[star()], [circle(40, 0.7)]])
     yield "star → circle, sharp tips (§2.4.2)", shapeblend.blend_contours([[star()], [circle(40, 0.7)]], sharp=100)
     yield "square → circle, sweep from the top (§2.4.4)", shapeblend.blend_contours(
-        [[square], [circle(40, 1.0)]], sweep=("y", -0.6))
+        [[square()], [circle(40, 1.0)]], sweep=("y", -0.6))
 
 
 def fill(image: np.ndarray, loops, x0: int, y0: int, cell: int, color) -> None:

@@ -5,7 +5,7 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <unordered_map>
+#include <vector>
 
 #include "core/errors.h"
 #include "core/timing.h"
@@ -83,17 +83,22 @@ void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report) {
     const auto t0 = Clock::now();
     const int N = mesh.vertex_count();
     const Eigen::Index F = mesh.triangles.rows();
-    // Boundary vertices: on an edge of one triangle.
-    std::unordered_map<std::uint64_t, int> uses;
-    uses.reserve(static_cast<std::size_t>(3 * F));
+    // Boundary vertices: on an edge of one triangle (the sorted edge list's runs of length one).
+    std::vector<std::uint64_t> edges;
+    edges.reserve(static_cast<std::size_t>(3 * F));
     for (Eigen::Index f = 0; f < F; ++f)
         for (int e = 0; e < 3; ++e) {
             const int a = mesh.triangles(f, e), b = mesh.triangles(f, (e + 1) % 3);
-            ++uses[(static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b))];
+            edges.push_back((static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b)));
         }
+    std::sort(edges.begin(), edges.end());
     std::vector<bool> boundary(static_cast<std::size_t>(N), false);
-    for (const auto& [k, n] : uses)
-        if (n == 1) boundary[k >> 32] = boundary[k & 0xffffffffu] = true;
+    for (std::size_t i = 0; i < edges.size();) {
+        std::size_t j = i;
+        while (j < edges.size() && edges[j] == edges[i]) ++j;
+        if (j - i == 1) boundary[edges[i] >> 32] = boundary[edges[i] & 0xffffffffu] = true;
+        i = j;
+    }
     std::vector<bool> fixed_xy(static_cast<std::size_t>(N)), fixed_t(static_cast<std::size_t>(N));
     for (int v = 0; v < N; ++v) fixed_xy[v] = mesh.key_of[v] >= 0, fixed_t[v] = fixed_xy[v] || mesh.t_fixed[v];
     // x, y: every interior vertex's row (smooth across middle keys); t: only the rows of its unknowns,

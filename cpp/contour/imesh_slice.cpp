@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
-#include <unordered_map>
 
 #include "core/errors.h"
 
@@ -16,9 +15,13 @@ namespace {
 /// out with fewer than three points).
 std::vector<std::vector<Eigen::Vector2d>> split_at_repeats(std::vector<Eigen::Vector2d> chain) {
     const auto key = [](const Eigen::Vector2d& p) { return std::pair{p.x(), p.y()}; };
+    std::vector<std::pair<double, double>> sorted;
+    sorted.reserve(chain.size());
+    for (const Eigen::Vector2d& p : chain) sorted.push_back(key(p));
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end()) return {std::move(chain)};
     std::map<std::pair<double, double>, int> count;
     for (const Eigen::Vector2d& p : chain) ++count[key(p)];
-    if (count.size() == chain.size()) return {std::move(chain)};
     const auto once = std::find_if(chain.begin(), chain.end(), [&](const Eigen::Vector2d& p) { return count[key(p)] == 1; });
     if (once == chain.end()) return {};  // nothing but back-and-forth pieces
     std::rotate(chain.begin(), once, chain.end());
@@ -52,38 +55,44 @@ std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::
         f[v] = mesh.vertices(v, 2) - (level.empty() ? T : level[v]);
         above[v] = inclusive ? f[v] >= 0.0 : f[v] > 0.0;
     }
-    std::unordered_map<std::uint64_t, int> point_of;  // crossing edge → point
-    std::vector<Eigen::Vector2d> points;
-    std::vector<std::array<int, 2>> next;  // the two segments' other ends per point
-    const auto crossing = [&](int a, int b) {
-        const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
-        const auto [it, added] = point_of.emplace(key, static_cast<int>(points.size()));
-        if (added) {
-            if (above[a]) std::swap(a, b);  // a below, b above
-            const double denominator = f[b] - f[a];
-            double s = denominator > 0.0 ? std::clamp(-f[a] / denominator, 0.0, 1.0) : 0.0;
-            if (s < kSnap) s = 0.0;  // at a vertex within rounding: one point for all its edges
-            if (s > 1.0 - kSnap) s = 1.0;
-            points.push_back((1.0 - s) * mesh.vertices.row(a).head<2>().transpose() + s * mesh.vertices.row(b).head<2>().transpose());
-            next.push_back({-1, -1});
-        }
-        return it->second;
+    const auto edge_key = [](int a, int b) {
+        return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
     };
-    const auto link = [&](int p, int q) {
+    // The crossing edges (sorted, each one point) and the triangles' segments between them.
+    std::vector<std::uint64_t> crossing;
+    std::vector<std::array<std::uint64_t, 2>> segments;
+    for (Eigen::Index t = 0; t < mesh.triangles.rows(); ++t) {
+        std::array<std::uint64_t, 2> ends{};
+        int found = 0;
+        for (int e = 0; e < 3; ++e) {
+            const int a = mesh.triangles(t, e), b = mesh.triangles(t, (e + 1) % 3);
+            if (above[a] != above[b]) ends[found++ % 2] = edge_key(a, b);
+        }
+        if (found == 2) segments.push_back(ends), crossing.push_back(ends[0]), crossing.push_back(ends[1]);
+    }
+    std::sort(crossing.begin(), crossing.end());
+    crossing.erase(std::unique(crossing.begin(), crossing.end()), crossing.end());
+    const auto point_of = [&](std::uint64_t key) {
+        return static_cast<int>(std::lower_bound(crossing.begin(), crossing.end(), key) - crossing.begin());
+    };
+    std::vector<Eigen::Vector2d> points(crossing.size());
+    for (std::size_t i = 0; i < crossing.size(); ++i) {
+        int a = static_cast<int>(crossing[i] >> 32), b = static_cast<int>(crossing[i] & 0xffffffffu);
+        if (above[a]) std::swap(a, b);  // a below, b above
+        const double denominator = f[b] - f[a];
+        double s = denominator > 0.0 ? std::clamp(-f[a] / denominator, 0.0, 1.0) : 0.0;
+        if (s < kSnap) s = 0.0;  // at a vertex within rounding: one point for all its edges
+        if (s > 1.0 - kSnap) s = 1.0;
+        points[i] = (1.0 - s) * mesh.vertices.row(a).head<2>().transpose() + s * mesh.vertices.row(b).head<2>().transpose();
+    }
+    std::vector<std::array<int, 2>> next(points.size(), {-1, -1});  // the two segments' other ends per point
+    for (const auto& [u, v] : segments) {
+        const int p = point_of(u), q = point_of(v);
         for (const auto& [x, y] : {std::pair{p, q}, std::pair{q, p}}) {
             if (next[x][0] < 0) next[x][0] = y;
             else if (next[x][1] < 0) next[x][1] = y;
             else throw Error("the I-mesh is not a manifold at a slice point; this is a bug, please report it with the contours");
         }
-    };
-    for (Eigen::Index t = 0; t < mesh.triangles.rows(); ++t) {
-        std::array<int, 2> ends{};
-        int found = 0;
-        for (int e = 0; e < 3; ++e) {
-            const int a = mesh.triangles(t, e), b = mesh.triangles(t, (e + 1) % 3);
-            if (above[a] != above[b]) ends[found++ % 2] = crossing(a, b);
-        }
-        if (found == 2) link(ends[0], ends[1]);
     }
     // Chain the segments into loops.
     std::vector<Contour> loops;

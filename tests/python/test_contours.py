@@ -7,28 +7,8 @@ import numpy as np
 import pytest
 
 import shapeblend
+from shapeblend.contour_samples import circle, eight, eight_to_seven_middle, polygon, seven, square, star
 from shapeblend.contours import corner_flags
-
-
-def circle(n, r, cx=0.0, cy=0.0):
-    a = 2 * np.pi * np.arange(n) / n
-    return np.c_[cx + r * np.cos(a), cy + r * np.sin(a)]
-
-
-def polygon(corners, per_side):
-    corners = np.asarray(corners, float)
-    s = np.arange(per_side)[:, None] / per_side
-    return np.concatenate([c + s * (d - c) for c, d in zip(corners, np.roll(corners, -1, axis=0))])
-
-
-def square(half=1.0, per_side=10):
-    return polygon([(-half, -half), (half, -half), (half, half), (-half, half)], per_side)
-
-
-def star(inner=0.45):
-    a = np.pi / 2 + np.pi * np.arange(10) / 5
-    r = np.where(np.arange(10) % 2 == 0, 1.0, inner)
-    return np.c_[r * np.cos(a), r * np.sin(a)]
 
 
 def point_to_loop(p, loop):
@@ -80,10 +60,7 @@ def test_square_into_two_circles_splits_once_and_shrinks_continuously():
 
 
 def test_eight_into_seven_through_a_topological_key_shape():
-    outer8 = polygon([(-0.6, -1), (0.6, -1), (0.6, 1), (-0.6, 1)], 8)
-    middle = polygon([(-0.6, -1), (0.5, -1), (0.6, 1), (-0.6, 1)], 8)
-    seven = polygon([(-0.1, -1), (0.2, -1), (0.6, 1), (-0.6, 1), (-0.6, 0.7), (0.25, 0.7)], 5)
-    keys = [[outer8, circle(16, 0.3, 0, 0.5), circle(16, 0.3, 0, -0.5)], [middle, circle(16, 0.2, 0, 0.6)], [seven]]
+    keys = [eight(), eight_to_seven_middle(), seven()]
     seq = shapeblend.blend_contours(keys, key_times=[0, 0.5, 1])
     assert seq.loop_pairs == [[(0, 0), (1, 1)], [(0, 0)]]  # the lower hole, then the upper one, close off
     counts = [len(seq.slice(w)) for w in np.linspace(0, 1, 41)]
