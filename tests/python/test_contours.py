@@ -122,3 +122,25 @@ def test_loops_that_split_and_join_at_once_ask_for_a_key_shape():
     assert len(seq.slice(0.5)) == 2
     with pytest.raises(shapeblend.InvalidInputError, match="out of range"):
         shapeblend.blend_contours([wide, tall], loop_pairs=[[(0, 2)]])
+
+
+def blob(rng, n, cx=0.0, cy=0.0, size=1.0, noise=0.15):
+    """A star-shaped random loop: n sorted random angles, radii size·(1 ± noise)."""
+    a = np.sort(rng.uniform(0, 2 * np.pi, n))
+    r = size * (1 + noise * rng.uniform(-1, 1, n))
+    return np.c_[cx + r * np.cos(a), cy + r * np.sin(a)]
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_random_blends_have_simple_in_betweens(seed):
+    """Random star-shaped loops (8-60 vertices, radii ±15 %): one into another, and one with a hole that
+    closes off. Every slice must itself be a valid key (the engine's check: simple loops that neither cross
+    nor touch)."""
+    rng = np.random.default_rng(seed)
+    cases = [[[blob(rng, rng.integers(8, 60))], [blob(rng, rng.integers(8, 60))]],
+             [[blob(rng, 40, size=1.5), blob(rng, 20, 0.3, 0.2, 0.3)], [blob(rng, 40, size=1.4)]]]
+    for keys in cases:
+        seq = shapeblend.blend_contours(keys)
+        for w in np.linspace(0, 1, 21):
+            s = seq.slice(w)
+            shapeblend.blend_contours([s, s], subdivision=0)  # raises InvalidInputError for a bad slice
