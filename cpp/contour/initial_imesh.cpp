@@ -82,7 +82,7 @@ void cap(Builder& b, const std::vector<int>& loop, double t_apex, bool upper) {
     }
 }
 
-/// Several loops joined into one composite closed sequence by arches at t_mid along the minimum
+/// Several loops joined into one composite closed sequence by bridges at t_mid along the minimum
 /// spanning tree of their closest vertex pairs (the branching I-mesh of initial_imesh.h).
 std::vector<int> composite(Builder& b, const std::vector<std::vector<int>>& loops, double t_mid) {
     const int q = static_cast<int>(loops.size());
@@ -124,14 +124,14 @@ std::vector<int> composite(Builder& b, const std::vector<std::vector<int>>& loop
         }
         bridge[best_child] = best, in_tree[best_child] = true;
     }
-    // The arches' inner vertices, then the Euler tour.
-    std::vector<std::vector<int>> arch(static_cast<std::size_t>(q));
+    // The bridges' vertices, then the Euler tour.
+    std::vector<std::vector<int>> bridge_vertices(static_cast<std::size_t>(q));
     for (int y = 1; y < q; ++y) {
         const Eigen::Vector2d u = b.xy(loops[bridge[y].parent][bridge[y].at_parent]), v = b.xy(loops[y][bridge[y].at_child]);
         const int s = std::clamp(static_cast<int>(std::lround(bridge[y].length / mean_edge)), 1, 64);
         for (int r = 1; r <= s; ++r) {
             const Eigen::Vector2d p = u + (v - u) * (static_cast<double>(r) / (s + 1));
-            arch[y].push_back(b.add(Eigen::Vector3d(p.x(), p.y(), t_mid), -1, true));
+            bridge_vertices[y].push_back(b.add(Eigen::Vector3d(p.x(), p.y(), t_mid), -1, true));
         }
     }
     std::vector<int> out;
@@ -143,9 +143,9 @@ std::vector<int> composite(Builder& b, const std::vector<std::vector<int>>& loop
             if (k == n) break;
             for (int y = 1; y < q; ++y) {
                 if (bridge[y].parent != x || bridge[y].at_parent != at) continue;
-                out.insert(out.end(), arch[y].begin(), arch[y].end());
+                out.insert(out.end(), bridge_vertices[y].begin(), bridge_vertices[y].end());
                 self(self, y, bridge[y].at_child, true);
-                out.insert(out.end(), arch[y].rbegin(), arch[y].rend());
+                out.insert(out.end(), bridge_vertices[y].rbegin(), bridge_vertices[y].rend());
                 out.push_back(loops[x][at]);
             }
         }

@@ -132,6 +132,18 @@ TEST(ContourBlend, TwoCirclesJoinIntoOneMirrorsTheSplit) {
     expect_simple_slices(blend);
 }
 
+TEST(ContourBlend, OneLoopSplitsIntoThreeAlongASpanningTree) {
+    const std::vector<ContourKey> keys{key({circle(48, 1.2)}),
+                                       key({circle(24, 0.3, -0.6, -0.3), circle(24, 0.3, 0.6, -0.3), circle(24, 0.3, 0.0, 0.6)})};
+    const ContourBlend blend = blend_contours(keys, {0.0, 1.0});
+    ASSERT_EQ(blend.report.loop_pairs[0].size(), 3u);
+    EXPECT_EQ(blend.slice(0.45).size(), 1u);
+    EXPECT_EQ(blend.slice(0.5).size(), 3u);  // the saddle is halfway
+    EXPECT_EQ(blend.slice(0.95).size(), 3u);
+    // Not yet: simple slices. Before the split the arc-length stitching of the circle to the composite
+    // zig-zags and the slices cross themselves (README, contour limits).
+}
+
 /// An "8": outer boundary and two holes; the middle key keeps the upper hole only; a "7" has none.
 std::vector<ContourKey> eight_to_seven() {
     const Contour outer8 = polygon({{-0.6, -1.0}, {0.6, -1.0}, {0.6, 1.0}, {-0.6, 1.0}}, 8);
