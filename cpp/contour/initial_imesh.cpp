@@ -16,23 +16,26 @@ namespace {
 struct Builder {
     std::vector<Eigen::Vector3d> positions;
     std::vector<int> key_of;
-    std::vector<std::uint8_t> t_fixed, in_cap;
+    std::vector<std::uint8_t> t_fixed, in_cap, on_bridge;
     std::vector<std::array<int, 3>> triangles;
 
     int add(const Eigen::Vector3d& p, int key, bool fixed_t = false) {
-        positions.push_back(p), key_of.push_back(key), t_fixed.push_back(fixed_t ? 1 : 0);
+        positions.push_back(p), key_of.push_back(key), t_fixed.push_back(fixed_t ? 1 : 0), on_bridge.push_back(0);
         return static_cast<int>(positions.size()) - 1;
     }
     Eigen::Vector2d xy(int v) const { return positions[v].head<2>(); }
 };
 
 /// Cumulative normalized xy arc length of a closed sequence of vertices from its entry `start`:
-/// s[0] = 0, …, s[n] = 1 (the way back to the start).
+/// s[0] = 0, …, s[n] = 1 (the way back to the start). Edges on a bridge count nothing: the other
+/// loop's arc is spread over the composite's loops, and the bridges hang from single vertices.
 std::vector<double> arc_length(const Builder& b, const std::vector<int>& loop, int start) {
     const std::size_t n = loop.size();
     std::vector<double> s(n + 1, 0.0);
-    for (std::size_t i = 0; i < n; ++i)
-        s[i + 1] = s[i] + (b.xy(loop[(start + i + 1) % n]) - b.xy(loop[(start + i) % n])).norm();
+    for (std::size_t i = 0; i < n; ++i) {
+        const int u = loop[(start + i) % n], v = loop[(start + i + 1) % n];
+        s[i + 1] = s[i] + (b.on_bridge[u] || b.on_bridge[v] ? 0.0 : (b.xy(v) - b.xy(u)).norm());
+    }
     for (double& x : s) x = s[n] > 0.0 ? x / s[n] : 0.0;
     return s;
 }
@@ -132,6 +135,7 @@ std::vector<int> composite(Builder& b, const std::vector<std::vector<int>>& loop
         for (int r = 1; r <= s; ++r) {
             const Eigen::Vector2d p = u + (v - u) * (static_cast<double>(r) / (s + 1));
             bridge_vertices[y].push_back(b.add(Eigen::Vector3d(p.x(), p.y(), t_mid), -1, true));
+            b.on_bridge.back() = 1;
         }
     }
     std::vector<int> out;

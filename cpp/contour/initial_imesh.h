@@ -13,7 +13,8 @@
 ///   and the q copies are joined into one composite loop by bridges along a minimum spanning tree
 ///   of their closest vertex pairs (u, v). Each bridge is a chain u → r_1 … r_s → v of new vertices
 ///   on the chord at t_m; the composite walks every copy once and each bridge twice (there and
-///   back, an Euler tour), and the single loop is stitched to it as a strip below t_m. The two passes
+///   back, an Euler tour), and the single loop is stitched to it as a strip below t_m (by arc
+///   length with the bridges counting zero, so the loop's arc spreads over the copies only). The two passes
 ///   of a bridge are the same vertices, so the strip closes around each bridge into a saddle at t_m:
 ///   slices below t_m are one loop, pinched along the bridges as t → t_m, slices at and above t_m are
 ///   q loops. Every triangle spans at most two levels of t, so its slices stay simple.

@@ -140,8 +140,8 @@ TEST(ContourBlend, OneLoopSplitsIntoThreeAlongASpanningTree) {
     EXPECT_EQ(blend.slice(0.45).size(), 1u);
     EXPECT_EQ(blend.slice(0.5).size(), 3u);  // the saddle is halfway
     EXPECT_EQ(blend.slice(0.95).size(), 3u);
-    // Not yet: simple slices. Before the split the arc-length stitching of the circle to the composite
-    // zig-zags and the slices cross themselves (README, contour limits).
+    // Not yet: simple slices. Around the split the stitching of the circle to the composite zig-zags
+    // and some slices cross themselves (README, contour limits).
 }
 
 /// An "8": outer boundary and two holes; the middle key keeps the upper hole only; a "7" has none.
