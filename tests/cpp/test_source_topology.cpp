@@ -26,17 +26,6 @@ SphericalBlendOptions source_topology(std::vector<double> weights = {0.0, 0.5, 1
     return options;
 }
 
-/// The output polygons fan-triangulated.
-RowMatrixX3i output_triangles(const MorphSequence& s) {
-    std::vector<std::array<int, 3>> t;
-    for (std::size_t f = 0; f + 1 < s.face_offsets.size(); ++f)
-        for (int c = s.face_offsets[f] + 1; c + 1 < s.face_offsets[f + 1]; ++c)
-            t.push_back({s.face_indices[s.face_offsets[f]], s.face_indices[c], s.face_indices[c + 1]});
-    RowMatrixX3i T(static_cast<Eigen::Index>(t.size()), 3);
-    for (std::size_t i = 0; i < t.size(); ++i) T.row(static_cast<Eigen::Index>(i)) << t[i][0], t[i][1], t[i][2];
-    return T;
-}
-
 TEST(SourceTopology, KeepsTheSourceMeshAndCarriesTheTargetOntoIt) {
     const Shape source = make_ellipsoid(6, {1.0, 0.8, 0.6}, "source");
     const Shape target = make_ellipsoid(10, {1.0, 0.8, 0.6}, "target", 0.3);  // a bump the source must follow
