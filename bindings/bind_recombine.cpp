@@ -9,6 +9,7 @@
 
 #include "bindings.h"
 #include "bound_analysis.h"
+#include "recombine/contact_gaps.h"
 #include "recombine/recombine.h"
 #include "shared.h"
 
@@ -71,6 +72,18 @@ py::dict plan_report(const RecombinePlan& plan, const ShapeAnalysis& source, con
     return report;
 }
 
+/// Issue 12 item 2: the largest gap of the enforced contacts per key, in the key's world units and as a
+/// fraction of the source's bounding-box diagonal at the key's scale (what the contact distance refers to).
+void add_contact_gaps(py::dict& report, const std::vector<KeyContactGaps>& gaps, double source_diagonal) {
+    py::list world, relative;
+    for (const KeyContactGaps& key : gaps) {
+        world.append(key.scale * key.largest);
+        relative.append(source_diagonal > 0.0 ? key.largest / source_diagonal : 0.0);
+    }
+    report["contact_gaps"] = world;
+    report["contact_gaps_relative"] = relative;
+}
+
 }  // namespace
 
 void bind_recombine(py::module_& m) {
@@ -122,13 +135,17 @@ void bind_recombine(py::module_& m) {
             auto plan = std::make_shared<ChainPlan>();
             if (shapes.size() == 2) {
                 RecombineResult result;
+                std::vector<KeyContactGaps> gaps;
                 {
                     py::gil_scoped_release release;
                     result = recombine(*shapes[0], *engine_analyses[0], *shapes[1], *engine_analyses[1], options,
                                        Progress(std::move(callback)));
+                    gaps = contact_gaps(result.plan, *shapes[0], *shapes[1], options.weights);
                 }
                 out = sequence_dict(std::move(result.sequence));
-                out["report"] = plan_report(result.plan, *engine_analyses[0], *engine_analyses[1]);
+                py::dict report = plan_report(result.plan, *engine_analyses[0], *engine_analyses[1]);
+                add_contact_gaps(report, gaps, engine_analyses[0]->diagonal);
+                out["report"] = report;
                 *plan = single_blend(std::move(result.plan));
             } else {
                 MorphSequence sequence;
@@ -155,7 +172,11 @@ void bind_recombine(py::module_& m) {
         py::arg("enforce_contacts") = true, py::arg("seed") = 0, py::arg("progress") = py::none(),
         "Jain et al. 2012 §3.2 part recombination of shapes[0] into shapes[1] (→ shapes[2] …: one chain)\n"
         "with their analyses; brush: part ids (0..P-1) of shapes[0]'s analysis. Returns a dict: weights (K,), keys (K, N, 3) float32, the polygons of all\n"
-        "shapes, vertex/face origins (vertex_shape = position in the chain), the report and plan (a RecombinePlan).");
+        "shapes, vertex/face origins (vertex_shape = position in the chain), the report and plan (a RecombinePlan).\n"
+        "For two shapes report['contact_gaps'] is, per key, the largest gap of the enforced contacts (all but the\n"
+        "conflicting ones) measured on the surfaces, in the key's world units, and report['contact_gaps_relative']\n"
+        "the same as a fraction of the source's bounding-box diagonal at the key's scale (compare with the\n"
+        "analysis's contact_distance, 0.001 by default).");
 }
 
 }  // namespace shapeblend::python

@@ -11,7 +11,7 @@ add_library(shapeblend_engine STATIC
   layout/relink.cpp
   morph/pair_preparation.cpp morph/vertex_correspondence.cpp morph/key_placement.cpp morph/vertex_blend.cpp
   recombine/node_frames.cpp recombine/hierarchy_matching.cpp recombine/switch_order.cpp
-  recombine/contact_enforcement.cpp recombine/recombine.cpp
+  recombine/contact_enforcement.cpp recombine/recombine.cpp recombine/contact_gaps.cpp
   spherical/spherical_parameterization.cpp
   spherical/spherical_overlay.cpp
   spherical/hole_filling.cpp spherical/part_normalization.cpp spherical/corner_maps.cpp

@@ -156,7 +156,11 @@ def morph_recombine(shapes: Sequence[Shape], analyses: Sequence[ShapeAnalysis], 
                     alignment: str = 'pca', max_rotation: float = 45.0, placement: str = 'upright',
                     up: npt.ArrayLike = (0.0, 0.0, 1.0), size: str = 'shape', order: str = 'centred_by_size',
                     symmetric_switch: bool = True, brush: Sequence[int] = [], enforce_contacts: bool = True,
-                    seed: int = 0, progress: Progress = None) -> dict[str, Any]: ...
+                    seed: int = 0, progress: Progress = None) -> dict[str, Any]:
+    """Jain et al. 2012 §3.2 recombination; for two shapes report["contact_gaps"] is, per key, the largest gap of
+    the enforced contacts (all but the conflicting ones) measured on the surfaces, in the key's world units, and
+    report["contact_gaps_relative"] the same as a fraction of the source's bounding-box diagonal at the key's
+    scale (compare with the analysis's contact_distance, 0.001 by default)."""
 
 
 def morph_spherical(source: Shape, target: Shape, weights: Sequence[float], *, alignment: str = 'pca',

@@ -195,7 +195,7 @@ ShapeAnalysis analyze(const Shape& shape, const AnalysisOptions& options, const 
 
     progress.report(0.5, "contacts");
     t0 = Clock::now();
-    a.contacts = find_contacts(a.samples, shape.vertices, triangulation.triangles, a.diagonal, options.contacts);
+    a.contacts = find_contacts(parts, a.samples, shape.vertices, triangulation.triangles, a.diagonal, options.contacts);
     a.adjacency = contact_adjacency(a.contacts, P);
     a.ms_contacts = ms_since(t0);
 

@@ -9,6 +9,7 @@
 #include <CGAL/Search_traits_3.h>
 #include <CGAL/Search_traits_adapter.h>
 #include <CGAL/property_map.h>
+#include <CGAL/squared_distance_3.h>
 
 #include <algorithm>
 #include <cmath>
@@ -38,6 +39,14 @@ double squared_distance_to_triangle(const Vector3& p, const Vector3& a, const Ve
     for (const Kernel::Segment_3& edge : {Kernel::Segment_3(pa, pb), Kernel::Segment_3(pb, pc), Kernel::Segment_3(pc, pa)})
         best = std::min(best, CGAL::to_double(CGAL::squared_distance(q, edge)));
     return best;
+}
+
+double squared_distance_between_triangles(const std::array<Vector3, 3>& a, const std::array<Vector3, 3>& b) {
+    const Point a0 = to_point(a[0]), a1 = to_point(a[1]), a2 = to_point(a[2]);
+    const Point b0 = to_point(b[0]), b1 = to_point(b[1]), b2 = to_point(b[2]);
+    if (CGAL::collinear(a0, a1, a2) || CGAL::collinear(b0, b1, b2)) return std::numeric_limits<double>::infinity();
+    const double d2 = CGAL::to_double(CGAL::squared_distance(Triangle(a0, a1, a2), Triangle(b0, b1, b2)));
+    return std::isfinite(d2) ? d2 : std::numeric_limits<double>::infinity();
 }
 
 // ---- PointIndex: kd-tree over indices into a point vector ---------------------------------
@@ -100,13 +109,17 @@ struct SurfaceIndex::Impl {
     using Tree = CGAL::AABB_tree<cgal::AABBTraits<Kernel, Primitive>>;
 
     std::vector<Triangle> triangles;
+    std::vector<int> row;  ///< #triangles: the row of T each came from
     std::unique_ptr<Tree> tree;
 
     Impl(const RowMatrixX3d& V, const RowMatrixX3i& T, bool accelerate) {
         triangles.reserve(static_cast<std::size_t>(T.rows()));
+        row.reserve(static_cast<std::size_t>(T.rows()));
         for (Eigen::Index t = 0; t < T.rows(); ++t) {
             const Point a = to_point(V.row(T(t, 0))), b = to_point(V.row(T(t, 1))), c = to_point(V.row(T(t, 2)));
-            if (!CGAL::collinear(a, b, c)) triangles.emplace_back(a, b, c);  // AABB distance needs non-degenerate
+            if (CGAL::collinear(a, b, c)) continue;  // AABB distance needs non-degenerate
+            triangles.emplace_back(a, b, c);
+            row.push_back(static_cast<int>(t));
         }
         tree = std::make_unique<Tree>(triangles.cbegin(), triangles.cend());
         if (accelerate && !triangles.empty()) tree->accelerate_distance_queries();
@@ -133,6 +146,14 @@ Vector3 SurfaceIndex::closest_point(const Vector3& query) const {
     if (impl_->triangles.empty()) return query;
     const Point p = impl_->tree->closest_point(to_point(query));
     return {p.x(), p.y(), p.z()};
+}
+
+void SurfaceIndex::triangles_in_box(const Vector3& lo, const Vector3& hi, std::vector<int>& out) const {
+    if (impl_->triangles.empty()) return;
+    const CGAL::Bbox_3 box(lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z());
+    std::vector<Impl::Primitive::Id> found;
+    impl_->tree->all_intersected_primitives(box, std::back_inserter(found));
+    for (const auto& id : found) out.push_back(impl_->row[static_cast<std::size_t>(id - impl_->triangles.cbegin())]);
 }
 
 double SurfaceIndex::ray_distance(const Vector3& origin, const Vector3& direction) const {

@@ -1,6 +1,7 @@
 #pragma once
 /// Spatial indices wrapping CGAL: a kd-tree over points and an AABB tree over triangles.
 /// CGAL's headers stay inside spatial.cpp.
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -11,6 +12,10 @@ namespace shapeblend {
 /// Squared distance from p to the triangle (a, b, c) (CGAL, exact predicates); degenerate and
 /// sliver triangles give the distance to their nearest edge.
 double squared_distance_to_triangle(const Vector3& p, const Vector3& a, const Vector3& b, const Vector3& c);
+
+/// Squared distance between the triangles a and b (CGAL's Triangle_3–Triangle_3 distance, 0 where
+/// they intersect); +infinity when either is degenerate (collinear corners: it has no area).
+double squared_distance_between_triangles(const std::array<Vector3, 3>& a, const std::array<Vector3, 3>& b);
 
 /// Nearest-neighbour queries on a fixed point set (CGAL `Kd_tree`, `Orthogonal_k_neighbor_search`).
 class PointIndex {
@@ -53,6 +58,10 @@ public:
     /// (much faster than an unaccelerated query, and than building the acceleration).
     double squared_distance(const Vector3& query, const Vector3& hint) const;
     Vector3 closest_point(const Vector3& query) const;
+    /// Rows of `triangles` (as given to the constructor) whose bounding boxes meet the box [lo, hi],
+    /// appended to `out` in no particular order (CGAL `all_intersected_primitives`; degenerate
+    /// triangles, which the tree leaves out, are never reported).
+    void triangles_in_box(const Vector3& lo, const Vector3& hi, std::vector<int>& out) const;
     /// Distance along the ray origin + t·direction (direction need not be unit; t in its units) to
     /// the first triangle it meets; +infinity when it meets none.
     double ray_distance(const Vector3& origin, const Vector3& direction) const;

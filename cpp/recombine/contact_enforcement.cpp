@@ -40,6 +40,7 @@ std::vector<NodeContact> node_contacts(const ContactSide& side) {
     struct Accumulator {
         Vector3 sum = Vector3::Zero();
         int count = 0;
+        std::vector<Vector3> points;
     };
     std::unordered_map<std::int64_t, Accumulator> accumulated;
     for (const Contact& c : side.contacts) {
@@ -47,16 +48,20 @@ std::vector<NodeContact> node_contacts(const ContactSide& side) {
         if (a == b || c.samples.empty()) continue;
         Accumulator& acc = accumulated[a * n + b];
         const RowMatrixX3d& points = side.samples[static_cast<std::size_t>(c.part_a)].points;
-        for (const int i : c.samples) acc.sum += side.rotation * points.row(i).transpose() + side.translation;
+        for (const int i : c.samples) {
+            acc.points.push_back(side.rotation * points.row(i).transpose() + side.translation);
+            acc.sum += acc.points.back();
+        }
         acc.count += static_cast<int>(c.samples.size());
     }
     std::vector<NodeContact> result;
     result.reserve(accumulated.size());
-    for (const auto& [key, acc] : accumulated) {
+    for (auto& [key, acc] : accumulated) {
         NodeContact nc;
         nc.node = static_cast<int>(key / n), nc.partner = static_cast<int>(key % n);
         nc.point = acc.sum / acc.count;
         nc.samples = acc.count;
+        nc.points = std::move(acc.points);
         result.push_back(nc);
     }
     std::sort(result.begin(), result.end(), [](const NodeContact& x, const NodeContact& y) {

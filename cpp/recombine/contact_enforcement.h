@@ -25,6 +25,7 @@ struct NodeContact {
     /// of (at most NodeContactOptions::stand_in_samples of) the stand-in's samples.
     Vector3 stand_in = Vector3::Zero();
     int samples = 0;   ///< contact samples (the contact's size; the larger wins where one must choose)
+    std::vector<Vector3> points;  ///< #samples: those samples themselves (rest configuration), whose mean is `point`
     int reverse = -1;  ///< index of the contact (partner → node) in the same list
 };
 

@@ -333,10 +333,16 @@ void write_positions(const RecombinePlan& plan, const ContactSolution& solution,
 
 namespace {
 
-/// Issue 12 item 3: the written in-between `out` (#N×3) scaled as a whole to the size track. Its extent
-/// from the present parts (collapsed ones have no area): the centroid Σ a_p (c_p + t_p) / Σ a_p exactly (the
-/// parts only translate), the size 2 × the farthest present vertex from it.
-void scale_to_track(const RecombinePlan& plan, const ContactSolution& solution, double w, float* out) {
+/// Issue 12 item 3: where the written in-between `out` (#N×3) goes on the size track: it is scaled by k
+/// about `from` and moved to `to`. Its extent from the present parts (collapsed ones have no area): the
+/// centroid Σ a_p (c_p + t_p) / Σ a_p exactly (the parts only translate), the size 2 × the farthest
+/// present vertex from it. k = 1 when there is nothing to measure.
+struct TrackMove {
+    Vector3 from = Vector3::Zero(), to = Vector3::Zero();
+    double k = 1.0;
+};
+
+TrackMove track_move(const RecombinePlan& plan, const ContactSolution& solution, double w, const float* out) {
     double area = 0.0, farthest = 0.0;
     Vector3 sum = Vector3::Zero();
     const auto present_parts = [&](auto&& visit) {
@@ -353,9 +359,10 @@ void scale_to_track(const RecombinePlan& plan, const ContactSolution& solution, 
         area += a;
         sum += a * (layout.part_centre[static_cast<std::size_t>(p)] + solution.translation[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)]);
     });
-    if (!(area > 0.0)) return;
+    TrackMove move;
+    if (!(area > 0.0)) return move;
     const Vector3 centre = sum / area;
-    const std::array<float*, 2> base = {out, out + 3 * static_cast<std::size_t>(plan.layout[0].vertex_count())};
+    const std::array<const float*, 2> base = {out, out + 3 * static_cast<std::size_t>(plan.layout[0].vertex_count())};
     present_parts([&](int s, int, int p) {
         const ShapeLayout& layout = plan.layout[static_cast<std::size_t>(s)];
         for (int v = layout.part_begin[static_cast<std::size_t>(p)]; v < layout.part_begin[static_cast<std::size_t>(p) + 1]; ++v) {
@@ -363,16 +370,26 @@ void scale_to_track(const RecombinePlan& plan, const ContactSolution& solution, 
             farthest = std::max(farthest, (Vector3(x[0], x[1], x[2]) - centre).squaredNorm());
         }
     });
-    if (!(farthest > 0.0)) return;
+    if (!(farthest > 0.0)) return move;
     const SurfaceExtent &a = plan.layout[0].extent, &b = plan.layout[1].extent;
-    const double k = std::pow(a.size, 1.0 - w) * std::pow(b.size, w) / (2.0 * std::sqrt(farthest));
-    const Vector3 to = (1.0 - w) * a.centre + w * b.centre;
+    move.k = std::pow(a.size, 1.0 - w) * std::pow(b.size, w) / (2.0 * std::sqrt(farthest));
+    move.from = centre, move.to = (1.0 - w) * a.centre + w * b.centre;
+    return move;
+}
+
+void scale_to_track(const RecombinePlan& plan, const ContactSolution& solution, double w, float* out) {
+    const TrackMove move = track_move(plan, solution, w, out);
+    if (move.k == 1.0 && move.from == move.to) return;
     Eigen::Map<RowMatrixX3f> X(out, plan.vertex_count(), 3);
-    const Eigen::RowVector3f from_f = centre.transpose().cast<float>(), to_f = to.transpose().cast<float>();
-    X = ((X.rowwise() - from_f) * static_cast<float>(k)).rowwise() + to_f;
+    const Eigen::RowVector3f from_f = move.from.transpose().cast<float>(), to_f = move.to.transpose().cast<float>();
+    X = ((X.rowwise() - from_f) * static_cast<float>(move.k)).rowwise() + to_f;
 }
 
 }  // namespace
+
+double track_scale(const RecombinePlan& plan, const ContactSolution& solution, double w, const float* out) {
+    return track_move(plan, solution, w, out).k;
+}
 
 void evaluate(const RecombinePlan& plan, double w, float* out) {
     const ContactSolution solution = solve_layout(plan, w);

@@ -112,6 +112,11 @@ ContactSolution solve_layout(const RecombinePlan& plan, double w);
 /// (either may be null: that shape is not written).
 void write_positions(const RecombinePlan& plan, const ContactSolution& solution, float* source_out, float* target_out);
 
+/// Issue 12 item 3: the scale evaluate gives the in-between at w written by write_positions into
+/// `out` (#N×3): the size s(w) over the size of its present parts (1 if nothing is present). Only
+/// meaningful where plan.renormalize and 0 < w < 1 (evaluate scales there).
+double track_scale(const RecombinePlan& plan, const ContactSolution& solution, double w, const float* out);
+
 /// The in-between at w: out #N×3 float32 (N = plan.vertex_count(), the source's vertices first), at the
 /// size track when plan.renormalize. w = 0 gives the source's vertices exactly (as float32), w = 1 the
 /// placed target's.

@@ -38,7 +38,7 @@ struct Prepared {
             }
             areas.push_back(area);
         }
-        adjacency = contact_adjacency(find_contacts(samples, shape.vertices, triangulation.triangles, diagonal),
+        adjacency = contact_adjacency(find_contacts(parts, samples, shape.vertices, triangulation.triangles, diagonal),
                                       static_cast<int>(parts.size()));
     }
     HierarchyInput input() const {

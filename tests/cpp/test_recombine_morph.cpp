@@ -17,6 +17,7 @@
 #include "core/errors.h"
 #include "core/spatial.h"
 #include "generators.h"
+#include "recombine/contact_gaps.h"
 #include "recombine/recombine.h"
 
 namespace shapeblend {
@@ -416,6 +417,51 @@ TEST(RecombineContacts, EnforcedGapsCloseOnAChairIntoATableAndARobotWithMoreArms
             }
         }
         EXPECT_GT(cross, 0) << "the blend should join nodes of different shapes";
+    }
+}
+
+/// Issue 12 item 2: contact_gaps reports, per key, the largest gap of the enforced springs (each: its
+/// closest contact sample to the partner's surface, here on the evaluated layout), within the contact
+/// distance, and the size track's scale of the key.
+TEST(RecombineContacts, TheReportedGapsAreTheLargestSurfaceGapOfEveryKey) {
+    for (const Blend* blend : {&chair_to_table(), &robot_to_more_arms()}) {
+        const double cd = blend->plan.contacts.contact_distance;
+        const std::vector<double> weights = sweep(11);
+        const std::vector<KeyContactGaps> gaps = contact_gaps(blend->plan, blend->source.shape, blend->target.shape, weights);
+        ASSERT_EQ(gaps.size(), weights.size());
+        RecombinePlan layout = blend->plan;
+        layout.renormalize = false;
+        for (std::size_t k = 0; k < weights.size(); ++k) {
+            const double w = weights[k];
+            const ContactSolution solution = solve_layout(blend->plan, w);
+            const std::vector<float> x = positions(layout, w);
+            double worst = 0.0;  // per spring: the closest contact sample of either end to the other end's surface at x
+            for (const ContactSpring& e : solution.springs) {
+                double gap = std::numeric_limits<double>::infinity();
+                const int shape[2] = {e.shape_a, e.shape_b}, node[2] = {e.node_a, e.node_b};
+                for (int end = 0; end < 2; ++end) {
+                    const SurfaceIndex other = node_surface(*blend, x, shape[1 - end], node[1 - end]);
+                    const Vector3 t = solution.translation[static_cast<std::size_t>(shape[end])][static_cast<std::size_t>(node[end])];
+                    for (const NodeContact& c : blend->plan.contacts.contacts[static_cast<std::size_t>(shape[end])])
+                        if (c.node == node[end] && c.partner == node[1 - end])
+                            for (const Vector3& p : c.points) gap = std::min(gap, std::sqrt(other.squared_distance(p + t)));
+                }
+                worst = std::max(worst, gap);
+            }
+            EXPECT_EQ(gaps[k].weight, w);
+            EXPECT_EQ(gaps[k].springs, static_cast<int>(solution.springs.size()));
+            EXPECT_NEAR(gaps[k].largest, worst, 1e-3 * cd) << blend->source.shape.name << " w " << w;
+            EXPECT_LE(gaps[k].largest, cd) << blend->source.shape.name << " w " << w;
+            // The scale: the key as evaluated (on the size track) against the layout, both whole arrays.
+            const std::vector<float> scaled = positions(blend->plan, w);
+            const auto diagonal = [](const std::vector<float>& y) {
+                const Eigen::Map<const RowMatrixX3f> Y(y.data(), static_cast<Eigen::Index>(y.size() / 3), 3);
+                return static_cast<double>((Y.colwise().maxCoeff() - Y.colwise().minCoeff()).norm());
+            };
+            EXPECT_NEAR(gaps[k].scale, diagonal(scaled) / diagonal(x), 1e-5) << blend->source.shape.name << " w " << w;
+        }
+        EXPECT_EQ(gaps.front().scale, 1.0);
+        EXPECT_EQ(gaps.back().scale, 1.0);
     }
 }
 

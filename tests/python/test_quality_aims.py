@@ -83,6 +83,20 @@ def test_no_part_goes_missing(pair, method):
     assert min(k.state.normalized_area for k in q.keys) >= 0.9 * ends
 
 
+@pytest.mark.parametrize("pair, method", [case("many_parts", "recombine")])
+def test_enforced_contacts_stay_within_the_contact_distance_at_every_key(pair, method):
+    """report["contact_gaps"]: per key the largest gap of the enforced contacts on the surfaces (world units),
+    report["contact_gaps_relative"] the same over the source's diagonal at the key's scale."""
+    seq, q = morphed(pair, method)
+    gaps, relative = (np.asarray(seq.report[k], dtype=np.float64) for k in ("contact_gaps", "contact_gaps_relative"))
+    assert gaps.shape == relative.shape == (KEYS,)
+    assert np.all(relative <= 1e-3), relative  # the analysis's default contact distance, 0.1 % of the diagonal
+    source_diagonal = shapeblend.analyze(shapes(pair)[0]).diagonal
+    for k in (0, KEYS - 1):  # the ends are not rescaled: world = relative × the source's diagonal
+        assert gaps[k] == pytest.approx(relative[k] * source_diagonal, rel=1e-9, abs=1e-12)
+    assert q.worst("contact_gap") == pytest.approx(gaps.max())  # what the quality benchmark shows
+
+
 # ---- issue 12 item 3: even change ---------------------------------------------------------------------
 
 @pytest.mark.parametrize("pair, method", [

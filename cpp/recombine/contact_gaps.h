@@ -1,0 +1,32 @@
+#pragma once
+/// Issue 12 item 2: how well the in-betweens of a recombination keep their enforced contacts
+/// (Jain et al. 2012 §3.2.3), measured on the surfaces of the placed nodes.
+#include <vector>
+
+#include "core/shape.h"
+#include "recombine/recombine.h"
+
+namespace shapeblend {
+
+/// The enforced contacts of one key.
+struct KeyContactGaps {
+    double weight = 0.0;
+    /// The largest gap over the key's enforced springs (ContactSolution::springs; the conflicting
+    /// wishes are left out), in the plan's layout units (before the size track's scale). The gap of
+    /// spring e between node a and node b: how close the contact comes, i.e. the smallest distance from
+    /// a contact sample of a (NodeContact::points of a's contact towards b's slot, moved by t_a) to b's
+    /// surface (moved by t_b), or from one of b's towards a's slot to a's surface where b has that
+    /// contact too. At rest (w = 0, 1) every contact sample lies within the contact distance of its
+    /// partner, so the ends' gaps stay below it. 0 for a key without springs.
+    double largest = 0.0;
+    double scale = 1.0;  ///< the size track's scale of the key (track_scale): world gap = scale × largest
+    int springs = 0;     ///< enforced springs in the key
+};
+
+/// The gaps of every key at `weights` (check_weights). The nodes move rigidly, so each node's
+/// surface is indexed once at rest (CGAL AABB tree over its polygons, fanned into triangles) and
+/// queried with the key's translations. The shapes must be those the plan was made for.
+std::vector<KeyContactGaps> contact_gaps(const RecombinePlan& plan, const Shape& source, const Shape& target,
+                                         const std::vector<double>& weights);
+
+}  // namespace shapeblend
