@@ -5,6 +5,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <unordered_map>
 
 #include "core/disjoint_sets.h"
@@ -34,8 +35,52 @@ void check_side(const ContactSide& side, const char* name) {
     }
 }
 
-/// Node contacts of one shape (stand-ins filled in later).
-std::vector<NodeContact> node_contacts(const ContactSide& side) {
+/// Proximity links (see build_contact_graph) appended to one shape's node contacts.
+void link_pieces(const ContactSide& side, double link_distance, std::vector<NodeContact>& contacts) {
+    const int n = static_cast<int>(side.nodes.size());
+    if (!(link_distance > 0.0) || n < 2) return;
+    DisjointSets piece(static_cast<std::size_t>(n));
+    for (const NodeContact& c : contacts) piece.unite(c.node, c.partner);
+    // Every sample (rest configuration) with its node, in one kd-tree.
+    std::vector<int> node_of;
+    std::vector<Vector3> at;
+    for (int j = 0; j < n; ++j)
+        for (const int p : side.nodes[static_cast<std::size_t>(j)].parts) {
+            const RowMatrixX3d& points = side.samples[static_cast<std::size_t>(p)].points;
+            for (Eigen::Index i = 0; i < points.rows(); ++i)
+                at.push_back(side.rotation * points.row(i).transpose() + side.translation), node_of.push_back(j);
+        }
+    RowMatrixX3d all(static_cast<Eigen::Index>(at.size()), 3);
+    for (std::size_t i = 0; i < at.size(); ++i) all.row(static_cast<Eigen::Index>(i)) = at[i].transpose();
+    const PointIndex index(all);
+    // Candidate links: sample pairs of different pieces within the link distance, nearest first (Kruskal).
+    struct Link {
+        double d2;
+        int a, b;  ///< sample rows
+    };
+    std::vector<Link> links;
+    std::vector<int> near;
+    for (std::size_t i = 0; i < at.size(); ++i) {
+        near.clear();
+        index.within(at[i], link_distance, near);
+        for (const int k : near)
+            if (static_cast<std::size_t>(k) > i && piece.find(node_of[i]) != piece.find(node_of[static_cast<std::size_t>(k)]))
+                links.push_back({(at[i] - at[static_cast<std::size_t>(k)]).squaredNorm(), static_cast<int>(i), k});
+    }
+    std::sort(links.begin(), links.end(), [](const Link& x, const Link& y) { return x.d2 < y.d2 || (x.d2 == y.d2 && (x.a < y.a || (x.a == y.a && x.b < y.b))); });
+    for (const Link& l : links) {
+        const int u = node_of[static_cast<std::size_t>(l.a)], v = node_of[static_cast<std::size_t>(l.b)];
+        if (!piece.unite(u, v)) continue;
+        for (const auto& [from, to, x] : {std::tuple{u, v, at[static_cast<std::size_t>(l.a)]}, std::tuple{v, u, at[static_cast<std::size_t>(l.b)]}}) {
+            NodeContact link;
+            link.node = from, link.partner = to, link.point = x, link.samples = 1, link.points = {x}, link.proximity = true;
+            contacts.push_back(std::move(link));
+        }
+    }
+}
+
+/// Node contacts of one shape (stand-ins filled in later), with proximity links within link_distance.
+std::vector<NodeContact> node_contacts(const ContactSide& side, double link_distance) {
     const auto n = static_cast<std::int64_t>(side.nodes.size());
     struct Accumulator {
         Vector3 sum = Vector3::Zero();
@@ -64,6 +109,7 @@ std::vector<NodeContact> node_contacts(const ContactSide& side) {
         nc.points = std::move(acc.points);
         result.push_back(nc);
     }
+    link_pieces(side, link_distance, result);
     std::sort(result.begin(), result.end(), [](const NodeContact& x, const NodeContact& y) {
         return x.node < y.node || (x.node == y.node && x.partner < y.partner);
     });
@@ -117,7 +163,8 @@ ContactGraph build_contact_graph(const ContactSide& source, const ContactSide& t
     const std::array<const ContactSide*, 2> sides = {&source, &target};
     const int n = static_cast<int>(source.nodes.size());
     for (int s = 0; s < 2; ++s) {
-        g.contacts[static_cast<std::size_t>(s)] = node_contacts(*sides[static_cast<std::size_t>(s)]);
+        g.contacts[static_cast<std::size_t>(s)] =
+            node_contacts(*sides[static_cast<std::size_t>(s)], options.relative_link_distance * contact_distance);
         g.of_node[static_cast<std::size_t>(s)].assign(static_cast<std::size_t>(n), {});
         for (std::size_t i = 0; i < g.contacts[static_cast<std::size_t>(s)].size(); ++i)
             g.of_node[static_cast<std::size_t>(s)][static_cast<std::size_t>(g.contacts[static_cast<std::size_t>(s)][i].node)]
@@ -158,6 +205,17 @@ struct Presence {
     bool operator()(int s, int j) const { return (from_target[static_cast<std::size_t>(j)] != 0) == (s == 1); }
 };
 
+/// Where a node meets a node of the other shape: its contact sample nearest to the contact point (the
+/// mean of the samples, which lies off the surface where the contact is a ring or a curved band), so
+/// that a satisfied cross-shape spring puts a point of the node's surface onto the other's (issue 12
+/// item 2: the gap closes, not only the means meet).
+Vector3 on_surface(const NodeContact& c) {
+    const Vector3* best = nullptr;
+    for (const Vector3& p : c.points)
+        if (!best || (p - c.point).squaredNorm() < (*best - c.point).squaredNorm()) best = &p;
+    return best ? *best : c.point;
+}
+
 /// §3.2.3's wishes of every present node: bidirectional springs into `springs`, unidirectional wishes
 /// (a node's contact point to its stand-in point on the other shape's node) returned.
 std::vector<ContactSpring> collect_springs(const ContactGraph& g, const Presence& present, std::vector<ContactSpring>& springs) {
@@ -185,10 +243,10 @@ std::vector<ContactSpring> collect_springs(const ContactGraph& g, const Presence
                 if (other[static_cast<std::size_t>(i)].partner == c.node) back = i;
             if (back >= 0) {
                 if (s == 0)
-                    springs.push_back({0, c.node, 1, c.partner, c.point, other[static_cast<std::size_t>(back)].point,
+                    springs.push_back({0, c.node, 1, c.partner, on_surface(c), on_surface(other[static_cast<std::size_t>(back)]),
                                        Vector3::Zero(), true, c.samples + other[static_cast<std::size_t>(back)].samples});
             } else {
-                wishes.push_back({s, c.node, 1 - s, c.partner, c.point, c.stand_in, Vector3::Zero(), false, c.samples});
+                wishes.push_back({s, c.node, 1 - s, c.partner, on_surface(c), c.stand_in, Vector3::Zero(), false, c.samples});
             }
         }
     }

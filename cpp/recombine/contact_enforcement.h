@@ -26,6 +26,9 @@ struct NodeContact {
     Vector3 stand_in = Vector3::Zero();
     int samples = 0;   ///< contact samples (the contact's size; the larger wins where one must choose)
     std::vector<Vector3> points;  ///< #samples: those samples themselves (rest configuration), whose mean is `point`
+    /// Not a contact but a proximity link (see build_contact_graph): `point` is the node's sample nearest to
+    /// a piece of the shape that no contact joins to it.
+    bool proximity = false;
     int reverse = -1;  ///< index of the contact (partner → node) in the same list
 };
 
@@ -52,9 +55,18 @@ struct ContactSide {
 
 struct NodeContactOptions {
     int stand_in_samples = 2048;  ///< samples of a stand-in node searched when snapping (evenly strided)
+    /// Proximity links join pieces closer than this × the contact distance (10: 1 % of the diagonal, the
+    /// distance below which the quality benchmark counts two pieces as one cluster); 0: none.
+    double relative_link_distance = 10.0;
 };
 
 /// Node contacts of both shapes from their part contacts. contact_distance: world units.
+/// Issue 12 item 2, beyond §3.2.3: pieces of a shape that no contact joins (a gear modelled a little
+/// below the fuselage) would keep their place while the nodes around them move. So the pieces (sets
+/// of nodes joined by contacts) closer than the link distance are joined by *proximity links*, a
+/// minimum spanning forest over their closest sample pairs (CGAL kd-tree, Kruskal): a node contact
+/// in each direction, one sample each, marked `proximity`, enforced like any other contact (so the
+/// piece follows its neighbour, or its neighbour's stand-in) but not reported as a gap.
 /// \throws InvalidInput for mismatched arrays, or nodes that do not cover the slots.
 ContactGraph build_contact_graph(const ContactSide& source, const ContactSide& target, double contact_distance,
                                  const NodeContactOptions& options = {});

@@ -40,6 +40,25 @@ SurfaceIndex node_surface(const RecombinePlan& plan, const Shape& shape, int s, 
     return SurfaceIndex(V, T);
 }
 
+/// How close surface `own` (its rest frame shifted by `shift` into the frame of `other`) comes to
+/// `other` near x, a point of `own`: alternating projections x → other → own → … (at most 8 steps),
+/// whose distances never grow and end at a locally closest pair. Squared distance.
+double closest_approach(const SurfaceIndex& own, const SurfaceIndex& other, const Vector3& x, const Vector3& shift) {
+    Vector3 on_own = x;
+    double best = std::numeric_limits<double>::infinity();
+    for (int step = 0; step < 8; ++step) {
+        const Vector3 on_other = other.closest_point(on_own);
+        const double d2 = (on_other - on_own).squaredNorm();
+        if (!(d2 < 0.999 * best)) {
+            best = std::min(best, d2);
+            break;
+        }
+        best = d2;
+        on_own = own.closest_point(on_other - shift) + shift;
+    }
+    return best;
+}
+
 /// The contact of shape s's node j towards slot `partner` (its own node there or the stand-in), or null.
 const NodeContact* node_contact(const ContactGraph& g, int s, int j, int partner) {
     for (const int i : g.of_node[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)])
@@ -76,11 +95,12 @@ std::vector<KeyContactGaps> contact_gaps(const RecombinePlan& plan, const Shape&
             for (int end = 0; end < 2; ++end) {  // contact samples of one end against the other end's surface
                 const NodeContact* contact = node_contact(plan.contacts, shape[end], node[end], node[1 - end]);
                 if (!contact) continue;
-                const SurfaceIndex& other = surface(shape[1 - end], node[1 - end]);
-                for (const Vector3& x : contact->points)
-                    gap2 = std::min(gap2, other.squared_distance(x + t[end] - t[1 - end]));
+                if (contact->proximity) continue;  // a link between pieces that do not touch: no contact to keep
+                const SurfaceIndex &own = surface(shape[end], node[end]), &other = surface(shape[1 - end], node[1 - end]);
+                for (const Vector3& x : contact->points)  // in the other end's rest frame
+                    gap2 = std::min(gap2, closest_approach(own, other, x + t[end] - t[1 - end], t[end] - t[1 - end]));
             }
-            key.largest = std::max(key.largest, std::sqrt(gap2));
+            if (std::isfinite(gap2)) key.largest = std::max(key.largest, std::sqrt(gap2));
         }
         if (plan.renormalize && w > 0.0 && w < 1.0) {
             write_positions(plan, solution, written.data(), written.data() + 3 * static_cast<std::size_t>(plan.layout[0].vertex_count()));

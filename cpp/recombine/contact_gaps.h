@@ -12,12 +12,12 @@ namespace shapeblend {
 struct KeyContactGaps {
     double weight = 0.0;
     /// The largest gap over the key's enforced springs (ContactSolution::springs; the conflicting
-    /// wishes are left out), in the plan's layout units (before the size track's scale). The gap of
-    /// spring e between node a and node b: how close the contact comes, i.e. the smallest distance from
-    /// a contact sample of a (NodeContact::points of a's contact towards b's slot, moved by t_a) to b's
-    /// surface (moved by t_b), or from one of b's towards a's slot to a's surface where b has that
-    /// contact too. At rest (w = 0, 1) every contact sample lies within the contact distance of its
-    /// partner, so the ends' gaps stay below it. 0 for a key without springs.
+    /// wishes and the proximity links are left out), in the plan's layout units (before the size
+    /// track's scale). The gap of spring e between node a and node b: how close the two surfaces come
+    /// near the contact, i.e. the smallest over the contact samples of a (NodeContact::points of a's
+    /// contact towards b's slot, moved by t_a) and of b's towards a's slot where b has one, of the
+    /// distance at which alternating projections onto the two surfaces (moved by t_b, t_a) settle from
+    /// there (closest_approach). At rest (w = 0, 1) that is below the contact distance. 0 without springs.
     double largest = 0.0;
     double scale = 1.0;  ///< the size track's scale of the key (track_scale): world gap = scale × largest
     int springs = 0;     ///< enforced springs in the key

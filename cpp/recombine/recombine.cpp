@@ -119,6 +119,9 @@ void check_options(const RecombineOptions& o) {
         throw InvalidInput("enforcement.max_iterations is " + std::to_string(o.enforcement.max_iterations) + "; it must be ≥ 0");
     if (!(o.enforcement.relative_tolerance >= 0.0))
         throw InvalidInput("enforcement.relative_tolerance must be non-negative (default 1e-4)");
+    if (!(o.node_contacts.relative_link_distance >= 0.0) || !std::isfinite(o.node_contacts.relative_link_distance))
+        throw InvalidInput("node_contacts.relative_link_distance is " + std::to_string(o.node_contacts.relative_link_distance) +
+                           "; give a finite multiple of the contact distance >= 0 (0: no proximity links)");
     if (o.node_contacts.stand_in_samples < 1)
         throw InvalidInput("node_contacts.stand_in_samples is " + std::to_string(o.node_contacts.stand_in_samples) +
                            "; it must be at least 1");

@@ -68,7 +68,7 @@ def test_one_body_against_split_parts_meets_the_aims(pair, method):
 # ---- issue 12 item 2: recombination keeps the model whole ---------------------------------------------
 
 @pytest.mark.parametrize("pair, method", [
-    case("many_parts", "recombine", xfail("issue 12 item 2", "parts float off mid-way (extra clusters)")),
+    case("many_parts", "recombine"),
     case("many_parts", "vertex_blend", xfail("issue 12 item 2", "unmatched small parts are left behind")),
 ])
 def test_many_touching_parts_stay_one_cluster(pair, method):
