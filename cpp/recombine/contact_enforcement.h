@@ -112,7 +112,9 @@ struct ContactSolution {
 /// *bidirectional* when B wants A too: both of one shape (spring between their own contact points,
 /// at rest in that shape's configuration), or A's partner is absent and replaced by B while B's
 /// partner is absent and replaced by A (spring between A's and B's contact points, rest 0). Other
-/// wishes are *unidirectional*: A's contact point to its stand-in point on B.
+/// wishes are *unidirectional*: A's contact point to its stand-in point on B. Springs across the two
+/// shapes attach A's contact sample nearest to its contact point (not the mean itself, which lies off
+/// the surface where a contact is a ring or a curved band), so a satisfied one puts surface on surface.
 /// Conflict: a unidirectional wish conflicts when its two nodes are already linked, directly or
 /// through other nodes, by bidirectional springs or by unidirectional springs accepted before it
 /// (largest contact first): their relative position is then decided, and one more spring could
