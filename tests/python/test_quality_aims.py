@@ -68,7 +68,7 @@ def test_one_body_against_split_parts_meets_the_aims(pair, method):
 # ---- issue 12 item 2: recombination keeps the model whole ---------------------------------------------
 
 @pytest.mark.parametrize("pair, method", [
-    case("many_parts", "recombine", xfail("issue 12 item 2", "parts float off mid-way (extra clusters)")),
+    case("many_parts", "recombine"),
     case("many_parts", "vertex_blend", xfail("issue 12 item 2", "unmatched small parts are left behind")),
 ])
 def test_many_touching_parts_stay_one_cluster(pair, method):
@@ -81,6 +81,20 @@ def test_no_part_goes_missing(pair, method):
     _, q = morphed(pair, method)
     ends = min(q.source.normalized_area, q.target.normalized_area)
     assert min(k.state.normalized_area for k in q.keys) >= 0.9 * ends
+
+
+@pytest.mark.parametrize("pair, method", [case("many_parts", "recombine")])
+def test_enforced_contacts_stay_within_the_contact_distance_at_every_key(pair, method):
+    """report["contact_gaps"]: per key the largest gap of the enforced contacts on the surfaces (world units),
+    report["contact_gaps_relative"] the same over the source's diagonal at the key's scale."""
+    seq, q = morphed(pair, method)
+    gaps, relative = (np.asarray(seq.report[k], dtype=np.float64) for k in ("contact_gaps", "contact_gaps_relative"))
+    assert gaps.shape == relative.shape == (KEYS,)
+    assert np.all(relative <= 1e-3), relative  # the analysis's default contact distance, 0.1 % of the diagonal
+    source_diagonal = shapeblend.analyze(shapes(pair)[0]).diagonal
+    for k in (0, KEYS - 1):  # the ends are not rescaled: world = relative × the source's diagonal
+        assert gaps[k] == pytest.approx(relative[k] * source_diagonal, rel=1e-9, abs=1e-12)
+    assert q.worst("contact_gap") == pytest.approx(gaps.max())  # what the quality benchmark shows
 
 
 # ---- issue 12 item 3: even change ---------------------------------------------------------------------
