@@ -82,7 +82,7 @@ class ShapeAnalysis:
     options = property(lambda self: self._core.options)
 
     def to_bytes(self) -> bytes:
-        """The versioned binary form (magic b"SBAN", format version 2, little-endian; the layout is
+        """The versioned binary form (magic b"SBAN", format version 3, little-endian; the layout is
         documented in cpp/analysis/serialization.cpp); load it with shapeblend.load_analysis."""
         return self._core.to_bytes()
 

@@ -1,10 +1,11 @@
 /// The binary form of a ShapeAnalysis (shape_analysis.h: to_bytes / from_bytes).
 ///
-/// Format version 2 (version 1 held samples drawn with std::uniform_real_distribution, which differs
-/// between standard libraries, and frames of Eigen's closed-form 3×3 eigensolver). Every number is little-endian; i32/i64/u8/u32/u64 are integers of that many
+/// Format version 3 (version 2 held contacts found only at triangles carrying a sample of the other part;
+/// version 1 samples drawn with std::uniform_real_distribution, which differs between standard libraries,
+/// and frames of Eigen's closed-form 3×3 eigensolver). Every number is little-endian; i32/i64/u8/u32/u64 are integers of that many
 /// bits, f64 IEEE-754 doubles; "n ×" repeats what follows. Counts are u32.
 ///
-///   header    "SBAN" | u32 version = 2 | u64 mesh_hash (shape_hash of the analysed shape)
+///   header    "SBAN" | u32 version = 3 | u64 mesh_hash (shape_hash of the analysed shape)
 ///   options   u8 segmentation (0 given, 1 loose, 2 automatic) | i32 sdf.part_count | f64 sdf.smoothing_lambda
 ///             | f64 sampling.relative_spacing | i32 min_samples | i32 max_samples | u64 sampling.seed
 ///             | f64 contacts.relative_distance
@@ -43,7 +44,7 @@ namespace shapeblend {
 namespace {
 
 constexpr char kMagic[4] = {'S', 'B', 'A', 'N'};
-constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kVersion = 3;
 constexpr std::size_t kHeaderSize = 16;  // magic, version, mesh hash
 constexpr std::size_t kChecksumSize = 8;
 constexpr const char* kAgain = "; analyse the shape again";

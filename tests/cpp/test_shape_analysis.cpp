@@ -543,10 +543,10 @@ TEST(Serialization, WrongMagicOrVersionIsInvalidInput) {
     EXPECT_TRUE(contains(invalid_input_message([&] { from_bytes("", hash); }), "not a shapeblend analysis"));
     EXPECT_TRUE(contains(invalid_input_message([&] { from_bytes("{\"json\": 1}", hash); }), "not a shapeblend analysis"));
     std::string version = bytes;
-    version[4] = 1;  // an analysis of the previous format
+    version[4] = 2;  // an analysis of the previous format
     reseal(version);
     const std::string message = invalid_input_message([&] { from_bytes(version, hash); });
-    EXPECT_TRUE(contains(message, "format version 1; this shapeblend reads version 2")) << message;
+    EXPECT_TRUE(contains(message, "format version 2; this shapeblend reads version 3")) << message;
 }
 
 TEST(Serialization, EveryBitFlipIsInvalidInput) {

@@ -242,8 +242,8 @@ def test_a_changed_mesh_refuses_the_cache(table, small):
     (b"", "not a shapeblend analysis"),
     (b"SBA", "not a shapeblend analysis"),
     (b"PK\x03\x04" + bytes(100), "not a shapeblend analysis"),
-    (b"SBAN\x02\x00\x00\x00", "truncated"),
-    (b"SBAN\x01\x00\x00\x00" + bytes(100), "format version 1; this shapeblend reads version 2"),
+    (b"SBAN\x03\x00\x00\x00", "truncated"),
+    (b"SBAN\x02\x00\x00\x00" + bytes(100), "format version 2; this shapeblend reads version 3"),
 ])
 def test_foreign_and_other_version_bytes_are_refused(table, data, message):
     with pytest.raises(shapeblend.InvalidInputError, match=message):
@@ -276,7 +276,7 @@ def _reseal(data: bytes) -> bytes:
 @fuzz(60)
 @given(st.binary(max_size=512))
 def test_random_bytes_are_invalid_input(table, junk):
-    for data in (junk, b"SBAN" + junk, b"SBAN\x02\x00\x00\x00" + junk):
+    for data in (junk, b"SBAN" + junk, b"SBAN\x03\x00\x00\x00" + junk):
         with pytest.raises(shapeblend.InvalidInputError):
             shapeblend.load_analysis(data, table)
 
