@@ -212,7 +212,7 @@ def test_progress_reports_the_stages_and_cancels(table):
 
 def test_round_trip_equals_field_by_field(table, table_analysis):
     data = table_analysis.to_bytes()
-    assert isinstance(data, bytes) and data[:4] == b"SBAN" and int.from_bytes(data[4:8], "little") == 2
+    assert isinstance(data, bytes) and data[:4] == b"SBAN" and int.from_bytes(data[4:8], "little") == 3
     assert int.from_bytes(data[8:16], "little") == table_analysis.mesh_hash
     loaded = shapeblend.load_analysis(data, table)
     assert_same(loaded, table_analysis)
