@@ -504,7 +504,7 @@ TEST(Serialization, HeaderAndChecksumAreAsDocumented) {
     const std::string bytes = to_bytes(small_analysis(), small_options());
     ASSERT_GT(bytes.size(), 24u);
     EXPECT_EQ(bytes.substr(0, 4), "SBAN");
-    EXPECT_EQ(read_le(bytes, 4, 4), 2u);                              // version
+    EXPECT_EQ(read_le(bytes, 4, 4), 3u);                              // version
     EXPECT_EQ(read_le(bytes, 8, 8), small_analysis().mesh_hash);      // mesh hash
     EXPECT_EQ(read_le(bytes, bytes.size() - 8, 8), fnv1a(bytes, bytes.size() - 8));
 }
