@@ -266,11 +266,11 @@ def _revolved(profile, segments: int = 16):
 def _parts_material():
     """One shared material showing the colour attribute (Cycles, Eevee and Material Preview)."""
     material = bpy.data.materials.get(PARTS_MATERIAL)
-    if material is not None and material.use_nodes and material.node_tree.nodes.get("Part Colour"):
+    if material is not None and material.node_tree and material.node_tree.nodes.get("Part Colour"):
         return material
     material = material or bpy.data.materials.new(PARTS_MATERIAL)
-    material.use_nodes = True
-    nodes, links = material.node_tree.nodes, material.node_tree.links
+    tree = compat.node_tree(material)
+    nodes, links = tree.nodes, tree.links
     nodes.clear()
     attribute = nodes.new("ShaderNodeAttribute")
     attribute.name = "Part Colour"
@@ -294,8 +294,8 @@ def _flat_material(name, rgba, emission: bool = False):
         return material
     material = bpy.data.materials.new(name)
     material.diffuse_color = rgba  # Solid view
-    material.use_nodes = True
-    nodes, links = material.node_tree.nodes, material.node_tree.links
+    tree = compat.node_tree(material)
+    nodes, links = tree.nodes, tree.links
     nodes.clear()
     output = nodes.new("ShaderNodeOutputMaterial")
     if emission:

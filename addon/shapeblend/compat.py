@@ -16,6 +16,14 @@ def add_shape_key(ob, name: str):
     return key_block
 
 
+def node_tree(idblock):
+    """The shader node tree of a material or world: `use_nodes` switched on up to 4.x; from 5.0
+    every material and world has its tree (`use_nodes` is deprecated there)."""
+    if VERSION < (5, 0, 0):
+        idblock.use_nodes = True
+    return idblock.node_tree
+
+
 def action_fcurves(action):
     """F-curves of an action: `Action.fcurves` up to 4.x, the layered channel bags from 5.0."""
     if hasattr(action, "fcurves"):

@@ -9,6 +9,7 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
+from . import compat
 from .shape_keys import MORPH_PROPERTY
 
 
@@ -82,9 +83,9 @@ def _stage(scene, ob, direction, aspect: float = 1.0):
     sun = bpy.data.objects.new("shapeblend_sun", sun_data)
     sun.rotation_euler = (math.radians(35), math.radians(-20), math.radians(40))
     world = bpy.data.worlds.new("shapeblend_world")
-    world.use_nodes = True
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.78, 0.82, 0.88, 1.0)
-    world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.6
+    background = compat.node_tree(world).nodes["Background"]
+    background.inputs["Color"].default_value = (0.78, 0.82, 0.88, 1.0)
+    background.inputs["Strength"].default_value = 0.6
     for thing in (camera, sun):
         scene.collection.objects.link(thing)
     scene.camera = camera
