@@ -28,7 +28,11 @@ find_package(CGAL REQUIRED)
 add_library(shapeblend_warnings INTERFACE)
 target_compile_options(shapeblend_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${SHAPEBLEND_WERROR}>:-Werror>)
 if(SHAPEBLEND_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # -O1 (asserts stay on): CGAL and Eigen code at -O0 under ASan ran the tests 50-90x slower than Release
+  # and compiled no faster; at -O1 ASan's usual 2-3x remains. GCC's maybe-uninitialized is unreliable with
+  # the sanitizers (false positives in OpenMesh's VectorT here); the Release build keeps it as an error.
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+                      -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
