@@ -99,6 +99,17 @@ py::dict cross_parameterization_report(const CrossParameterization& r) {
     return report;
 }
 
+py::dict source_topology_pair_report(const SourceTopologyPair& c) {
+    py::dict d = cross_parameterization_report(c.correspondence);
+    d["added_vertices"] = c.added_vertices;
+    d["refinement_rounds"] = c.refinement_rounds;
+    d["budget_reached"] = c.budget_reached;
+    d["hausdorff"] = c.hausdorff;
+    d["correspond_ms"] = c.ms_correspond;
+    d["refine_ms"] = c.ms_refine;
+    return d;
+}
+
 namespace {
 
 TutteWeights parse_weights(const std::string& name) {

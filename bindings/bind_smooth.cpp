@@ -8,6 +8,7 @@
 
 #include "arrays.h"
 #include "bindings.h"
+#include "correspondence_report.h"
 #include "shared.h"
 #include "smooth/smooth_blend.h"
 
@@ -54,6 +55,15 @@ py::dict report_dict(const std::vector<const Shape*>& keys, const SmoothBlendRep
     report["interpolation"] = interpolation;
     report["detail_smoothing"] = r.detail_smoothing;
     report["max_key_error"] = r.max_key_error;
+
+    report["topology"] = r.topology == OutputTopology::Source ? "source" : "combined";
+    if (r.topology == OutputTopology::Source) {  // as the spherical source topology reports them
+        py::list correspondences;
+        for (const SourceTopologyPair& c : r.correspondences) correspondences.append(source_topology_pair_report(c));
+        report["correspondence"] = correspondences;
+        report["hausdorff"] = r.hausdorff;
+        timings["correspond"] = r.ms_correspond, timings["refine"] = r.ms_refine;
+    }
     report["timings_ms"] = timings;
     report["by_parts"] = r.by_parts;
     if (r.by_parts) {  // two keys of several parts: the matching and the pairs, by part label
@@ -121,8 +131,8 @@ void bind_smooth(py::module_& m) {
            std::vector<std::vector<Vector3>> landmark_bulges, int landmark_level, bool align_landmarks,
            std::vector<std::tuple<int, int, double, Vector3, int>> pulls,
            std::optional<std::vector<py::object>> sharp_edges, std::vector<double> warp, int sweep_axis,
-           double sweep_strength, bool fill_holes, int relaxation_sweeps, std::uint64_t seed,
-           std::optional<py::function> progress) {
+           double sweep_strength, bool fill_holes, int relaxation_sweeps, const std::string& topology,
+           double refinement_tolerance, std::uint64_t seed, std::optional<py::function> progress) {
             SmoothBlendOptions options;
             options.weights = std::move(weights);
             options.key_times = std::move(key_times);
@@ -152,6 +162,11 @@ void bind_smooth(py::module_& m) {
             if (relaxation_sweeps < 0)
                 throw InvalidInput("relaxation_sweeps must be >= 0 (the paper: 50), got " + std::to_string(relaxation_sweeps));
             options.parameterization.relaxation_sweeps = relaxation_sweeps;
+            if (topology != "combined" && topology != "source")
+                throw InvalidInput("topology '" + topology + "' is not known; use 'combined' (the overlay of the keys' "
+                                   "spheres) or 'source' (the source's own mesh)");
+            options.topology = topology == "source" ? OutputTopology::Source : OutputTopology::Combined;
+            options.refinement_tolerance = refinement_tolerance;
             for (std::size_t k = 0; k < keys.size(); ++k)
                 if (!keys[k]) throw InvalidInput("key shape " + std::to_string(k) + " is None");
             ProgressCallback callback = progress_callback(progress);
@@ -183,11 +198,14 @@ void bind_smooth(py::module_& m) {
         py::arg("align_landmarks") = true, py::arg("pulls") = std::vector<std::tuple<int, int, double, Vector3, int>>{},
         py::arg("sharp_edges") = py::none(), py::arg("warp") = std::vector<double>{}, py::arg("sweep_axis") = -1,
         py::arg("sweep_strength") = 0.5, py::arg("fill_holes") = true,
-        py::arg("relaxation_sweeps") = SphericalOptions{}.relaxation_sweeps, py::arg("seed") = 0,
+        py::arg("relaxation_sweeps") = SphericalOptions{}.relaxation_sweeps, py::arg("topology") = "combined",
+        py::arg("refinement_tolerance") = SmoothBlendOptions{}.refinement_tolerance, py::arg("seed") = 0,
         py::arg("progress") = py::none(),
         "Seed 002's smooth interpolator through n >= 2 closed genus-0 key shapes (or the matched part pairs of two\n"
         "shapes of several parts, seed 000 §4): the shared surface of their spherical\n"
-        "parameterizations, the I-mesh (surface x layers) solved with the keys as hard constraints, landmarks as line\n"
+        "parameterizations (topology 'source', two one-piece keys: the source's own mesh carried onto the target by the\n"
+        "feature-aligned cross-parameterization, refined until within refinement_tolerance of the target's diagonal;\n"
+        "report['correspondence'], report['hausdorff']), the I-mesh (surface x layers) solved with the keys as hard constraints, landmarks as line\n"
         "constraints, pulls at levels, sharp edges, the eq. 9 warp (256 control values or a sweep), the keys' details\n"
         "added back. Returns the dict of morph_spherical (one corner map per key) plus progress (K, N) float32 (the t\n"
         "each vertex's slice took), warp_coordinates (N, 3) and plan (a SmoothPlan).");

@@ -47,15 +47,9 @@ py::dict report_dict(const Shape& source, const Shape& target, const SphericalBl
     if (r.topology == OutputTopology::Source) {
         py::list correspondences;
         for (const SourceTopologyPair& c : r.correspondences) {
-            py::dict d = cross_parameterization_report(c.correspondence);
+            py::dict d = source_topology_pair_report(c);
             d["source_part"] = source.part_labels[c.source_part];
             d["target_part"] = target.part_labels[c.target_part];
-            d["added_vertices"] = c.added_vertices;
-            d["refinement_rounds"] = c.refinement_rounds;
-            d["budget_reached"] = c.budget_reached;
-            d["hausdorff"] = c.hausdorff;
-            d["correspond_ms"] = c.ms_correspond;
-            d["refine_ms"] = c.ms_refine;
             correspondences.append(d);
         }
         report["topology"] = "source";

@@ -217,7 +217,8 @@ def morph_smooth(keys: Sequence[Shape], weights: Sequence[float], *, key_times: 
                  landmark_bulges: Sequence[Sequence[npt.ArrayLike]] = [], landmark_level: int = -1,
                  align_landmarks: bool = True, pulls: Sequence[tuple[int, int, float, npt.ArrayLike, int]] = [],
                  sharp_edges: Optional[Sequence[Any]] = None, warp: Sequence[float] = [], sweep_axis: int = -1,
-                 sweep_strength: float = 0.5, fill_holes: bool = True, relaxation_sweeps: int = 50, seed: int = 0,
+                 sweep_strength: float = 0.5, fill_holes: bool = True, relaxation_sweeps: int = 50,
+                 topology: str = 'combined', refinement_tolerance: float = 0.005, seed: int = 0,
                  progress: Progress = None) -> dict[str, Any]: ...
 
 

@@ -21,10 +21,11 @@ from .shape import Shape
 METHODS = ("vertex_blend", "recombine", "spherical", "smooth")
 #: The axes a sweep transition (smooth, seed 002 §2.4.4) can run along.
 SWEEP_AXES = ("x", "y", "z")
-#: The spherical blend's output meshes: seed 000's combined mesh M_c, or the source's own mesh (issue 13 item 2).
+#: The output meshes of the spherical blend (seed 000's combined mesh M_c) and the smooth one (the overlay of the keys'
+#: spheres), or the source's own mesh (issue 13 item 2).
 TOPOLOGIES = ("combined", "source")
-#: The options of the spherical blend that only its combined topology uses.
-_COMBINED_ONLY = ("normalize_parts", "fill_holes", "relaxation_sweeps")
+#: The options that only the combined topology uses, per method.
+_COMBINED_ONLY = {"spherical": ("normalize_parts", "fill_holes", "relaxation_sweeps"), "smooth": ("fill_holes",)}
 #: The recombination's switching orders (§3.2.2); the first is the paper's.
 ORDERS = ("centred_by_size", "largest_first", "smallest_first", "matching", "bottom_up")
 
@@ -72,16 +73,17 @@ OPTIONS: dict[str, Option] = {
     "normalize_parts": _row({"spherical"}, True, "the §5.2.1 PCA rotation and bounding-box scaling of each pair "
                             "before parameterizing (the keys use the parts' real geometry either way; topology "
                             "'combined' only)"),
-    "fill_holes": _row({"spherical", "smooth"}, True, "close open parts with CGAL hole filling first (spherical: "
-                       "topology 'combined' only)"),
+    "fill_holes": _row({"spherical", "smooth"}, True, "close open parts with CGAL hole filling first (topology "
+                       "'combined' only)"),
     "vertex_blend_fallback": _row({"spherical"}, False, "a pair whose parts are not closed genus 0 blends by the "
                                   "vertex blend (report['pairs'][i]['reason'] says why); off: UnsupportedError"),
     "relaxation_sweeps": _row({"spherical", "smooth"}, 50, "sweeps of the paper's Laplacian relaxation (eq. 8-9; "
                               "spherical: topology 'combined' only)"),
-    "topology": _row({"spherical"}, "combined", "the output mesh: 'combined' (seed 000's M_c of both parts, §5.2.2) or "
-                     "'source' (the source's own mesh, vertices in order, the target sampled onto it through the "
-                     "feature-aligned orbifold cross-parameterization, refined where the source is too coarse to carry "
-                     "the target within 0.5 % of its diagonal; report['correspondence'], report['hausdorff'])"),
+    "topology": _row({"spherical", "smooth"}, "combined", "the output mesh: 'combined' (spherical: seed 000's M_c of "
+                     "both parts, §5.2.2; smooth: the overlay of the keys' spheres) or 'source' (the source's own mesh, "
+                     "vertices in order, the target sampled onto it through the feature-aligned orbifold "
+                     "cross-parameterization, refined where the source is too coarse to carry the target within 0.5 % of "
+                     "its diagonal; smooth: two one-piece keys; report['correspondence'], report['hausdorff'])"),
     "analyses": _row({"recombine"}, None, "one ShapeAnalysis per shape (source first), e.g. from a cache; a missing "
                      "one (None, or no list) is computed with analyze()'s defaults"),
     "order": _row({"recombine"}, "centred_by_size", f"when matched nodes switch (§3.2.2), one of {', '.join(ORDERS)}; "
@@ -271,7 +273,7 @@ def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "verte
     if method == "recombine":
         return _recombine(shapes, weights, o, answer)
     if method == "smooth":
-        return _smooth(shapes, weights, o, answer)
+        return _smooth(shapes, weights, o, given, answer)
     pair_options = dict(
         **_placing(o),
         similarity_threshold=_real(o["similarity_threshold"], "similarity_threshold"),
@@ -285,7 +287,7 @@ def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "verte
             source._core, target._core, weights.tolist(), normalize_parts=bool(o["normalize_parts"]),
             fill_holes=bool(o["fill_holes"]), vertex_blend_fallback=bool(o["vertex_blend_fallback"]),
             relaxation_sweeps=_integer(o["relaxation_sweeps"], "relaxation_sweeps", 0, 2**31 - 1),
-            topology=_topology(o["topology"], given), landmarks=_landmark_pairs(o["landmarks"], source, target),
+            topology=_topology(o["topology"], given, "spherical"), landmarks=_landmark_pairs(o["landmarks"], source, target),
             **pair_options)
     else:
         result = _core.morph_vertex_blend(source._core, target._core, weights.tolist(), **pair_options)
@@ -294,18 +296,19 @@ def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "verte
     return MorphSequence(report=report, **result)
 
 
-def _topology(topology, given: dict) -> str:
-    """The spherical blend's topology option, checked against the options only the other topology uses."""
+def _topology(topology, given: dict, method: str) -> str:
+    """The topology option of the spherical or smooth blend, checked against the options only the other topology
+    uses."""
     if topology not in TOPOLOGIES:
         raise InvalidInputError(f"topology must be one of {', '.join(TOPOLOGIES)}, got {topology!r}")
     if topology == "source":
-        unused = [name for name in _COMBINED_ONLY if name in given]
+        unused = [name for name in _COMBINED_ONLY[method] if name in given]
         if unused:
             several = len(unused) > 1
             raise InvalidInputError(f"option{'s' if several else ''} {', '.join(unused)} belong{'' if several else 's'} "
                                     "to the combined topology; topology 'source' needs closed parts as they are and "
                                     "corresponds them in the common frame without relaxation: leave them out")
-    elif "landmarks" in given:
+    elif method == "spherical" and "landmarks" in given:
         raise InvalidInputError("landmarks of the spherical blend need topology='source' (the combined mesh does not "
                                 "use them): pass topology='source' or leave them out")
     return topology
@@ -382,7 +385,7 @@ def _recombine(shapes: list, weights: np.ndarray, o: dict, progress) -> MorphSeq
     return MorphSequence(report=report, **result)
 
 
-def _smooth(shapes: list, weights: np.ndarray, o: dict, progress) -> MorphSequence:
+def _smooth(shapes: list, weights: np.ndarray, o: dict, given: dict, progress) -> MorphSequence:
     """morph(method="smooth"): the controls checked and converted, then the engine."""
     key_times, landmarks, landmark_bulges, pulls = o["key_times"], o["landmarks"], o["landmark_bulges"], o["pulls"]
     sharp_edges, warp, detail_smoothing, landmark_level = o["sharp_edges"], o["warp"], o["detail_smoothing"], \
@@ -451,7 +454,8 @@ def _smooth(shapes: list, weights: np.ndarray, o: dict, progress) -> MorphSequen
         pulls=pull_rows, sharp_edges=edges, warp=control, sweep_axis=sweep_axis, sweep_strength=sweep_strength,
         fill_holes=bool(o["fill_holes"]),
         relaxation_sweeps=_integer(o["relaxation_sweeps"], "relaxation_sweeps", 0, 2**31 - 1),
-        seed=_integer(o["seed"], "seed", 0, 2**64 - 1), progress=progress)
+        topology=_topology(o["topology"], given, "smooth"), seed=_integer(o["seed"], "seed", 0, 2**64 - 1),
+        progress=progress)
     report = result.pop("report")
     return MorphSequence(report=report, **result)
 

@@ -77,7 +77,8 @@ METHOD_SETTINGS = {
     'RECOMBINE': ("method", "key_count", *_PLACING, "order", "symmetric_switch", "enforce_contacts", "brush",
                   "live_preview"),
     'SMOOTH': ("method", "key_count", "part_source", *_PLACING, "similarity_threshold", "use_modifiers", "layers",
-               "surface_smoothness", "detail_transfer", "use_sharp_edges", "fill_holes", "transition", "live_preview"),
+               "surface_smoothness", "detail_transfer", "use_sharp_edges", "topology", "fill_holes", "transition",
+               "live_preview"),
 }
 
 
@@ -85,7 +86,7 @@ def shown_options(settings) -> tuple:
     """The settings to show for `settings` (the operator or the panel's PropertyGroup): its method's, the
     sweep's when the transition sweeps, and Animate."""
     names = METHOD_SETTINGS[settings.method]
-    if settings.method == 'SPHERICAL' and settings.topology == 'SOURCE':
+    if settings.method in {'SPHERICAL', 'SMOOTH'} and settings.topology == 'SOURCE':
         names = tuple(name for name in names if name != "fill_holes")  # the source mesh is kept as it is
     if settings.method == 'SMOOTH' and settings.transition == 'SWEEP':
         names += ("sweep_axis", "sweep_strength")

@@ -66,7 +66,7 @@ def smooth_keywords(operator, reads: list) -> tuple[dict, list]:
         surface_smoothness=operator.surface_smoothness, detail_transfer=operator.detail_transfer,
         landmarks=[[m.get(name, -1) for m in marks] for name in names] or None,
         sharp_edges=[sharp_edges(read.mesh) for read in reads] if operator.use_sharp_edges else None,
-        warp=warp, fill_holes=operator.fill_holes), names
+        warp=warp, **({"topology": "source"} if operator.topology == 'SOURCE' else {"fill_holes": operator.fill_holes})), names
 
 
 def prepare_smooth(operator, context, result_collection=None) -> Work:
@@ -95,12 +95,16 @@ def prepare_smooth(operator, context, result_collection=None) -> Work:
     def compute(progress):
         return morph(shapes[0], shapes[1:], method="smooth", progress=progress, **keywords)
 
+    source_topology = operator.topology == 'SOURCE'
+
     def finish(sequence):
-        try:
+        try:  # the source topology: the source's mesh (refined faces in its polygons), its vertex groups carried
             ob = shape_keys.write_recombined_object(
-                context, sequence, reads, "_to_".join(names), collection=collection,
+                context, sequence, reads[:1] if source_topology else reads, "_to_".join(names), collection=collection,
                 info={"method": 'SMOOTH', "source": names[0], "target": names[-1], "chain": names,
                       "landmarks": landmarks, "weights": [float(w) for w in sequence.weights]})
+            if source_topology:
+                shape_keys.carry_vertex_groups(ob, sequence, reads[0])
             if live:
                 live_preview.attach(ob, sequence.plan)
         except Error as error:
@@ -110,8 +114,11 @@ def prepare_smooth(operator, context, result_collection=None) -> Work:
             release()
         operator._finish(context, ob)
         report = sequence.report
+        mesh = (f"the source's mesh ({report['shared_vertices']} vertices), w=1 within "
+                f"{100 * report['hausdorff']:.2g} % of the target's size" if source_topology
+                else f"{report['shared_vertices']} shared vertices")
         operator.report({'INFO'}, f"Smooth morph {' → '.join(names)}: {len(sequence.weights)} keys on "
-                                  f"{report['shared_vertices']} shared vertices, {len(landmarks)} landmark(s), "
+                                  f"{mesh}, {len(landmarks)} landmark(s), "
                                   f"{report['sharp_edges']} sharp edges kept, engine "
                                   f"{report['timings_ms']['total']:.0f} ms")
         return {'FINISHED'}

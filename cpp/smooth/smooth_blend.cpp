@@ -22,6 +22,8 @@
 #include "smooth/shared_surface.h"
 #include "spherical/corner_maps.h"
 #include "spherical/part_normalization.h"
+#include "spherical/source_topology.h"
+#include "quality/morph_quality.h"
 
 namespace shapeblend {
 namespace {
@@ -187,6 +189,12 @@ void check_options(const std::vector<const Shape*>& keys, const SmoothBlendOptio
     if (o.landmark_samples < 1)
         throw InvalidInput("landmark_samples must be at least 1, got " + std::to_string(o.landmark_samples));
     check_warp(o.warp);
+    if (o.topology == OutputTopology::Source) {
+        if (n != 2)
+            throw Unsupported("the smooth blend's source topology takes two key shapes (got " + std::to_string(n) +
+                              "); blend a chain with topology 'combined'");
+        check_refinement_options(o.refinement_tolerance, o.refinement_growth, o.refinement_rounds);
+    }
 }
 
 /// One interpolated surface: the whole key shapes, or one matched part pair (n = 2).
@@ -199,6 +207,13 @@ struct Block {
     std::optional<SurfaceFrames> frames;
     IMesh imesh, detail_mesh;
     int first = 0;                   ///< its first output vertex
+    /// Source topology (two keys): the cross-parameterization of key 0 with key 1, key 0's mesh refined to carry
+    /// key 1, and per key-1 vertex the shared vertex nearest its preimage (what landmarks, pulls and sharp edges of
+    /// key 1 name on the shared surface).
+    bool on_source = false;
+    SourceTopologyPair carried;
+    RefinedPart refined;
+    std::vector<int> preimage_vertex;
 };
 
 /// §5.2.1 frames against key 0, §5.2.2 embeddings in them, output coordinates (key 0 and keys kept in
@@ -218,7 +233,10 @@ void embed_block(Block& block, const std::vector<const Shape*>& keys, const Smoo
         const int other = k == 0 ? 1 : k;
         const PartPairNormalization pair = normalize_part_pair(mesh[0].normalized, mesh[0].moments, mesh[other].normalized,
                                                                mesh[other].moments, options.alignment.max_rotation);
-        try {
+        if (block.on_source && k > 0) {  // carried by the cross-parameterization: no sphere of its own
+            mesh[k].part.mesh = {mesh[k].normalized, mesh[k].triangles, static_cast<int>(mesh[k].normalized.rows()),
+                                 static_cast<int>(mesh[k].triangles.rows()), 0};
+        } else try {
             mesh[k].part = embed_part(mesh[k].normalized, mesh[k].triangles, k == 0 ? pair.original : pair.reference,
                                       mesh[k].moments.centroid, embedding, mesh[k].who);
         } catch (const Unsupported& e) {
@@ -243,7 +261,7 @@ void embed_block(Block& block, const std::vector<const Shape*>& keys, const Smoo
                 m.output.row(static_cast<Eigen::Index>(v)) = keys[k]->vertices.row(m.shape_vertex[v]);
         r.ms_parameterize += ms_since(tk);
     }
-    for (int k = 1; k < n && options.align_landmarks; ++k) {  // Procrustes of the landmarks onto the previous keys'
+    for (int k = 1; k < n && options.align_landmarks && !block.on_source; ++k) {  // Procrustes of the landmarks onto the previous keys'
         if (block.same_as[k] >= 0) continue;  // located as the shape it repeats
         Matrix3 H = Matrix3::Zero();
         int pairs = 0;
@@ -265,15 +283,116 @@ void embed_block(Block& block, const std::vector<const Shape*>& keys, const Smoo
     }
 }
 
+/// Source topology: the feature-aligned orbifold cross-parameterization of the block's two key meshes in the common
+/// normalized space (correspondence/cross_parameterization.h), the landmarks kept as its own.
+/// \throws Unsupported naming both keys when one is not a closed genus-0 surface as it is (no hole filling).
+void correspond_block(Block& block, const Shape& source, const SmoothBlendOptions& options, SmoothBlendReport& report,
+                      const Progress& progress) {
+    const KeyMesh &a = block.mesh[0], &b = block.mesh[1];
+    if (static_cast<int>(a.shape_vertex.size()) != source.vertex_count())
+        throw Unsupported("the smooth blend's source topology keeps every vertex of " + a.who + " in order, but some vertices "
+                          "are used by no face; delete them (Mesh > Clean Up > Delete Loose) or use topology 'combined'");
+    std::vector<std::pair<int, int>> landmarks;
+    for (const SmoothLandmark& l : options.landmarks) {
+        const int p = l.vertices[0] < 0 ? -1 : a.local(l.vertices[0]), q = l.vertices[1] < 0 ? -1 : b.local(l.vertices[1]);
+        if (p >= 0 && q >= 0) landmarks.emplace_back(p, q);
+    }
+    const auto t0 = Clock::now();
+    try {
+        block.carried.correspondence = cross_parameterize(
+            a.normalized, a.triangles, b.normalized, b.triangles, landmarks, options.correspondence,
+            Progress([&](double fraction, const std::string& stage) {
+                progress.report(0.05 + 0.2 * fraction, "correspond key shapes: " + stage);
+                return true;
+            }));
+    } catch (const Unsupported& e) {
+        throw Unsupported("the smooth blend's source topology needs two closed genus-0 surfaces as they are, but " + a.who +
+                          " and " + b.who + ": " + e.what() + ". Close or repair the mesh, or use topology 'combined' "
+                          "(it fills holes)");
+    }
+    block.carried.ms_correspond = ms_since(t0);
+    report.ms_correspond += block.carried.ms_correspond;
+}
+
+/// Source topology: the shared surface is key 0's mesh refined by refine_part until its image lies within the
+/// tolerance of key 1 (appended vertices after key 0's). located[0]: key 0's vertices themselves (a triangle of theirs,
+/// one weight 1), the appended ones where they were split; located[1]: every vertex's image through the
+/// cross-parameterization; sphere: key 0's embedding, an appended vertex at its weights' normalized blend of its
+/// triangle's corners (so the §2.3.2 kernels and the landmark points work as on the overlay). containing[0]: the key-0
+/// triangle holding the shared one; containing[1]: −1 (a shared triangle's image spans several target triangles;
+/// the output therefore writes the source's corner map and an empty one for the target, as the spherical source
+/// topology does). origin: key 0's vertices, −1 for the appended ones.
+void carry_surface(Block& block, const SmoothBlendOptions& options, SmoothBlendReport& report) {
+    const auto t0 = Clock::now();
+    const KeyMesh &a = block.mesh[0], &b = block.mesh[1];
+    const CrossParameterization& correspondence = block.carried.correspondence;
+    const RowMatrixX3d image =
+        surface_positions(b.normalized, b.triangles, correspondence.a_to_b.triangle, correspondence.a_to_b.barycentric);
+    const double diagonal = bounding_box_diagonal(b.normalized);
+    block.refined = refine_part(a.triangles, std::vector<std::array<bool, 3>>(static_cast<std::size_t>(a.triangles.rows())),
+                                image, correspondence, b.normalized, b.triangles,
+                                kRefinementSplitShare * options.refinement_tolerance * diagonal, options.refinement_rounds,
+                                static_cast<Eigen::Index>(options.refinement_growth *
+                                                          static_cast<double>(a.normalized.rows() + b.normalized.rows())));
+    const RefinedPart& refined = block.refined;
+    SharedSurface& s = block.surface;
+    const Eigen::Index v0 = a.normalized.rows(), V = refined.image.rows();
+    s.triangles = refined.triangles;
+    s.sphere.resize(V, 3);
+    s.sphere.topRows(v0) = a.part.sphere.topRows(v0);
+    s.located.assign(2, std::vector<OverlayLocation>(static_cast<std::size_t>(V)));
+    for (Eigen::Index t = 0; t < a.triangles.rows(); ++t)
+        for (int k = 0; k < 3; ++k) {
+            OverlayLocation& at = s.located[0][static_cast<std::size_t>(a.triangles(t, k))];
+            at.kind = OverlayLocation::Vertex, at.triangle = static_cast<int>(t), at.bary = {0, 0, 0}, at.bary[k] = 1.0;
+        }
+    for (Eigen::Index v = 0; v < v0; ++v) {
+        OverlayLocation& at = s.located[1][static_cast<std::size_t>(v)];
+        at.triangle = correspondence.a_to_b.triangle[static_cast<std::size_t>(v)];
+        for (int k = 0; k < 3; ++k) at.bary[k] = correspondence.a_to_b.barycentric(v, k);
+    }
+    for (std::size_t j = 0; j < refined.added.size(); ++j) {
+        const SurfacePoint& q = refined.added[j];
+        const SurfacePoint& on_target = refined.added_on_target[j];
+        const std::size_t v = static_cast<std::size_t>(v0) + j;
+        Vector3 d = Vector3::Zero();
+        for (int k = 0; k < 3; ++k) {
+            d += q.barycentric(k) * a.part.sphere.row(a.triangles(q.triangle, k)).transpose();
+            s.located[0][v].bary[k] = q.barycentric(k), s.located[1][v].bary[k] = on_target.barycentric(k);
+        }
+        s.sphere.row(static_cast<Eigen::Index>(v)) = d.normalized().transpose();
+        s.located[0][v].triangle = q.triangle, s.located[1][v].triangle = on_target.triangle;
+    }
+    s.containing = {refined.original, std::vector<int>(static_cast<std::size_t>(s.triangles.rows()), -1)};
+    s.origin_key.assign(static_cast<std::size_t>(V), -1), s.origin_vertex.assign(static_cast<std::size_t>(V), -1);
+    for (Eigen::Index v = 0; v < v0; ++v) s.origin_key[v] = 0, s.origin_vertex[v] = static_cast<int>(v);
+    block.preimage_vertex.resize(static_cast<std::size_t>(b.normalized.rows()));
+    for (Eigen::Index j = 0; j < b.normalized.rows(); ++j) {
+        Eigen::Index corner = 0;
+        correspondence.b_to_a.barycentric.row(j).maxCoeff(&corner);
+        block.preimage_vertex[static_cast<std::size_t>(j)] =
+            a.triangles(correspondence.b_to_a.triangle[static_cast<std::size_t>(j)], corner);
+    }
+    SourceTopologyPair& carried = block.carried;
+    carried.added_vertices = static_cast<int>(refined.added.size());
+    carried.refinement_rounds = refined.rounds;
+    carried.budget_reached = refined.budget_reached;
+    carried.hausdorff = hausdorff_distance(refined.image, refined.triangles, b.normalized, b.triangles) / diagonal;
+    carried.ms_refine = ms_since(t0);
+    report.ms_refine += carried.ms_refine;
+    report.hausdorff = std::max(report.hausdorff, carried.hausdorff);
+}
+
 /// The shared surface of a block (the TS-meshes' role, §2.2): the chained overlay of its keys'
-/// spheres, and every shared vertex's position on each key (output coordinates).
+/// spheres (or, source topology, carry_surface), and every shared vertex's position on each key (output coordinates).
 void share_block_surface(Block& block, const SmoothBlendOptions& options, const std::vector<KeyFrame>& frames,
                          SmoothBlendReport& report) {
     const int n = static_cast<int>(block.mesh.size());
     std::vector<KeySphere> spheres;
     for (int k = 0; k < n; ++k)
         spheres.push_back({block.mesh[k].part.sphere, block.mesh[k].part.mesh.triangles, block.same_as[k]});
-    block.surface = share_surface(spheres, options.overlay);
+    if (block.on_source) carry_surface(block, options, report);
+    else block.surface = share_surface(spheres, options.overlay);
     const SharedSurface& surface = block.surface;
     report.ms_overlay += surface.overlay_ms;
     report.shared_vertices += static_cast<int>(surface.sphere.rows());
@@ -302,6 +421,7 @@ public:
             of_[k].assign(static_cast<std::size_t>(block.mesh[k].part.mesh.vertices.rows()), -1);
         for (Eigen::Index v = 0; v < surface.sphere.rows(); ++v)
             if (surface.origin_key[v] >= 0) of_[surface.origin_key[v]][surface.origin_vertex[v]] = static_cast<int>(v);
+        if (block.on_source) of_[1] = block.preimage_vertex;  // key 1's vertices: the shared vertex nearest their preimage
     }
     int operator()(int key, int shape_vertex) const {
         const int local = block_.mesh[key].local(shape_vertex);
@@ -332,11 +452,14 @@ std::vector<std::array<int, 2>> sharp_shared_edges(const Block& block, const Smo
             if (!seen.insert({std::min(u, w), std::max(u, w)}).second) continue;
             for (int k = 0; k < n; ++k) {
                 if (key_sharp[k].empty()) continue;
+                // On the overlay a shared vertex on a key edge has exactly two non-zero weights; the source topology's
+                // images of key 0's vertices (k ≥ 1) only come near the target's edges: weights up to 5 % count as off.
+                const double off_edge = block.on_source && k > 0 ? 0.05 : 0.0;
                 std::set<int> support;  // the key vertices carrying u and w
                 for (const int x : {u, w}) {
                     const OverlayLocation& at = surface.located[k][x];
                     for (int a = 0; a < 3; ++a)
-                        if (at.bary[a] != 0.0) support.insert(block.mesh[k].part.mesh.triangles(at.triangle, a));
+                        if (at.bary[a] > off_edge) support.insert(block.mesh[k].part.mesh.triangles(at.triangle, a));
                 }
                 if (support.size() == 2 && key_sharp[k].count({*support.begin(), *support.rbegin()})) {
                     sharp.push_back({u, w});
@@ -647,6 +770,10 @@ void solve_blocks(const std::vector<const Shape*>& keys, const SmoothBlendOption
     std::vector<Block>& blocks = stages.blocks;
     const auto t0 = Clock::now();
     for (std::size_t b = 0; b < blocks.size(); ++b) {
+        if (options.topology == OutputTopology::Source) {
+            blocks[b].on_source = true;
+            correspond_block(blocks[b], *keys[0], options, report, progress);
+        }
         progress.report(0.05 + 0.3 * static_cast<double>(b) / static_cast<double>(blocks.size()), "parameterize key shapes");
         embed_block(blocks[b], keys, options, report);
     }
@@ -671,6 +798,17 @@ void solve_blocks(const std::vector<const Shape*>& keys, const SmoothBlendOption
 /// every key), then the loose parts' own polygons, each given the surface vertex that carries it.
 void write_topology(const std::vector<const Shape*>& keys, BlendStages& stages, MorphSequence& sequence) {
     const int n = static_cast<int>(keys.size());
+    if (n == 2 && stages.blocks.size() == 1 && stages.blocks[0].on_source) {  // the source's polygons, refined
+        Block& block = stages.blocks[0];
+        const ShapeMesh& shape = stages.shapes[0];
+        std::vector<std::vector<RefinedPiece>> pieces(static_cast<std::size_t>(shape.triangulation.triangles.rows()));
+        add_refined_pieces(block.refined, block.mesh[0].shape_vertex, block.mesh[0].shape_triangle, keys[0]->vertex_count(),
+                           pieces);
+        sequence.vertex_count = static_cast<int>(block.surface.sphere.rows());
+        write_refined_topology(*keys[0], shape.triangulation, pieces, sequence.vertex_count, sequence);
+        block.first = 0;
+        return;
+    }
     sequence.corner_maps.resize(static_cast<std::size_t>(n));
     sequence.face_offsets.push_back(0);
     int V = 0;
@@ -840,6 +978,11 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
     report.by_parts = n == 2 && (keys[0]->part_count() > 1 || keys[1]->part_count() > 1);
     if (report.by_parts) prepare_part_pairs(keys, options, report, stages);
     else prepare_whole_shapes(keys, options, report, stages);
+    report.topology = options.topology;
+    if (options.topology == OutputTopology::Source && report.by_parts)
+        throw Unsupported("the smooth blend's source topology takes two one-piece key shapes, but '" + keys[0]->name +
+                          "' has " + std::to_string(keys[0]->part_count()) + " parts and '" + keys[1]->name + "' " +
+                          std::to_string(keys[1]->part_count()) + "; use topology 'combined' (it blends matched part pairs)");
     report.ms_preprocess = ms_since(t0);
     // The shared surfaces and their I-meshes.
     result.plan.key_times = report.key_times;
@@ -854,6 +997,8 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
         keep_plan(options, stages, warp_coordinates(options, stages.blocks, V), V, result.plan);
     write_slices(options, result, progress);
     report.max_key_error = max_key_error(result.plan, normalized_keys);
+    for (Block& block : stages.blocks)
+        if (block.on_source) report.correspondences.push_back(std::move(block.carried));
     report.ms_keys = ms_since(t0);
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

@@ -25,6 +25,7 @@
 #include "smooth/interpolator.h"
 #include "smooth/smooth_plan.h"
 #include "spherical/hole_filling.h"
+#include "spherical/spherical_blend.h"
 #include "spherical/spherical_overlay.h"
 #include "spherical/spherical_parameterization.h"
 
@@ -77,6 +78,15 @@ struct SmoothBlendOptions {
     HoleFillingOptions hole_filling;
     SphericalOptions parameterization;
     OverlayOptions overlay;
+    /// Combined: the shared surface is the overlay of the keys' spheres (shared_surface.h). Source (issue 13 item 2;
+    /// two one-piece keys): the source's own mesh, each vertex carried onto the target by the feature-aligned orbifold
+    /// cross-parameterization (correspondence), refined by appended vertices (refine_part) until the last key lies
+    /// within refinement_tolerance of the target's diagonal; the landmarks are also the correspondence's.
+    OutputTopology topology = OutputTopology::Combined;
+    CrossParameterizationOptions correspondence;
+    double refinement_tolerance = 0.005;
+    int refinement_rounds = 10;
+    double refinement_growth = 4.0;  ///< the refined surface has at most this many times both keys' vertices
 };
 
 struct SmoothKeyReport {
@@ -107,6 +117,12 @@ struct SmoothBlendReport {
     /// surface (world units): whether the solve kept its key layers (by construction near rounding; that
     /// a key slice lies on its key shape is what the overlay's locations give, see the tests).
     double max_key_error = 0;
+    /// Source topology: the cross-parameterization with key 0 (source_part/target_part 0) and how closely the last
+    /// key carries the target (hausdorff: symmetric, a fraction of the target's bounding-box diagonal).
+    OutputTopology topology = OutputTopology::Combined;
+    std::vector<SourceTopologyPair> correspondences;
+    double hausdorff = 0;
+    double ms_correspond = 0, ms_refine = 0;
     double ms_preprocess = 0, ms_parameterize = 0, ms_overlay = 0, ms_detail = 0, ms_solve = 0, ms_keys = 0,
            ms_total = 0;
 };

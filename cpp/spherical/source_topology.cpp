@@ -147,6 +147,7 @@ RefinedPart refine_part(const RowMatrixX3i& T, const std::vector<std::array<bool
             new_vertex[static_cast<std::size_t>(e)] = static_cast<int>(r.image.rows() + static_cast<Eigen::Index>(added.size()));
             added.push_back(midpoints[static_cast<std::size_t>(e)]);
             added_image.push_back(position[static_cast<std::size_t>(e)]);
+            r.added_on_target.push_back(mapped[static_cast<std::size_t>(e)]);
         }
         if (added.empty()) break;  // (also when the budget is spent)
         r.rounds = round + 1;
@@ -187,11 +188,70 @@ RefinedPart refine_part(const RowMatrixX3i& T, const std::vector<std::array<bool
     return r;
 }
 
-namespace {
+void check_refinement_options(double tolerance, double growth, int rounds) {
+    if (!(tolerance > 0.0) || !std::isfinite(tolerance))
+        throw InvalidInput("refinement_tolerance must be a positive fraction of the diagonal (0.005: 0.5 %), got " +
+                           std::to_string(tolerance));
+    if (!(growth >= 1.0))
+        throw InvalidInput("refinement_growth must be >= 1 (a refined part has at most that many times the pair's vertices), got " +
+                           std::to_string(growth));
+    if (rounds < 0) throw InvalidInput("refinement_rounds must be >= 0, got " + std::to_string(rounds));
+}
 
-/// Edges are split at this share of the tolerance: the tests sample edge midpoints and target vertices, the
-/// Hausdorff distance the whole surface (at the full tolerance the cases measured came out up to 1.02× it).
-constexpr double kSplitShare = 0.8;
+void add_refined_pieces(const RefinedPart& refined, const std::vector<int>& vertices, const std::vector<int>& part_triangles,
+                        int first_added, std::vector<std::vector<RefinedPiece>>& pieces) {
+    const int local_vertices = static_cast<int>(vertices.size());
+    for (Eigen::Index t = 0; t < refined.triangles.rows(); ++t) {
+        std::array<int, 3> v;
+        for (int k = 0; k < 3; ++k) {
+            const int local = refined.triangles(t, k);
+            v[k] = local < local_vertices ? vertices[static_cast<std::size_t>(local)] : first_added + local - local_vertices;
+        }
+        const int global = part_triangles[static_cast<std::size_t>(refined.original[static_cast<std::size_t>(t)])];
+        pieces[static_cast<std::size_t>(global)].emplace_back(v, refined.corners[static_cast<std::size_t>(t)]);
+    }
+}
+
+void write_refined_topology(const Shape& source, const Triangulation& triangulation,
+                            const std::vector<std::vector<RefinedPiece>>& pieces, int vertex_count, MorphSequence& sequence) {
+    const std::vector<int> first = first_triangles(triangulation, source.face_count());
+    std::vector<bool> changed(static_cast<std::size_t>(source.face_count()), false);
+    for (std::size_t t = 0; t < pieces.size(); ++t)
+        if (pieces[t].size() > 1) changed[static_cast<std::size_t>(triangulation.face[t])] = true;
+    sequence.face_indices.clear(), sequence.face_offsets.assign(1, 0), sequence.face_shape.clear(), sequence.face_index.clear();
+    sequence.corner_maps.assign(2, CornerMap{});
+    CornerMap& map = sequence.corner_maps[0];
+    for (int f = 0; f < source.face_count(); ++f) {
+        if (!changed[static_cast<std::size_t>(f)]) {
+            for (int c = source.face_offsets[f]; c < source.face_offsets[f + 1]; ++c)
+                sequence.face_indices.push_back(source.face_indices[c]);
+            sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
+            sequence.face_shape.push_back(0), sequence.face_index.push_back(f);
+            append_copied_corners(map, source, {f});
+            continue;
+        }
+        for (int t = first[f]; t < first[f + 1]; ++t) {
+            const int fan = t - first[f];  // the fan triangle (0, fan + 1, fan + 2) of the polygon
+            for (const auto& [v, w] : pieces[static_cast<std::size_t>(t)]) {
+                for (int k = 0; k < 3; ++k) {
+                    sequence.face_indices.push_back(v[k]);
+                    map.face.push_back(f);
+                    map.corners.insert(map.corners.end(), {0, fan + 1, fan + 2});
+                    for (int j = 0; j < 3; ++j) map.weights.push_back(static_cast<float>(w(k, j)));
+                }
+                sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
+                sequence.face_shape.push_back(0), sequence.face_index.push_back(f);
+            }
+        }
+    }
+    append_no_corners(sequence.corner_maps[1], sequence.face_indices.size());
+    sequence.vertex_shape.assign(static_cast<std::size_t>(vertex_count), -1);
+    sequence.vertex_index.assign(static_cast<std::size_t>(vertex_count), -1);
+    std::fill_n(sequence.vertex_shape.begin(), source.vertex_count(), 0);
+    std::iota(sequence.vertex_index.begin(), sequence.vertex_index.begin() + source.vertex_count(), 0);
+}
+
+namespace {
 
 std::string part_name(const Shape& shape, const char* role, int p) {
     return std::string(role) + " part " + std::to_string(shape.part_labels[static_cast<std::size_t>(p)]) + " of '" +
@@ -228,14 +288,7 @@ std::vector<std::pair<int, int>> local_landmarks(const std::vector<std::pair<int
 }
 
 void check_source_topology_options(const Shape& source, const Shape& target, const SphericalBlendOptions& options) {
-    if (!(options.refinement_tolerance > 0.0) || !std::isfinite(options.refinement_tolerance))
-        throw InvalidInput("refinement_tolerance must be a positive fraction of the diagonal (0.005: 0.5 %), got " +
-                           std::to_string(options.refinement_tolerance));
-    if (!(options.refinement_growth >= 1.0))
-        throw InvalidInput("refinement_growth must be >= 1 (a refined part has at most that many times the pair's vertices), got " +
-                           std::to_string(options.refinement_growth));
-    if (options.refinement_rounds < 0)
-        throw InvalidInput("refinement_rounds must be >= 0, got " + std::to_string(options.refinement_rounds));
+    check_refinement_options(options.refinement_tolerance, options.refinement_growth, options.refinement_rounds);
     for (const auto& [s, t] : options.landmarks)
         if (s < 0 || s >= source.vertex_count() || t < 0 || t >= target.vertex_count())
             throw InvalidInput("landmark (" + std::to_string(s) + ", " + std::to_string(t) + ") names a vertex outside '" +
@@ -250,62 +303,6 @@ struct PairCarry {
     RefinedPart refined;          ///< else
     int first_added = 0;          ///< output id of the first appended vertex
 };
-
-/// The output polygons: the source's, except that a polygon holding a split triangle becomes its refined triangles;
-/// the source's corner map (every output corner in a source polygon) and the target's (none).
-void write_refined_topology(const Shape& source, const PreparedPair& pair, const std::vector<PairCarry>& carries,
-                            MorphSequence& sequence) {
-    const Triangulation& triangulation = pair.source_triangles;
-    const std::vector<int> first = first_triangles(triangulation, source.face_count());
-    // The refined triangles of every source triangle (global output ids), where refinement changed something.
-    using Piece = std::pair<std::array<int, 3>, Eigen::Matrix3d>;  // output vertices, corner weights in the triangle
-    std::vector<std::vector<Piece>> pieces(static_cast<std::size_t>(triangulation.triangles.rows()));
-    std::vector<bool> changed(static_cast<std::size_t>(source.face_count()), false);
-    for (const PairCarry& c : carries) {
-        if (c.part < 0 || c.refined.added.empty()) continue;
-        const Part& part = pair.source_parts[static_cast<std::size_t>(c.part)];
-        const int local_vertices = static_cast<int>(part.vertices.size());
-        for (Eigen::Index t = 0; t < c.refined.triangles.rows(); ++t) {
-            std::array<int, 3> v;
-            for (int k = 0; k < 3; ++k) {
-                const int local = c.refined.triangles(t, k);
-                v[k] = local < local_vertices ? part.vertices[local] : c.first_added + local - local_vertices;
-            }
-            const int global = part.triangles[static_cast<std::size_t>(c.refined.original[static_cast<std::size_t>(t)])];
-            pieces[static_cast<std::size_t>(global)].emplace_back(v, c.refined.corners[static_cast<std::size_t>(t)]);
-        }
-        for (const int global : part.triangles)
-            if (pieces[static_cast<std::size_t>(global)].size() > 1)
-                changed[static_cast<std::size_t>(triangulation.face[static_cast<std::size_t>(global)])] = true;
-    }
-    sequence.face_indices.clear(), sequence.face_offsets.assign(1, 0), sequence.face_shape.clear(), sequence.face_index.clear();
-    sequence.corner_maps.assign(2, CornerMap{});
-    CornerMap& map = sequence.corner_maps[0];
-    for (int f = 0; f < source.face_count(); ++f) {
-        if (!changed[static_cast<std::size_t>(f)]) {
-            for (int c = source.face_offsets[f]; c < source.face_offsets[f + 1]; ++c)
-                sequence.face_indices.push_back(source.face_indices[c]);
-            sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
-            sequence.face_shape.push_back(0), sequence.face_index.push_back(f);
-            append_copied_corners(map, source, {f});
-            continue;
-        }
-        for (int t = first[f]; t < first[f + 1]; ++t) {
-            const int fan = t - first[f];  // the fan triangle (0, fan + 1, fan + 2) of the polygon
-            for (const auto& [v, w] : pieces[static_cast<std::size_t>(t)]) {
-                for (int k = 0; k < 3; ++k) {
-                    sequence.face_indices.push_back(v[k]);
-                    map.face.push_back(f);
-                    map.corners.insert(map.corners.end(), {0, fan + 1, fan + 2});
-                    for (int j = 0; j < 3; ++j) map.weights.push_back(static_cast<float>(w(k, j)));
-                }
-                sequence.face_offsets.push_back(static_cast<int>(sequence.face_indices.size()));
-                sequence.face_shape.push_back(0), sequence.face_index.push_back(f);
-            }
-        }
-    }
-    append_no_corners(sequence.corner_maps[1], sequence.face_indices.size());
-}
 
 }  // namespace
 
@@ -375,7 +372,7 @@ SphericalBlendResult morph_source_topology(const Shape& source, const Shape& tar
         for (const int global : source_part.triangles)
             border.push_back(borders.empty() ? std::array<bool, 3>{} : borders[static_cast<std::size_t>(global)]);
         carry.refined = refine_part(a.triangles, border, image, st.correspondence, b.vertices, b.triangles,
-                                    kSplitShare * options.refinement_tolerance * diagonal, options.refinement_rounds,
+                                    kRefinementSplitShare * options.refinement_tolerance * diagonal, options.refinement_rounds,
                                     static_cast<Eigen::Index>(options.refinement_growth *
                                                               static_cast<double>(image.rows() + b.vertices.rows())));
         carry.first_added = vertex_count;
@@ -437,11 +434,12 @@ SphericalBlendResult morph_source_topology(const Shape& source, const Shape& tar
     if (vertex_count == source.vertex_count()) {
         copy_source_topology(source, result.sequence);
     } else {
-        write_refined_topology(source, pair, carries, result.sequence);
-        result.sequence.vertex_shape.assign(static_cast<std::size_t>(vertex_count), -1);
-        result.sequence.vertex_index.assign(static_cast<std::size_t>(vertex_count), -1);
-        std::fill_n(result.sequence.vertex_shape.begin(), source.vertex_count(), 0);
-        std::iota(result.sequence.vertex_index.begin(), result.sequence.vertex_index.begin() + source.vertex_count(), 0);
+        std::vector<std::vector<RefinedPiece>> pieces(static_cast<std::size_t>(pair.source_triangles.triangles.rows()));
+        for (const PairCarry& c : carries)
+            if (c.part >= 0 && !c.refined.added.empty())
+                add_refined_pieces(c.refined, pair.source_parts[static_cast<std::size_t>(c.part)].vertices,
+                                   pair.source_parts[static_cast<std::size_t>(c.part)].triangles, c.first_added, pieces);
+        write_refined_topology(source, pair.source_triangles, pieces, vertex_count, result.sequence);
     }
     report.ms_total = ms_since(start);
     progress.report(1.0, "done");

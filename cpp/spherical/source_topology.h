@@ -7,6 +7,7 @@
 
 #include "core/progress.h"
 #include "core/shape.h"
+#include "morph/morph_sequence.h"
 #include "correspondence/cross_parameterization.h"
 #include "spherical/spherical_blend.h"
 
@@ -18,6 +19,7 @@ struct RefinedPart {
     std::vector<int> original;            ///< #t': the part triangle each refined triangle lies in
     std::vector<Eigen::Matrix3d> corners; ///< #t': row k = barycentric weights of corner k in that triangle
     std::vector<SurfacePoint> added;      ///< the new vertices, as points of the part's triangles
+    std::vector<SurfacePoint> added_on_target;  ///< the same, as points of the target part's triangles (their images)
     RowMatrixX3d image;                   ///< #(v + added)×3: where every vertex lands on the target part
     int rounds = 0;                       ///< rounds that split edges
     bool budget_reached = false;          ///< max_vertices stopped the splits (the largest deviations went first)
@@ -33,6 +35,31 @@ struct RefinedPart {
 RefinedPart refine_part(const RowMatrixX3i& T, const std::vector<std::array<bool, 3>>& border, const RowMatrixX3d& image,
                         const CrossParameterization& correspondence, const RowMatrixX3d& VB, const RowMatrixX3i& TB,
                         double tolerance, int rounds, Eigen::Index max_vertices);
+
+/// Edges are split at this share of the tolerance: the tests sample edge midpoints and target vertices, the
+/// Hausdorff distance the whole surface (at the full tolerance the cases measured came out up to 1.02× it).
+inline constexpr double kRefinementSplitShare = 0.8;
+
+/// \throws InvalidInput for a tolerance that is not a positive fraction, growth < 1 or rounds < 0 (options named as
+/// the spherical and smooth blends name them).
+void check_refinement_options(double tolerance, double growth, int rounds);
+
+/// A refined triangle in the output: its output vertices, and row k the barycentric weights of corner k in the
+/// source triangle holding it.
+using RefinedPiece = std::pair<std::array<int, 3>, Eigen::Matrix3d>;
+
+/// Adds the refined triangles of one part to `pieces` (one list per triangle of the source's triangulation):
+/// `vertices` maps the part's local vertex ids to output ids, the appended ones are numbered from first_added on;
+/// part_triangles maps its local triangles to rows of the triangulation.
+void add_refined_pieces(const RefinedPart& refined, const std::vector<int>& vertices, const std::vector<int>& part_triangles,
+                        int first_added, std::vector<std::vector<RefinedPiece>>& pieces);
+
+/// The output topology of a refined source (vertex_count output vertices: the source's, then the appended ones): the
+/// source's polygons, except that a polygon holding a triangle of more than one piece becomes its refined triangles;
+/// two corner maps: the source's (every output corner in a source polygon) and the target's (none: a refined
+/// triangle does not lie inside one target triangle). Vertex origins: the source's vertices, the appended none.
+void write_refined_topology(const Shape& source, const Triangulation& triangulation,
+                            const std::vector<std::vector<RefinedPiece>>& pieces, int vertex_count, MorphSequence& sequence);
 
 /// The spherical blend with options.topology == Source. The output mesh is the source's: its vertices in order, its
 /// polygons (a polygon holding a refined triangle is replaced by its refined triangles), the new vertices of the

@@ -14,7 +14,10 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "core/spatial.h"
+#include "morph/key_placement.h"
+#include "quality/morph_quality.h"
 #include "smooth/interpolator.h"
 #include "smooth/shared_surface.h"
 #include "smooth/smooth_blend.h"
@@ -430,6 +433,103 @@ TEST(SmoothBlend, TwoShapesOfSeveralPartsBlendTheirMatchedPairsAndKeepTheRest) {
     } catch (const Unsupported& e) {
         EXPECT_NE(std::string(e.what()).find("key shape 'ball and box'"), std::string::npos) << e.what();
     }
+}
+
+
+/// The smooth blend on the source's own mesh (issue 13 item 2): two keys, world placement.
+SmoothBlendOptions source_topology(std::vector<double> weights = {0.0, 0.5, 1.0}) {
+    SmoothBlendOptions options;
+    options.topology = OutputTopology::Source;
+    options.weights = std::move(weights);
+    options.alignment.mode = AlignmentMode::World;
+    return options;
+}
+
+TEST(SmoothSourceTopology, KeyZeroIsTheSourceAndTheLastKeyTheTarget) {
+    const Shape source = make_ellipsoid(3, {1.0, 0.8, 0.6}, "coarse source");  // quads, too coarse for the bump
+    const Shape target = make_ellipsoid(10, {1.0, 0.8, 0.6}, "bumpy target", 0.3);
+    const SmoothBlendResult r = blend({&source, &target}, source_topology());
+    const MorphSequence& s = r.sequence;
+    const int V = source.vertex_count();
+    ASSERT_EQ(r.report.correspondences.size(), 1u);
+    const int added = r.report.correspondences[0].added_vertices;
+    EXPECT_GT(added, 0);
+    EXPECT_EQ(s.vertex_count, V + added);  // the source's vertices and the appended ones only
+    EXPECT_EQ(r.report.topology, OutputTopology::Source);
+    const RowMatrixX3d key0 = key(s, 0), last = key(s, 2);
+    for (int v = 0; v < V; ++v) {
+        EXPECT_EQ(s.vertex_shape[v], 0);
+        EXPECT_EQ(s.vertex_index[v], v);
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(static_cast<float>(key0(v, k)), static_cast<float>(source.vertices(v, k)));
+    }
+    for (int v = V; v < s.vertex_count; ++v) EXPECT_EQ(s.vertex_shape[v], -1);
+    // unrefined polygons are the source's own, in order; refined ones have a corner map into their source polygon
+    ASSERT_EQ(s.corner_maps.size(), 2u);
+    EXPECT_EQ(s.corner_maps[0].face.size(), s.face_indices.size());
+    int kept = 0;
+    for (std::size_t f = 0; f + 1 < s.face_offsets.size(); ++f) {
+        const int g = s.face_index[f], n = s.face_offsets[f + 1] - s.face_offsets[f];
+        ASSERT_GE(g, 0);
+        if (n != source.face_offsets[g + 1] - source.face_offsets[g]) continue;
+        bool same = true;
+        for (int c = 0; c < n; ++c) same = same && s.face_indices[s.face_offsets[f] + c] == source.face_indices[source.face_offsets[g] + c];
+        kept += same;
+    }
+    EXPECT_GT(kept, 0);
+    const RowMatrixX3i T = output_triangles(s);
+    const double diagonal = bounding_box_diagonal(target.vertices);
+    EXPECT_LE(r.report.hausdorff, 0.005);
+    const double measured = hausdorff_distance(last, T, target.vertices, triangulate(target).triangles) / diagonal;
+    EXPECT_LE(measured, 0.0075);  // independent samples, within sampling error
+    EXPECT_LE(hausdorff_distance(key0, T, source.vertices, triangulate(source).triangles), 1e-6 * diagonal);
+    // without refinement the source mesh alone misses the bump by more
+    SmoothBlendOptions plain = source_topology();
+    plain.refinement_rounds = 0;
+    const SmoothBlendResult p = blend({&source, &target}, plain);
+    EXPECT_EQ(p.sequence.vertex_count, V);
+    EXPECT_GT(p.report.hausdorff, 2 * r.report.hausdorff);
+}
+
+TEST(SmoothSourceTopology, ALandmarkPairsTrajectoryFollowsItsLineConstraint) {
+    const Shape a = make_ellipsoid(4, {1, 1, 1}, "sphere");
+    const Shape b = make_ellipsoid(5, {1.6, 0.8, 0.7}, "long");
+    SmoothBlendOptions options = source_topology({0.0, 0.25, 0.5, 0.75, 1.0});
+    options.size = SizeMode::World;
+    options.alignment.mode = AlignmentMode::Centres;
+    SmoothLandmark landmark;  // the sphere's +y pole becomes the long one's +x tip
+    landmark.vertices = {extreme_vertex(a, {0, 1, 0}), extreme_vertex(b, {1, 0, 0})};
+    options.landmarks = {landmark};
+    options.landmark_samples = 39;
+    const SmoothBlendResult with = blend({&a, &b}, options);
+    const Vector3 pa = a.vertices.row(landmark.vertices[0]);
+    const Vector3 pb = Vector3(b.vertices.row(landmark.vertices[1])) +
+                       with.report.keys[0].alignment.source.centre - with.report.keys[1].alignment.target.centre;
+    EXPECT_EQ(with.report.landmark_constraints, 39);
+    const int v = landmark.vertices[0];  // the source's vertices keep their ids
+    EXPECT_LT((key(with.sequence, 4).row(v).transpose() - pb).norm(), 0.02);  // the correspondence keeps the pair
+    for (const std::size_t k : {1u, 2u, 3u}) {
+        const double u = with.sequence.weights[k];
+        EXPECT_LT((key(with.sequence, k).row(v).transpose() - ((1 - u) * pa + u * pb)).norm(), 0.03) << "t = " << u;
+    }
+}
+
+TEST(SmoothSourceTopology, ChainsAndSurfacesThatAreNotClosedGenusZeroAreRefused) {
+    const Shape a = make_ellipsoid(4, {1, 1, 1}, "sphere");
+    const Shape b = make_ellipsoid(5, {1.6, 0.8, 0.7}, "long");
+    MeshBuilder open;
+    open.add_box({-1, -1, -1}, {1, 1, 1}, 0, /*open_top=*/true);
+    const Shape cup = open.build("open box");
+    try {
+        blend({&cup, &b}, source_topology());
+        FAIL() << "expected Unsupported";
+    } catch (const Unsupported& e) {
+        EXPECT_NE(std::string(e.what()).find("closed genus-0"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("open box"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(blend({&a, &b, &a}, source_topology()), Unsupported);
+    SmoothBlendOptions bad = source_topology();
+    bad.refinement_tolerance = 0.0;
+    EXPECT_THROW(blend({&a, &b}, bad), InvalidInput);
 }
 
 }  // namespace

@@ -39,8 +39,8 @@ def morphed(pair: str, method: str):
     """(sequence, its SequenceQuality) of one pair and method."""
     source, target = shapes(pair)
     options = {"analyses": [shapeblend.analyze(source), shapeblend.analyze(target)]} if method == "recombine" else {}
-    if method == "spherical/source":  # the spherical blend on the source's own mesh (issue 13 item 2)
-        method, options = "spherical", {"topology": "source"}
+    if method.endswith("/source"):  # the spherical or smooth blend on the source's own mesh (issue 13 item 2)
+        method, options = method.split("/")[0], {"topology": "source"}
     seq = shapeblend.morph(source, target, method=method, key_count=KEYS, **options)
     return seq, quality.measure_sequence(seq, source, target)
 
@@ -125,11 +125,12 @@ def test_the_target_keeps_its_up_direction(pair, method):
 # ---- issue 13: one-piece creatures whose limbs point in different directions -------------------------
 
 LIMBS = ("quadruped_biped", "hand_quadruped", "upright_quadruped")
+SOURCE_TOPOLOGY = ("spherical/source", "smooth/source")
 
 
 @pytest.mark.parametrize("pair, method", [
     case(p, m, xfail("issue 13 item 3", "limbs pass through the body: up to +20 points of crossing triangles"))
-    for p in LIMBS for m in ("spherical", "smooth")] + [case(p, "spherical/source") for p in LIMBS])
+    for p in LIMBS for m in ("spherical", "smooth")] + [case(p, m) for p in LIMBS for m in SOURCE_TOPOLOGY])
 def test_creature_in_betweens_do_not_cut_themselves(pair, method):
     _, q = morphed(pair, method)
     assert max(k.self_intersection_points for k in q.keys) <= quality.AIMS.self_intersection_points
@@ -137,7 +138,7 @@ def test_creature_in_betweens_do_not_cut_themselves(pair, method):
 
 @pytest.mark.parametrize("pair, method", [
     case(p, m, xfail("issue 13 item 3", "the in-betweens crumple: area up to 2-3× the ends' blend"))
-    for p in LIMBS for m in ("spherical", "smooth")] + [case(p, "spherical/source") for p in LIMBS])
+    for p in LIMBS for m in ("spherical", "smooth")] + [case(p, m) for p in LIMBS for m in SOURCE_TOPOLOGY])
 def test_creature_in_betweens_keep_their_area(pair, method):
     _, q = morphed(pair, method)
     assert q.worst("area_error") <= quality.AIMS.area
@@ -145,7 +146,7 @@ def test_creature_in_betweens_keep_their_area(pair, method):
 
 @pytest.mark.parametrize("pair, method", [
     case(p, m, xfail("issue 13 item 2", "the two embeddings cross many times: 10-22× the inputs' vertices"))
-    for p in LIMBS for m in ("spherical", "smooth")] + [case(p, "spherical/source") for p in LIMBS])
+    for p in LIMBS for m in ("spherical", "smooth")] + [case(p, m) for p in LIMBS for m in SOURCE_TOPOLOGY])
 def test_creature_output_is_bounded(pair, method):
     _, q = morphed(pair, method)
     assert q.vertex_ratio <= quality.AIMS.output_vertices
@@ -159,12 +160,12 @@ def reposed():
 
 @pytest.mark.parametrize("method", [
     pytest.param(m, marks=xfail("issue 13 item 1", "the sphere maps are only turned rigidly: head, tail and hooves "
-                                "land 8-24 % of the diagonal away")) for m in ("spherical", "smooth")] + ["spherical/source"])
+                                "land 8-24 % of the diagonal away")) for m in ("spherical", "smooth")] + list(SOURCE_TOPOLOGY))
 def test_features_land_where_they_truly_correspond(method):
     """Each extremity of the creature, followed through the morph to the last key, lands within 2 % of the
     diagonal of its ground-truth point on the re-posed, remeshed copy."""
     copy, rest, target = reposed()
-    options = {"topology": "source"} if method == "spherical/source" else {}
+    options = {"topology": "source"} if method in SOURCE_TOPOLOGY else {}
     seq = shapeblend.morph(rest, target, method=method.split("/")[0], key_count=2, **options)
     R, t = quality.target_placement(seq)
     diagonal = np.linalg.norm(np.ptp(copy.copy.vertices, axis=0))
