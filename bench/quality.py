@@ -36,9 +36,11 @@ import shapeblend  # noqa: E402
 from shapeblend import quality, quality_pairs, samples  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The methods, and "spherical/source": the spherical blend with topology="source" (issue 13 item 2).
-METHODS = ("vertex_blend", "recombine", "spherical", "spherical/source", "smooth")
-VARIANTS = {"spherical/source": ("spherical", {"topology": "source"})}
+#: The methods, and "spherical/source", "smooth/source": those blends with topology="source" (issue 13 item 2).
+METHODS = ("vertex_blend", "recombine", "spherical", "spherical/source", "smooth", "smooth/source")
+VARIANTS = {"spherical/source": ("spherical", {"topology": "source"}), "smooth/source": ("smooth", {"topology": "source"})}
+#: The methods whose output can grow past the inputs (item 2's bound).
+_BOUNDED = ("spherical", "spherical/source", "smooth", "smooth/source")
 
 
 @dataclass(frozen=True)
@@ -251,7 +253,7 @@ def method_table(runs: list) -> str:
         if run.quality is None:
             continue
         q = run.quality
-        ratio_mark = _mark(q.vertex_ratio <= quality.AIMS.output_vertices) if run.method in ("spherical", "spherical/source", "smooth") else ""
+        ratio_mark = _mark(q.vertex_ratio <= quality.AIMS.output_vertices) if run.method in _BOUNDED else ""
         lines.append(f"| {run.method} | {_number(100 * q.source_hausdorff, '.2g')} % | {_number(100 * q.target_hausdorff, '.2g')} % "
                      f"| {q.output_vertices} / {q.input_vertices} = {q.vertex_ratio:.1f}×{ratio_mark} "
                      f"| {_number(q.engine_ms, '.0f')} ms | {run.measure_s:.1f} s | {', '.join(q.misses()) or 'none'} |")
@@ -306,7 +308,7 @@ def readme_table(records: list) -> str:
                          f"{extra:+d}{_mark(extra <= aims.extra_clusters)} · {_number(even, '+.2f')}"
                          f"{_mark(not abs(even) > aims.evenness)} · {_number(100 * size, '+.0f')} %"
                          f"{_mark(not abs(size) > aims.size)}"
-                         + (f" · {ratio:.0f}×{_mark(ratio <= aims.output_vertices)}" if method in ("spherical", "spherical/source", "smooth") else ""))
+                         + (f" · {ratio:.0f}×{_mark(ratio <= aims.output_vertices)}" if method in _BOUNDED else ""))
         lines.append(f"| {case} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

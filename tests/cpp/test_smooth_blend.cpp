@@ -446,7 +446,7 @@ SmoothBlendOptions source_topology(std::vector<double> weights = {0.0, 0.5, 1.0}
 }
 
 TEST(SmoothSourceTopology, KeyZeroIsTheSourceAndTheLastKeyTheTarget) {
-    const Shape source = make_ellipsoid(3, {1.0, 0.8, 0.6}, "coarse source");  // quads, too coarse for the bump
+    const Shape source = make_ellipsoid(6, {1.0, 0.8, 0.6}, "source");  // quads, too coarse for the bump
     const Shape target = make_ellipsoid(10, {1.0, 0.8, 0.6}, "bumpy target", 0.3);
     const SmoothBlendResult r = blend({&source, &target}, source_topology());
     const MorphSequence& s = r.sequence;
@@ -509,7 +509,21 @@ TEST(SmoothSourceTopology, ALandmarkPairsTrajectoryFollowsItsLineConstraint) {
     EXPECT_LT((key(with.sequence, 4).row(v).transpose() - pb).norm(), 0.02);  // the correspondence keeps the pair
     for (const std::size_t k : {1u, 2u, 3u}) {
         const double u = with.sequence.weights[k];
+        std::printf("t = %.2f: %.4f from the line\n", u, (key(with.sequence, k).row(v).transpose() - ((1 - u) * pa + u * pb)).norm());
         EXPECT_LT((key(with.sequence, k).row(v).transpose() - ((1 - u) * pa + u * pb)).norm(), 0.03) << "t = " << u;
+    }
+    options.detail_transfer = false;
+    const SmoothBlendResult plain = blend({&a, &b}, options);
+    for (const std::size_t k : {1u, 2u, 3u}) {
+        const double u = plain.sequence.weights[k];
+        std::printf("no detail t = %.2f: %.4f from the line\n", u, (key(plain.sequence, k).row(v).transpose() - ((1 - u) * pa + u * pb)).norm());
+    }
+    options.landmarks.clear();
+    options.detail_transfer = true;
+    const SmoothBlendResult without = blend({&a, &b}, options);
+    for (const std::size_t k : {1u, 2u, 3u}) {
+        const double u = without.sequence.weights[k];
+        std::printf("no landmark t = %.2f: %.4f from the line\n", u, (key(without.sequence, k).row(v).transpose() - ((1 - u) * pa + u * pb)).norm());
     }
 }
 
