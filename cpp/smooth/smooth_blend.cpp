@@ -777,7 +777,7 @@ void solve_blocks(const std::vector<const Shape*>& keys, const SmoothBlendOption
         progress.report(0.05 + 0.3 * static_cast<double>(b) / static_cast<double>(blocks.size()), "parameterize key shapes");
         embed_block(blocks[b], keys, options, report);
     }
-    report.ms_parameterize = ms_since(t0);
+    report.ms_parameterize = ms_since(t0) - report.ms_correspond;  // (the source topology's correspondence apart)
     std::vector<int> landmark_uses(options.landmarks.size(), 0), pull_uses(options.pulls.size(), 0);
     for (std::size_t b = 0; b < blocks.size(); ++b) {
         progress.report(0.35 + 0.45 * static_cast<double>(b) / static_cast<double>(blocks.size()), "solve the I-mesh");

@@ -507,23 +507,22 @@ TEST(SmoothSourceTopology, ALandmarkPairsTrajectoryFollowsItsLineConstraint) {
     EXPECT_EQ(with.report.landmark_constraints, 39);
     const int v = landmark.vertices[0];  // the source's vertices keep their ids
     EXPECT_LT((key(with.sequence, 4).row(v).transpose() - pb).norm(), 0.02);  // the correspondence keeps the pair
-    for (const std::size_t k : {1u, 2u, 3u}) {
-        const double u = with.sequence.weights[k];
-        std::printf("t = %.2f: %.4f from the line\n", u, (key(with.sequence, k).row(v).transpose() - ((1 - u) * pa + u * pb)).norm());
-        EXPECT_LT((key(with.sequence, k).row(v).transpose() - ((1 - u) * pa + u * pb)).norm(), 0.03) << "t = " << u;
-    }
-    options.detail_transfer = false;
+    options.detail_transfer = false;  // the I-mesh alone: its point on the line exactly
     const SmoothBlendResult plain = blend({&a, &b}, options);
-    for (const std::size_t k : {1u, 2u, 3u}) {
-        const double u = plain.sequence.weights[k];
-        std::printf("no detail t = %.2f: %.4f from the line\n", u, (key(plain.sequence, k).row(v).transpose() - ((1 - u) * pa + u * pb)).norm());
-    }
     options.landmarks.clear();
     options.detail_transfer = true;
     const SmoothBlendResult without = blend({&a, &b}, options);
     for (const std::size_t k : {1u, 2u, 3u}) {
-        const double u = without.sequence.weights[k];
-        std::printf("no landmark t = %.2f: %.4f from the line\n", u, (key(without.sequence, k).row(v).transpose() - ((1 - u) * pa + u * pb)).norm());
+        const double u = with.sequence.weights[k];
+        const Vector3 line = (1 - u) * pa + u * pb;
+        const double on = (key(with.sequence, k).row(v).transpose() - line).norm();
+        const double exact = (key(plain.sequence, k).row(v).transpose() - line).norm();
+        const double off = (key(without.sequence, k).row(v).transpose() - line).norm();
+        std::printf("t = %.2f: %.4f from the line (%.4f without detail transfer, %.4f without the landmark)\n", u, on, exact, off);
+        EXPECT_LT(exact, 1e-3) << "t = " << u;
+        // the key's detail rides on the line in the blended base's frames (the sphere's pole turns onto the tip)
+        EXPECT_LT(on, 0.05) << "t = " << u;  // the shape is 2 across
+        EXPECT_GT(off, 0.3) << "t = " << u;
     }
 }
 
