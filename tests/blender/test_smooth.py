@@ -179,3 +179,40 @@ def test_panel_shows_the_smooth_settings():
     assert ("prop", "layers") not in helpers.draw_panel(SHAPEBLEND_PT_morph)
 
 
+
+
+def test_source_topology_keeps_the_source_mesh_and_its_vertex_groups():
+    """topology SOURCE: the result is the box's own mesh (its vertices first, in order, key 0 where they stand) with
+    its UVs and vertex groups, refined to follow the ball; the last key lies on the ball where it stands."""
+    box = _uv_mapped(helpers.add_sample(samples.box(size=(1.0, 1.4, 0.8), subdivisions=1), "Box"), [0, 1])
+    ball = helpers.add_sample(samples.uv_sphere(radius=0.7, segments=16, rings=8), "Ball", location=(3.0, 0.0, 0.0))
+    group = box.vertex_groups.new(name="top")
+    top = [v.index for v in box.data.vertices if v.co.z > 0.3]
+    group.add(top, 1.0, 'REPLACE')
+    helpers.select(box, ball)
+    before = [helpers.snapshot(ob) for ob in (box, ball)]
+    ob = _smooth(source="Box", target="Ball", key_count=3, topology='SOURCE', alignment='WORLD')
+    assert [helpers.snapshot(o) for o in (box, ball)] == before
+    V = len(box.data.vertices)
+    keys = [helpers.key_vertices(block) for block in shape_keys.baked_key_blocks(ob)]
+    np.testing.assert_array_equal(keys[0][:V], helpers.mesh_vertices(box.data))
+    assert len(ob.data.vertices) > V
+    loops = np.array([loop.vertex_index for loop in ob.data.loops])
+    uv = np.empty(2 * len(ob.data.loops), np.float32)
+    ob.data.uv_layers["UVMap"].data.foreach_get("uv", uv)
+    np.testing.assert_allclose(uv.reshape(-1, 2), keys[0][loops][:, :2], atol=2e-5)
+    assert [g.name for g in ob.vertex_groups] == ["top"]
+    weights = np.array([max((g.weight for g in v.groups), default=0.0) for v in ob.data.vertices])
+    np.testing.assert_array_equal(weights[:V] > 0, np.isin(np.arange(V), top))
+    world = helpers.to_world(keys[-1], helpers.matrix(ob))
+    assert np.abs(np.linalg.norm(world - np.array([3.0, 0.0, 0.0]), axis=1) - 0.7).max() < 0.03
+
+
+def test_panel_shows_the_result_mesh_for_smooth():
+    settings = bpy.context.scene.shapeblend
+    settings.method = 'SMOOTH'
+    settings.topology = 'SOURCE'
+    log = helpers.draw_panel(SHAPEBLEND_PT_morph)
+    assert ("prop", "topology") in log and ("prop", "fill_holes") not in log
+    settings.topology = 'COMBINED'
+    assert ("prop", "fill_holes") in helpers.draw_panel(SHAPEBLEND_PT_morph)
