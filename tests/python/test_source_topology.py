@@ -164,7 +164,7 @@ def test_a_part_that_is_not_genus_0_is_named_or_falls_back():
 
 
 @pytest.mark.parametrize("options, message", [
-    ({"method": "vertex_blend", "topology": "source"}, "belongs to method spherical"),
+    ({"method": "vertex_blend", "topology": "source"}, "belongs to methods spherical, smooth"),
     ({"method": "recombine", "topology": "source"}, "belongs to methods spherical, smooth"),
     ({"method": "smooth", "topology": "source", "fill_holes": True}, "combined topology"),
     ({"method": "spherical", "topology": "mine"}, "topology must be one of"),
