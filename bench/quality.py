@@ -166,7 +166,7 @@ class Run:
     extra: dict = field(default_factory=dict)
 
 
-def run_case(case: Case, methods, keys: int, sequences: Optional[Path]) -> list:
+def run_case(case: Case, methods, keys: int, sequences: Optional[Path], matching: Optional[str] = None) -> list:
     loaded = case.load()
     if loaded is None:
         return [Run(case.name, m, "skipped", "its models could not be fetched (see the notes)") for m in methods]
@@ -176,6 +176,8 @@ def run_case(case: Case, methods, keys: int, sequences: Optional[Path]) -> list:
         run = Run(case.name, method)
         engine_method, options = VARIANTS.get(method, (method, {}))
         options = dict(options)
+        if matching is not None and engine_method != "recombine":  # morph's `matching` (issue 12 item 1)
+            options["matching"] = matching
         try:
             if method == "recombine":
                 analyses = analyses or [shapeblend.analyze(source), shapeblend.analyze(target)]
@@ -351,6 +353,8 @@ def main(argv=None) -> int:
     parser.add_argument("--blender", default="blender")
     parser.add_argument("--quick", action="store_true", help="skip the heavy cases (camel→man, armadillo→diplodocus: "
                         "minutes today, most of it the smooth interpolator and measuring a million-vertex output)")
+    parser.add_argument("--matching", choices=("groups", "one_to_one"),
+                        help="the part matching rule of the pair methods (default: morph's, 'groups')")
     parser.add_argument("--list", action="store_true", help="list the cases and exit")
     parser.add_argument("--table", metavar="JSON", help="print the README table of a quality.json and exit")
     args = parser.parse_args(argv)
@@ -376,7 +380,7 @@ def main(argv=None) -> int:
     runs = []
     for case in cases:
         started = time.perf_counter()
-        case_runs = run_case(case, [m for m in methods if m in case.methods], args.keys, sequences)
+        case_runs = run_case(case, [m for m in methods if m in case.methods], args.keys, sequences, args.matching)
         runs += case_runs
         print(f"\n### {case.name} — {case.note} ({time.perf_counter() - started:.1f} s)\n")
         first = next((r.quality for r in case_runs if r.quality is not None), None)

@@ -30,7 +30,9 @@ void bind_matching(py::module_& m) {
             std::vector<PartPoints> s, t;
             for (const auto& points : source) s.emplace_back(points);
             for (const auto& points : target) t.emplace_back(points);
-            const PartMatching matching = match_parts(s, t, {threshold});
+            MatchingOptions options;
+            options.similarity_threshold = threshold;
+            const PartMatching matching = match_parts(s, t, options);
             std::vector<std::tuple<int, int, double>> pairs;
             for (const auto& p : matching.pairs) pairs.emplace_back(p.source_part, p.target_part, p.distance);
             return pairs;

@@ -21,7 +21,9 @@ py::dict report_dict(const Shape& source, const Shape& target, const VertexBlend
     for (const auto& d : r.deviations) {
         py::dict item;
         item["source_part"] = label_s(d.source_part);
-        item["target_part"] = label_t(d.target_part);
+        py::list targets;
+        for (const int t : r.matching.groups[static_cast<std::size_t>(d.group)].target) targets.append(label_t(t));
+        item["target_parts"] = targets;
         item["max_distance"] = d.max_distance;
         item["mean_distance"] = d.mean_distance;
         deviations.append(item);
@@ -41,11 +43,12 @@ void bind_morph(py::module_& m) {
            double max_rotation_degrees, const std::string& placement, const Vector3& up, const std::string& size,
            double similarity_threshold, int samples_per_part, std::optional<std::vector<std::int64_t>> blend_parts,
            bool relink, const std::string& basic_part, double set_tolerance, std::uint64_t seed,
-           std::optional<py::function> progress) {
+           const std::string& matching, const std::optional<LabelPairs>& pairs, std::optional<py::function> progress) {
             VertexBlendOptions options;
             options.weights = std::move(weights);
             set_pair_options(options, source, alignment, max_rotation_degrees, placement, up, size, similarity_threshold,
                              samples_per_part, blend_parts, relink, basic_part, set_tolerance, seed);
+            set_matching_options(options.matching, source, target, matching, pairs);
             ProgressCallback callback = progress_callback(progress);
             VertexBlendResult result;
             {
@@ -61,7 +64,8 @@ void bind_morph(py::module_& m) {
         py::arg("similarity_threshold") = MatchingOptions{}.similarity_threshold,
         py::arg("samples_per_part") = VertexBlendOptions{}.samples_per_part, py::arg("blend_parts") = py::none(),
         py::arg("relink") = true, py::arg("basic_part") = "largest",
-        py::arg("set_tolerance") = RelinkOptions{}.set_tolerance, py::arg("seed") = 0, py::arg("progress") = py::none(),
+        py::arg("set_tolerance") = RelinkOptions{}.set_tolerance, py::arg("seed") = 0, SHAPEBLEND_MATCHING_ARGS,
+        py::arg("progress") = py::none(),
         "Seed 000's vertex-correspondence morph (§3-§7). Returns a dict: weights (K,), keys (K, N, 3) float32,\n"
         "the source's polygons, vertex/face origins and the report. progress(fraction, stage) -> False cancels.");
 }

@@ -38,11 +38,15 @@ py::dict plan_report(const RecombinePlan& plan, const ShapeAnalysis& source, con
     };
     const auto& s_nodes = plan.match.source_finest();
     const auto& t_nodes = plan.match.target_finest();
-    py::list slots;
+    py::list slots, pairs;
     for (int j = 0; j < plan.slot_count(); ++j) {
         py::dict slot;
-        slot["source_parts"] = labels(source, s_nodes[static_cast<std::size_t>(j)].parts);
-        slot["target_parts"] = labels(target, t_nodes[static_cast<std::size_t>(j)].parts);
+        const MatchedNode &s_node = s_nodes[static_cast<std::size_t>(j)], &t_node = t_nodes[static_cast<std::size_t>(j)];
+        slot["source_parts"] = labels(source, s_node.parts);
+        slot["target_parts"] = labels(target, t_node.parts);
+        // The common form of report["matching"]["pairs"]: the slot's part groups and the distance of their
+        // centres in the matching frame (Algorithm 1 assigns parts by it).
+        pairs.append(py::make_tuple(slot["source_parts"], slot["target_parts"], (s_node.frame.centre - t_node.frame.centre).norm()));
         const double threshold = plan.schedule.threshold[static_cast<std::size_t>(j)];
         slot["switch_weight"] = std::isfinite(threshold) ? threshold : 0.0;  // −∞: forced by the brush
         slot["brushed"] = !std::isfinite(threshold);
@@ -52,6 +56,7 @@ py::dict plan_report(const RecombinePlan& plan, const ShapeAnalysis& source, con
     for (const auto& group : plan.schedule.groups)
         if (group.size() > 1) groups.append(group);
     py::dict matching;
+    matching["pairs"] = pairs;
     matching["levels"] = plan.match.source.size();
     matching["source_merges"] = plan.match.source_merges;
     matching["target_regrouped"] = plan.match.target_regrouped;

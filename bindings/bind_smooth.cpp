@@ -122,7 +122,7 @@ void bind_smooth(py::module_& m) {
            std::vector<std::tuple<int, int, double, Vector3, int>> pulls,
            std::optional<std::vector<py::object>> sharp_edges, std::vector<double> warp, int sweep_axis,
            double sweep_strength, bool fill_holes, int relaxation_sweeps, std::uint64_t seed,
-           std::optional<py::function> progress) {
+           const std::string& matching, const std::optional<LabelPairs>& pairs, std::optional<py::function> progress) {
             SmoothBlendOptions options;
             options.weights = std::move(weights);
             options.key_times = std::move(key_times);
@@ -154,6 +154,10 @@ void bind_smooth(py::module_& m) {
             options.parameterization.relaxation_sweeps = relaxation_sweeps;
             for (std::size_t k = 0; k < keys.size(); ++k)
                 if (!keys[k]) throw InvalidInput("key shape " + std::to_string(k) + " is None");
+            if (pairs && keys.size() != 2)
+                throw InvalidInput("pairs name the parts of two shapes; a chain of " + std::to_string(keys.size()) +
+                                   " key shapes does not match parts: leave pairs out");
+            if (keys.size() == 2) set_matching_options(options.matching, *keys[0], *keys[1], matching, pairs);
             ProgressCallback callback = progress_callback(progress);
             SmoothBlendResult result;
             {
@@ -184,7 +188,7 @@ void bind_smooth(py::module_& m) {
         py::arg("sharp_edges") = py::none(), py::arg("warp") = std::vector<double>{}, py::arg("sweep_axis") = -1,
         py::arg("sweep_strength") = 0.5, py::arg("fill_holes") = true,
         py::arg("relaxation_sweeps") = SphericalOptions{}.relaxation_sweeps, py::arg("seed") = 0,
-        py::arg("progress") = py::none(),
+        SHAPEBLEND_MATCHING_ARGS, py::arg("progress") = py::none(),
         "Seed 002's smooth interpolator through n >= 2 closed genus-0 key shapes (or the matched part pairs of two\n"
         "shapes of several parts, seed 000 §4): the shared surface of their spherical\n"
         "parameterizations, the I-mesh (surface x layers) solved with the keys as hard constraints, landmarks as line\n"

@@ -110,11 +110,13 @@ void bind_spherical(py::module_& m) {
            std::optional<std::vector<std::int64_t>> blend_parts, bool relink, const std::string& basic_part,
            double set_tolerance, bool normalize_parts, bool fill_holes, bool vertex_blend_fallback, int relaxation_sweeps,
            const std::string& topology, const std::vector<std::pair<int, int>>& landmarks, double refinement_tolerance,
-           int refinement_rounds, std::uint64_t seed, std::optional<py::function> progress) {
+           int refinement_rounds, std::uint64_t seed, const std::string& matching, const std::optional<LabelPairs>& pairs,
+           std::optional<py::function> progress) {
             SphericalBlendOptions options;
             options.weights = std::move(weights);
             set_pair_options(options, source, alignment, max_rotation_degrees, placement, up, size, similarity_threshold,
                              samples_per_part, blend_parts, relink, basic_part, set_tolerance, seed);
+            set_matching_options(options.matching, source, target, matching, pairs);
             options.normalize_parts = normalize_parts;
             options.fill_holes = fill_holes;
             options.vertex_blend_fallback = vertex_blend_fallback;
@@ -150,7 +152,7 @@ void bind_spherical(py::module_& m) {
         py::arg("landmarks") = std::vector<std::pair<int, int>>{},
         py::arg("refinement_tolerance") = SphericalBlendOptions{}.refinement_tolerance,
         py::arg("refinement_rounds") = SphericalBlendOptions{}.refinement_rounds, py::arg("seed") = 0,
-        py::arg("progress") = py::none(),
+        SHAPEBLEND_MATCHING_ARGS, py::arg("progress") = py::none(),
         "Seed 000's spherical part blend (§5.2): per matched pair M_c and eq. 10, one-to-null parts as §7, re-linking\n"
         "(§6). Returns the dict of morph_vertex_blend plus corner_maps (face, corners, weights per input shape).\n"
         "topology='source': the source's own mesh, each pair carried onto the target by the orbifold cross-parameterization\n"

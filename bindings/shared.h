@@ -138,16 +138,52 @@ inline void set_pair_options(PairOptions& options, const Shape& source, const st
     options.seed = seed;
 }
 
-/// The report's "matching": pairs (source label, target label, Hausdorff distance) and the unmatched labels.
+/// Explicit pairs of label groups, as the bindings take them: [([source labels], [target labels]), …].
+using LabelPairs = std::vector<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>>;
+
+#define SHAPEBLEND_MATCHING_ARGS py::arg("matching") = "groups", py::arg("pairs") = py::none()
+
+/// The matching rule ('groups' or 'one_to_one') and the explicit pairs (labels -> part ids, ascending);
+/// \throws InvalidInput naming an unknown rule or the labels a shape does not have.
+inline void set_matching_options(MatchingOptions& options, const Shape& source, const Shape& target,
+                                 const std::string& rule, const std::optional<LabelPairs>& pairs) {
+    if (rule == "groups") options.rule = MatchingRule::Groups;
+    else if (rule == "one_to_one") options.rule = MatchingRule::OneToOne;
+    else throw InvalidInput("matching '" + rule + "' is not known; use 'groups' (parts against groups of parts) or "
+                            "'one_to_one' (seed 000 §4's greedy pairs)");
+    options.explicit_groups.clear();
+    if (!pairs) return;
+    if (pairs->empty()) throw InvalidInput("pairs is an empty list; give ([source labels], [target labels]) pairs or None");
+    std::string missing;
+    const auto ids = [&](const Shape& shape, const std::vector<std::int64_t>& labels, const char* side) {
+        std::vector<int> out;
+        for (const std::int64_t label : labels) {
+            const auto it = std::lower_bound(shape.part_labels.begin(), shape.part_labels.end(), label);
+            if (it == shape.part_labels.end() || *it != label)
+                missing += (missing.empty() ? "" : ", ") + std::string(side) + " " + std::to_string(label);
+            else
+                out.push_back(static_cast<int>(it - shape.part_labels.begin()));
+        }
+        std::sort(out.begin(), out.end());
+        return out;
+    };
+    for (const auto& [s, t] : *pairs) options.explicit_groups.push_back({ids(source, s, "source"), ids(target, t, "target"), 0.0});
+    if (!missing.empty())
+        throw InvalidInput("pairs names part labels the models do not have: " + missing +
+                           " (see Shape.part_labels of each model)");
+}
+
+/// The report's "matching": pairs ([source labels], [target labels], cost: dH of the unions) and the
+/// unmatched labels.
 inline py::dict matching_dict(const Shape& source, const Shape& target, const PartMatching& m) {
     py::list pairs;
     std::vector<int> unmatched_source, unmatched_target;
-    for (const auto& p : m.pairs)
-        pairs.append(py::make_tuple(source.part_labels[p.source_part], target.part_labels[p.target_part], p.distance));
-    for (std::size_t s = 0; s < m.target_of_source.size(); ++s)
-        if (m.target_of_source[s] < 0) unmatched_source.push_back(static_cast<int>(s));
-    for (std::size_t t = 0; t < m.source_of_target.size(); ++t)
-        if (m.source_of_target[t] < 0) unmatched_target.push_back(static_cast<int>(t));
+    for (const auto& g : m.groups)
+        pairs.append(py::make_tuple(labels_of(source, g.source), labels_of(target, g.target), g.cost));
+    for (std::size_t s = 0; s < m.group_of_source.size(); ++s)
+        if (m.group_of_source[s] < 0) unmatched_source.push_back(static_cast<int>(s));
+    for (std::size_t t = 0; t < m.group_of_target.size(); ++t)
+        if (m.group_of_target[t] < 0) unmatched_target.push_back(static_cast<int>(t));
     py::dict matching;
     matching["pairs"] = pairs;
     matching["unmatched_source"] = labels_of(source, unmatched_source);

@@ -181,7 +181,8 @@ def morph_vertex_blend(source: Shape, target: Shape, weights: Sequence[float], *
                        max_rotation: float = 45.0, placement: str = 'upright', up: npt.ArrayLike = (0.0, 0.0, 1.0),
                        size: str = 'shape', similarity_threshold: float = 0.25, samples_per_part: int = 400,
                        blend_parts: Optional[Sequence[int]] = None, relink: bool = True, basic_part: str = 'largest',
-                       set_tolerance: float = 0.01, seed: int = 0, progress: Progress = None) -> dict[str, Any]: ...
+                       set_tolerance: float = 0.01, seed: int = 0, matching: str = 'groups',
+                       pairs: Optional[list[tuple[list[int], list[int]]]] = None, progress: Progress = None) -> dict[str, Any]: ...
 
 
 def morph_recombine(shapes: Sequence[Shape], analyses: Sequence[ShapeAnalysis], weights: Sequence[float], *,
@@ -202,7 +203,8 @@ def morph_spherical(source: Shape, target: Shape, weights: Sequence[float], *, a
                     set_tolerance: float = 0.01, normalize_parts: bool = True, fill_holes: bool = True,
                     vertex_blend_fallback: bool = False, relaxation_sweeps: int = 50, topology: str = 'combined',
                     landmarks: Sequence[tuple[int, int]] = [], refinement_tolerance: float = 0.005,
-                    refinement_rounds: int = 10, seed: int = 0, progress: Progress = None) -> dict[str, Any]: ...
+                    refinement_rounds: int = 10, seed: int = 0, matching: str = 'groups',
+                    pairs: Optional[list[tuple[list[int], list[int]]]] = None, progress: Progress = None) -> dict[str, Any]: ...
 
 
 def spherical_parameterization(vertices: npt.ArrayLike, triangles: npt.ArrayLike,
@@ -218,6 +220,7 @@ def morph_smooth(keys: Sequence[Shape], weights: Sequence[float], *, key_times: 
                  align_landmarks: bool = True, pulls: Sequence[tuple[int, int, float, npt.ArrayLike, int]] = [],
                  sharp_edges: Optional[Sequence[Any]] = None, warp: Sequence[float] = [], sweep_axis: int = -1,
                  sweep_strength: float = 0.5, fill_holes: bool = True, relaxation_sweeps: int = 50, seed: int = 0,
+                 matching: str = 'groups', pairs: Optional[list[tuple[list[int], list[int]]]] = None,
                  progress: Progress = None) -> dict[str, Any]: ...
 
 

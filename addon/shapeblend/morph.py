@@ -25,6 +25,8 @@ SWEEP_AXES = ("x", "y", "z")
 TOPOLOGIES = ("combined", "source")
 #: The options of the spherical blend that only its combined topology uses.
 _COMBINED_ONLY = ("normalize_parts", "fill_holes", "relaxation_sweeps")
+#: The part matching rules (issue 12 item 1); the second is seed 000 §4's.
+MATCHING_RULES = ("groups", "one_to_one")
 #: The recombination's switching orders (§3.2.2); the first is the paper's.
 ORDERS = ("centred_by_size", "largest_first", "smallest_first", "matching", "bottom_up")
 
@@ -64,6 +66,12 @@ OPTIONS: dict[str, Option] = {
     "seed": _row(_ALL, 0, "seed of every random choice (samples, RANSAC); the same seed gives the same result"),
     "similarity_threshold": _row(_PAIRS | {"smooth"}, 0.25, "θ of seed 000 §4, a fraction of the normalized shape "
                                  "size: parts farther apart in Hausdorff distance stay unmatched"),
+    "matching": _row(_PAIRS | {"smooth"}, "groups", "how parts correspond: 'groups' (a part may correspond to a group "
+                     "of parts of the other model where the group covers it better, by the Hausdorff distance of the "
+                     "unions, than the one-to-one pairs do; spherical and smooth keep one part per side) or 'one_to_one' "
+                     "(seed 000 §4's greedy pairs)"),
+    "pairs": _row(_PAIRS | {"smooth"}, None, "explicit correspondence replacing the automatic one: a list of "
+                  "([source part labels], [target part labels]) pairs; parts it leaves out stay unmatched"),
     "samples_per_part": _row(_PAIRS, 400, "surface samples per part for the Hausdorff distances (§4)"),
     "blend_parts": _row(_PAIRS, None, "source part labels that blend (§7 partial blends); None: every matched part"),
     "relink": _row(_PAIRS, True, "move parts to keep their connections (§6)"),
@@ -196,7 +204,8 @@ def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "verte
           weights: Optional[Iterable[float]] = None, *, key_count: Optional[int] = None,
           alignment: Optional[str] = None, max_rotation: Optional[float] = None, placement: Optional[str] = None,
           up: Optional[Iterable[float]] = None, size: Optional[str] = None, seed: Optional[int] = None,
-          similarity_threshold: Optional[float] = None, samples_per_part: Optional[int] = None,
+          similarity_threshold: Optional[float] = None, matching: Optional[str] = None, pairs: Any = None,
+          samples_per_part: Optional[int] = None,
           blend_parts: Optional[Iterable[int]] = None, relink: Optional[bool] = None, basic_part: Optional[str] = None,
           set_tolerance: Optional[float] = None, normalize_parts: Optional[bool] = None,
           fill_holes: Optional[bool] = None, vertex_blend_fallback: Optional[bool] = None,
@@ -273,7 +282,7 @@ def morph(source: Shape, target: Union[Shape, list[Shape]], method: str = "verte
     if method == "smooth":
         return _smooth(shapes, weights, o, answer)
     pair_options = dict(
-        **_placing(o),
+        **_placing(o), **_matching(o),
         similarity_threshold=_real(o["similarity_threshold"], "similarity_threshold"),
         samples_per_part=_integer(o["samples_per_part"], "samples_per_part", 1, 2**31 - 1),
         blend_parts=None if o["blend_parts"] is None else _labels(o["blend_parts"]), relink=bool(o["relink"]),
@@ -440,7 +449,7 @@ def _smooth(shapes: list, weights: np.ndarray, o: dict, progress) -> MorphSequen
                                     f"control values, got {warp!r}")
         control = array.ravel().tolist()
     result = _core.morph_smooth(
-        [shape._core for shape in shapes], weights.tolist(), key_times=times, **_placing(o),
+        [shape._core for shape in shapes], weights.tolist(), key_times=times, **_placing(o), **_matching(o),
         similarity_threshold=_real(o["similarity_threshold"], "similarity_threshold"),
         layers=_integer(o["layers"], "layers", 3, 100000),
         surface_smoothness=_real(o["surface_smoothness"], "surface_smoothness"),
@@ -468,6 +477,22 @@ def _placing(o: dict) -> dict:
                                 f"got {o['up']!r}")
     return dict(alignment=str(o["alignment"]), max_rotation=_real(o["max_rotation"], "max_rotation"),
                 placement=str(o["placement"]), up=up, size=str(o["size"]))
+
+
+def _matching(o: dict) -> dict:
+    """The engine's matching keywords: the rule and the explicit pairs as ([labels], [labels]) tuples (the engine
+    names labels the shapes do not have)."""
+    if o["matching"] not in MATCHING_RULES:
+        raise InvalidInputError(f"matching must be one of {', '.join(map(repr, MATCHING_RULES))}, got {o['matching']!r}")
+    pairs = None
+    if o["pairs"] is not None:
+        pairs = []
+        for i, pair in enumerate(_sequence(o["pairs"], "pairs")):
+            pair = _sequence(pair, f"pairs[{i}]")
+            if len(pair) != 2:
+                raise InvalidInputError(f"pairs[{i}] must be ([source part labels], [target part labels]), got {pair!r}")
+            pairs.append(tuple(_labels(side, f"pairs[{i}]") for side in pair))
+    return dict(matching=o["matching"], pairs=pairs)
 
 
 def _sequence(value, what: str) -> list:

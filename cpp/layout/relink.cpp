@@ -160,7 +160,7 @@ RelinkPlan plan_relinking(const RowMatrixX3d& source_vertices, const std::vector
         c.parent_set = std::move(source.a), c.child_set = std::move(source.b);
         c.source_offset = source.offset;
         const int tp = blended[parent].target_part, tc = blended[child].target_part;
-        if (tp >= 0 && tc >= 0) {
+        if (tp >= 0 && tc >= 0 && tp != tc) {  // parts of one group keep their source connection
             const IndexedPart &a = target_part(tp), &b = target_part(tc);
             const NearestSets target = nearest_sets(a, b, options.set_tolerance, closest_distance(a, b));
             c.has_target = true;

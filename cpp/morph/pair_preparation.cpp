@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <tuple>
 
 #include "analysis/normalization.h"
 #include "core/errors.h"
@@ -36,10 +37,36 @@ std::vector<PartPoints> part_points(const RowMatrixX3d& V, const Triangulation& 
     return result;
 }
 
+std::string labels(const Shape& shape, const std::vector<int>& ids) {
+    std::string out = "[";
+    for (const int id : ids) out += (out.size() > 1 ? ", " : "") + std::to_string(shape.part_labels[static_cast<std::size_t>(id)]);
+    return out + "]";
+}
+
+/// Explicit groups name existing parts, each at most once, and have parts on both sides.
+void check_groups(const std::vector<PartGroup>& groups, int source_parts, int target_parts) {
+    std::vector<char> used_source(static_cast<std::size_t>(source_parts), 0), used_target(static_cast<std::size_t>(target_parts), 0);
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+        const std::string which = "pairs[" + std::to_string(g) + "]";
+        if (groups[g].source.empty() || groups[g].target.empty())
+            throw InvalidInput(which + " needs at least one source part and one target part");
+        for (const auto& [ids, used, side, count] :
+             {std::tuple{&groups[g].source, &used_source, "source", source_parts},
+              std::tuple{&groups[g].target, &used_target, "target", target_parts}})
+            for (const int id : *ids) {
+                if (id < 0 || id >= count)
+                    throw InvalidInput(which + " names " + side + " part " + std::to_string(id) + " of " + std::to_string(count));
+                if ((*used)[static_cast<std::size_t>(id)]++)
+                    throw InvalidInput(which + " names a " + std::string(side) +
+                                       " part that an earlier pair already names; each part belongs to one pair at most");
+            }
+    }
+}
+
 }  // namespace
 
 PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options, PairReport& report,
-                          const Progress& progress, double preprocess_at, double match_at) {
+                          const Progress& progress, double preprocess_at, double match_at, bool single_parts) {
     if (options.samples_per_part < 1)
         throw InvalidInput("samples_per_part is " + std::to_string(options.samples_per_part) + "; it must be at least 1");
     if (!(options.sample_spacing > 0.0) || !std::isfinite(options.sample_spacing))
@@ -50,6 +77,14 @@ PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOp
         if (p < 0 || p >= source.part_count())
             throw InvalidInput("blend_parts names part " + std::to_string(p) + " but the source has " +
                                std::to_string(source.part_count()) + " parts");
+    check_groups(options.matching.explicit_groups, source.part_count(), target.part_count());
+    if (single_parts)
+        for (const PartGroup& group : options.matching.explicit_groups)
+            if (group.source.size() > 1 || group.target.size() > 1)
+                throw Unsupported("the pair of source parts " + labels(source, group.source) + " and target parts " +
+                                  labels(target, group.target) +
+                                  " is a group of several parts, whose union is not one closed genus-0 surface this "
+                                  "method can map onto the sphere; pair single parts, or use the vertex blend");
     PreparedPair pair;
 
     // §3 preprocessing: size unitization and orientation normalization.
@@ -72,19 +107,21 @@ PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOp
     // §4 part matching.
     progress.report(match_at, "match parts");
     t0 = Clock::now();
-    report.matching = match_parts(
+    MatchingOptions matching = options.matching;
+    if (single_parts) matching.rule = MatchingRule::OneToOne;
+    report.matching = match_part_groups(
         part_points(pair.source_vertices, pair.source_triangles, pair.source_parts, pair.source_moments, options,
                     options.seed),
         part_points(pair.target_vertices, pair.target_triangles, pair.target_parts, pair.target_moments, options,
                     options.seed + 0x9e3779b97f4a7c15ULL),
-        options.matching);
+        matching);
     report.ms_match = ms_since(t0);
 
     // §7: which matched pairs blend.
     std::vector<char> selected(pair.source_parts.size(), options.blend_parts.empty() ? 1 : 0);
     for (const int p : options.blend_parts) selected[p] = 1;
     for (std::size_t p = 0; p < pair.source_parts.size(); ++p)
-        if (selected[p] && report.matching.target_of_source[p] >= 0) report.blended_parts.push_back(static_cast<int>(p));
+        if (selected[p] && report.matching.group_of_source[p] >= 0) report.blended_parts.push_back(static_cast<int>(p));
     return pair;
 }
 

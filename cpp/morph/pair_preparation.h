@@ -53,8 +53,11 @@ struct PreparedPair {
 
 /// Validates `options` (InvalidInput naming the bad value), then aligns, splits and matches,
 /// writing alignment, matching, blended_parts, ms_preprocess and ms_match of `report` and
-/// reporting the stages "preprocess" and "match parts" at the given fractions.
+/// reporting the stages "preprocess" and "match parts" at the given fractions. `single_parts`: the
+/// method blends one closed surface per side (spherical, smooth), so the automatic rule keeps to the
+/// one-to-one pairs and an explicit group of several parts is an Unsupported error naming it.
 PreparedPair prepare_pair(const Shape& source, const Shape& target, const PairOptions& options, PairReport& report,
-                          const Progress& progress, double preprocess_at = 0.0, double match_at = 0.1);
+                          const Progress& progress, double preprocess_at = 0.0, double match_at = 0.1,
+                          bool single_parts = false);
 
 }  // namespace shapeblend

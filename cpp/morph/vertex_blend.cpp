@@ -27,6 +27,36 @@ PartDeviation deviation(const PartCorrespondence& correspondence, double scale) 
     return result;
 }
 
+/// The union of parts `ids` as one part: their vertices (ascending, once each) and triangles.
+Part union_part(const std::vector<Part>& parts, const std::vector<int>& ids) {
+    if (ids.size() == 1) return parts[static_cast<std::size_t>(ids[0])];
+    Part u;
+    for (const int id : ids) {
+        const Part& part = parts[static_cast<std::size_t>(id)];
+        u.vertices.insert(u.vertices.end(), part.vertices.begin(), part.vertices.end());
+        u.triangles.insert(u.triangles.end(), part.triangles.begin(), part.triangles.end());
+    }
+    std::sort(u.vertices.begin(), u.vertices.end());
+    u.vertices.erase(std::unique(u.vertices.begin(), u.vertices.end()), u.vertices.end());
+    return u;
+}
+
+/// The rows of `whole` (a correspondence of a union of parts) that belong to `part`'s vertices.
+PartCorrespondence restrict_to(const PartCorrespondence& whole, const Part& part) {
+    if (whole.vertices == part.vertices) return whole;
+    PartCorrespondence r;
+    r.original_axis = whole.original_axis, r.reference_axis = whole.reference_axis, r.rotation = whole.rotation;
+    r.vertices = part.vertices;
+    r.average.resize(static_cast<Eigen::Index>(part.vertices.size()), 3);
+    r.distance.resize(part.vertices.size());
+    for (std::size_t i = 0; i < part.vertices.size(); ++i) {
+        const auto at = std::lower_bound(whole.vertices.begin(), whole.vertices.end(), part.vertices[i]) - whole.vertices.begin();
+        r.average.row(static_cast<Eigen::Index>(i)) = whole.average.row(at);
+        r.distance[i] = whole.distance[static_cast<std::size_t>(at)];
+    }
+    return r;
+}
+
 }  // namespace
 
 void check_weights(const std::vector<double>& weights) {
@@ -141,28 +171,50 @@ VertexBlendResult morph_vertex_blend(const Shape& source, const Shape& target, c
     const std::vector<SurfaceMoments>& source_moments = pair.source_moments;
     const std::vector<SurfaceMoments>& target_moments = pair.target_moments;
 
-    // §5.1 correspondences of the blending pairs.
+    // §5.1 correspondences of the blending groups: a group's parts are one original part and one
+    // reference part (their unions), so a body corresponds to all the pieces it covers (issue 12 item 1).
     progress.report(0.3, "correspond vertices");
     auto t0 = Clock::now();
     std::vector<PartCorrespondence> correspondences(source_parts.size());
     std::vector<BlendedPart> blended(source_parts.size());
+    // The reference parts: the target parts, then the union of each group with several target parts
+    // (what re-linking reads as a blended part's target part).
+    std::vector<Part> references = target_parts;
+    std::vector<int> reference_of_group(report.matching.groups.size(), -1);
+    std::vector<char> done(report.matching.groups.size(), 0);
     for (std::size_t i = 0; i < report.blended_parts.size(); ++i) {
-        const int p = report.blended_parts[i], t = report.matching.target_of_source[p];
-        correspondences[p] = correspond_part(Vs, source_triangles.triangles, source_parts[p], source_moments[p], Vt,
-                                             target_triangles.triangles, target_parts[t], target_moments[t]);
-        blended[p] = {t, &correspondences[p].vertices, &correspondences[p].average};
-        report.deviations.push_back(deviation(correspondences[p], report.alignment.target.scale));
-        report.deviations.back().source_part = p;
-        report.deviations.back().target_part = t;
+        const int g = report.matching.group_of_source[static_cast<std::size_t>(report.blended_parts[i])];
+        if (done[static_cast<std::size_t>(g)]++) continue;
+        const PartGroup& group = report.matching.groups[static_cast<std::size_t>(g)];
+        const Part original = union_part(source_parts, group.source);
+        int reference = group.target[0];
+        if (group.target.size() > 1) reference = static_cast<int>(references.size()), references.push_back(union_part(target_parts, group.target));
+        reference_of_group[static_cast<std::size_t>(g)] = reference;
+        const SurfaceMoments original_moments = group.source.size() == 1 ? source_moments[static_cast<std::size_t>(group.source[0])]
+            : surface_moments(Vs, source_triangles.triangles, original.triangles);
+        const SurfaceMoments reference_moments = group.target.size() == 1 ? target_moments[static_cast<std::size_t>(group.target[0])]
+            : surface_moments(Vt, target_triangles.triangles, references[static_cast<std::size_t>(reference)].triangles);
+        const PartCorrespondence whole = correspond_part(Vs, source_triangles.triangles, original, original_moments, Vt,
+                                                         target_triangles.triangles, references[static_cast<std::size_t>(reference)],
+                                                         reference_moments);
+        for (const int p : group.source) correspondences[static_cast<std::size_t>(p)] = restrict_to(whole, source_parts[static_cast<std::size_t>(p)]);
         progress.report(0.3 + 0.4 * static_cast<double>(i + 1) / static_cast<double>(report.blended_parts.size()),
                         "correspond vertices");
+    }
+    for (const int p : report.blended_parts) {
+        const int g = report.matching.group_of_source[static_cast<std::size_t>(p)];
+        blended[static_cast<std::size_t>(p)] = {reference_of_group[static_cast<std::size_t>(g)], &correspondences[static_cast<std::size_t>(p)].vertices,
+                                                &correspondences[static_cast<std::size_t>(p)].average};
+        report.deviations.push_back(deviation(correspondences[static_cast<std::size_t>(p)], report.alignment.target.scale));
+        report.deviations.back().source_part = p;
+        report.deviations.back().group = g;
     }
     report.ms_correspond = ms_since(t0);
 
     // §6 re-linking plan.
     t0 = Clock::now();
     if (options.relink && source_parts.size() > 1)
-        report.relinking = plan_relinking(Vs, source_parts, Vt, target_parts, blended, options.relinking);
+        report.relinking = plan_relinking(Vs, source_parts, Vt, references, blended, options.relinking);
     report.ms_relink = ms_since(t0);
 
     // Keys: eq. 7 per blended part, mean over the parts sharing a vertex, re-linked, placed.

@@ -20,7 +20,8 @@ struct VertexBlendOptions : PairOptions {
 
 /// Per matched part: how close its w = 1 vertices come to the reference part.
 struct PartDeviation {
-    int source_part = -1, target_part = -1;
+    int source_part = -1;
+    int group = -1;  ///< index into PairReport::matching.groups
     double max_distance = 0.0, mean_distance = 0.0;  ///< world units (target scale)
 };
 

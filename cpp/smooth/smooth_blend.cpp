@@ -607,7 +607,7 @@ void prepare_part_pairs(const std::vector<const Shape*>& keys, const SmoothBlend
     pair_options.matching = options.matching;
     pair_options.relink = false;
     PairReport pair_report;
-    const PreparedPair pair = prepare_pair(*keys[0], *keys[1], pair_options, pair_report, Progress());
+    const PreparedPair pair = prepare_pair(*keys[0], *keys[1], pair_options, pair_report, Progress(), 0.0, 0.1, true);
     report.matching = pair_report.matching;
     report.keys[1].alignment = pair_report.alignment;
     report.keys[0].alignment = pair_report.alignment;

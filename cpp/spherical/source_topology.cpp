@@ -317,7 +317,7 @@ SphericalBlendResult morph_source_topology(const Shape& source, const Shape& tar
     SphericalBlendResult result;
     SphericalBlendReport& report = result.report;
     report.topology = OutputTopology::Source;
-    const PreparedPair pair = prepare_pair(source, target, options, report, progress, 0.0, 0.05);
+    const PreparedPair pair = prepare_pair(source, target, options, report, progress, 0.0, 0.05, true);
     const double diagonal = bounding_box_diagonal(pair.target_vertices);
     const std::vector<std::array<bool, 3>> borders =
         options.refinement_rounds > 0 ? part_borders(source, pair.source_triangles) : std::vector<std::array<bool, 3>>{};

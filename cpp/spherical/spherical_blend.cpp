@@ -419,7 +419,7 @@ SphericalBlendResult morph_spherical(const Shape& source, const Shape& target, c
     SphericalBlendResult result;
     SphericalBlendReport& report = result.report;
     // §3–§4: normalization and part matching.
-    const PreparedPair pair = prepare_pair(source, target, options, report, progress, 0.0, 0.05);
+    const PreparedPair pair = prepare_pair(source, target, options, report, progress, 0.0, 0.05, true);
     // §5.2.1–§5.2.3 per blending pair: normalize, close, parameterize, combine into M_c.
     const std::vector<PairBlend> blends = blend_pairs(source, target, pair, options, report, progress);
     // §6 re-linking plan, with each blending pair's w = 1 positions of its source vertices.

@@ -252,5 +252,137 @@ TEST(MatchParts, ExactTiesAreBrokenByPartIds) {
     expect_same_matching(m, expected);
 }
 
+
+// ---- groups of parts across granularity (issue 12 item 1) ------------------------------------------
+
+namespace groups {
+
+/// Samples of the surface of the box [lo, hi] on a grid of about `spacing` on each face.
+RowMatrixX3d box_surface(const Vector3& lo, const Vector3& hi, double spacing = 0.1) {
+    std::vector<Vector3> out;
+    for (int axis = 0; axis < 3; ++axis) {
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        const int nu = static_cast<int>(std::ceil((hi[u] - lo[u]) / spacing)), nv = static_cast<int>(std::ceil((hi[v] - lo[v]) / spacing));
+        for (const double side : {lo[axis], hi[axis]})
+            for (int i = 0; i <= nu; ++i)
+                for (int j = 0; j <= nv; ++j) {
+                    Vector3 p;
+                    p[axis] = side, p[u] = lo[u] + (hi[u] - lo[u]) * i / nu, p[v] = lo[v] + (hi[v] - lo[v]) * j / nv;
+                    out.push_back(p);
+                }
+    }
+    RowMatrixX3d P(static_cast<Eigen::Index>(out.size()), 3);
+    for (std::size_t i = 0; i < out.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = out[i].transpose();
+    return P;
+}
+
+RowMatrixX3d stacked(const std::vector<RowMatrixX3d>& sets) {
+    Eigen::Index rows = 0;
+    for (const auto& s : sets) rows += s.rows();
+    RowMatrixX3d all(rows, 3);
+    rows = 0;
+    for (const auto& s : sets) all.middleRows(rows, s.rows()) = s, rows += s.rows();
+    return all;
+}
+
+/// A bar 3 × 1 × 1 and the same bar cut into three unit cubes.
+std::vector<RowMatrixX3d> bar() { return {box_surface(Vector3::Zero(), Vector3(3, 1, 1))}; }
+std::vector<RowMatrixX3d> cut_bar() {
+    return {box_surface(Vector3(0, 0, 0), Vector3(1, 1, 1)), box_surface(Vector3(1, 0, 0), Vector3(2, 1, 1)),
+            box_surface(Vector3(2, 0, 0), Vector3(3, 1, 1))};
+}
+
+MatchingOptions options(MatchingRule rule = MatchingRule::Groups) {
+    MatchingOptions o;
+    o.similarity_threshold = 1.5;  // loose enough that the one-to-one rule pairs the bar with a cube
+    o.rule = rule;
+    return o;
+}
+
+}  // namespace groups
+
+TEST(PartGroups, OneBarMatchesTheThreeCubesItIsCutIntoAsOneGroup) {
+    const auto source = parts_of(groups::bar()), target = parts_of(groups::cut_bar());
+    // The one-to-one rule pairs the bar with the middle cube (dH = 1: the bar's ends lie 1 from it).
+    const PartMatching pairs = match_parts(source, target, groups::options());
+    ASSERT_EQ(pairs.pairs.size(), 1u);
+    EXPECT_EQ(pairs.pairs[0].target_part, 1);
+    EXPECT_NEAR(pairs.pairs[0].distance, 1.0, 1e-9);
+    // The groups rule: the end cubes, left without a pair, lie over the bar; the union's cost is the cut
+    // faces' centres, 0.5 from the bar's surface, below 3/4 of the one pair's 1.0.
+    const PartMatching m = match_part_groups(source, target, groups::options());
+    ASSERT_EQ(m.groups.size(), 1u);
+    EXPECT_EQ(m.groups[0].source, (std::vector<int>{0}));
+    EXPECT_EQ(m.groups[0].target, (std::vector<int>{0, 1, 2}));
+    EXPECT_NEAR(m.groups[0].cost, brute_hausdorff(groups::bar()[0], groups::stacked(groups::cut_bar())), 1e-12);
+    EXPECT_NEAR(m.groups[0].cost, 0.5, 1e-9);
+    EXPECT_EQ(m.group_of_source, (std::vector<int>{0}));
+    EXPECT_EQ(m.group_of_target, (std::vector<int>{0, 0, 0}));
+    EXPECT_TRUE(m.pairs.empty());  // no one-to-one pair left
+    EXPECT_EQ(m.target_of_source, (std::vector<int>{-1}));
+}
+
+TEST(PartGroups, TheCutCubesMatchTheBarManyToOne) {
+    const PartMatching m = match_part_groups(parts_of(groups::cut_bar()), parts_of(groups::bar()), groups::options());
+    ASSERT_EQ(m.groups.size(), 1u);
+    EXPECT_EQ(m.groups[0].source, (std::vector<int>{0, 1, 2}));
+    EXPECT_EQ(m.groups[0].target, (std::vector<int>{0}));
+    EXPECT_NEAR(m.groups[0].cost, 0.5, 1e-9);
+}
+
+TEST(PartGroups, OneToOneRuleKeepsTheGreedyPairs) {
+    const auto source = parts_of(groups::bar()), target = parts_of(groups::cut_bar());
+    const PartMatching greedy = match_parts(source, target, groups::options());
+    const PartMatching m = match_part_groups(source, target, groups::options(MatchingRule::OneToOne));
+    ASSERT_EQ(m.groups.size(), greedy.pairs.size());
+    for (std::size_t i = 0; i < m.groups.size(); ++i) {
+        EXPECT_EQ(m.groups[i].source, (std::vector<int>{greedy.pairs[i].source_part}));
+        EXPECT_EQ(m.groups[i].target, (std::vector<int>{greedy.pairs[i].target_part}));
+        EXPECT_EQ(m.groups[i].cost, greedy.pairs[i].distance);
+    }
+    EXPECT_EQ(m.target_of_source, greedy.target_of_source);
+    EXPECT_EQ(m.source_of_target, greedy.source_of_target);
+}
+
+TEST(PartGroups, PartsThatCorrespondOneToOneStayPairs) {
+    // Two cubes far apart against the same two cubes moved by 0.05: every component has two parts.
+    const std::vector<RowMatrixX3d> source = {groups::box_surface(Vector3::Zero(), Vector3::Ones()),
+                                              groups::box_surface(Vector3(5, 0, 0), Vector3(6, 1, 1))};
+    const std::vector<RowMatrixX3d> target = {groups::box_surface(Vector3(5.05, 0, 0), Vector3(6.05, 1, 1)),
+                                              groups::box_surface(Vector3(0.05, 0, 0), Vector3(1.05, 1, 1))};
+    MatchingOptions o;
+    o.similarity_threshold = 0.5;
+    const PartMatching m = match_part_groups(parts_of(source), parts_of(target), o);
+    ASSERT_EQ(m.groups.size(), 2u);
+    EXPECT_EQ(m.target_of_source, (std::vector<int>{1, 0}));
+    for (const PartGroup& g : m.groups) EXPECT_NEAR(g.cost, 0.05, 1e-9);
+}
+
+TEST(PartGroups, AGroupMustCoverClearlyBetterThanThePairsItReplaces) {
+    // The bar against the three cubes, the end ones moved out along x by 0.9: they still lie mostly over
+    // the bar (most of their samples within θ/2 = 0.75 of it), but the union has points 0.9 beyond it, so
+    // its cost is no longer below 3/4 of the pair's 1.0.
+    const std::vector<RowMatrixX3d> spread = {groups::box_surface(Vector3(-0.9, 0, 0), Vector3(0.1, 1, 1)),
+                                              groups::box_surface(Vector3(1, 0, 0), Vector3(2, 1, 1)),
+                                              groups::box_surface(Vector3(2.9, 0, 0), Vector3(3.9, 1, 1))};
+    const PartMatching m = match_part_groups(parts_of(groups::bar()), parts_of(spread), groups::options());
+    const double group = brute_hausdorff(groups::bar()[0], groups::stacked(spread));
+    ASSERT_EQ(m.groups.size(), 1u);
+    EXPECT_EQ(m.groups[0].target, (std::vector<int>{1}));  // the greedy pair stays
+    EXPECT_NEAR(m.groups[0].cost, 1.0, 1e-9);
+    EXPECT_NEAR(group, 0.9, 1e-9);
+}
+
+TEST(PartGroups, ExplicitGroupsAreHonouredWithTheirCosts) {
+    MatchingOptions o = groups::options();
+    o.explicit_groups = {{{0}, {0, 2}, 0.0}};  // the bar against the two end cubes only
+    const PartMatching m = match_part_groups(parts_of(groups::bar()), parts_of(groups::cut_bar()), o);
+    ASSERT_EQ(m.groups.size(), 1u);
+    EXPECT_EQ(m.groups[0].target, (std::vector<int>{0, 2}));
+    const RowMatrixX3d ends = groups::stacked({groups::cut_bar()[0], groups::cut_bar()[2]});
+    EXPECT_NEAR(m.groups[0].cost, brute_hausdorff(groups::bar()[0], ends), 1e-12);
+    EXPECT_EQ(m.group_of_target, (std::vector<int>{0, -1, 0}));
+}
+
 }  // namespace
 }  // namespace shapeblend

@@ -194,9 +194,12 @@ def check_sequence(keys, weights, source_vertices, report=None):
 def check_report(report, source, target):
     m = report["matching"]
     s_labels, t_labels = set(source.part_labels.tolist()), set(target.part_labels.tolist())
-    assert {s for s, _, _ in m["pairs"]} | set(m["unmatched_source"]) == s_labels
-    assert {t for _, t, _ in m["pairs"]} | set(m["unmatched_target"]) == t_labels
-    assert len(m["pairs"]) + len(m["unmatched_source"]) == len(s_labels)
+    matched_s = [s for group, _, _ in m["pairs"] for s in group]
+    matched_t = [t for _, group, _ in m["pairs"] for t in group]
+    assert set(matched_s) | set(m["unmatched_source"]) == s_labels
+    assert set(matched_t) | set(m["unmatched_target"]) == t_labels
+    assert len(matched_s) + len(m["unmatched_source"]) == len(s_labels)  # every part in one pair at most
+    assert len(matched_t) + len(m["unmatched_target"]) == len(t_labels)
     assert all(np.isfinite(d) and d >= 0 for _, _, d in m["pairs"])
     assert set(report["blended_parts"]) <= {s for s, _, _ in m["pairs"]}
     for d in report["deviations"]:

@@ -200,9 +200,9 @@ def test_keys_follow_eq_7_with_the_interpolated_size(plane_pair):
     s_tri, s_face = fan_triangles(source)
     t_tri, t_face = fan_triangles(target)
     v_ave, checked = v.copy(), np.zeros(len(v), bool)
-    for s_part, t_part, _ in seq.report["matching"]["pairs"]:
-        average, ambiguous = vertex_correspondence(v, s_tri[source.parts[s_face] == s_part],
-                                                   Vt, t_tri[target.parts[t_face] == t_part])
+    for s_parts, t_parts, _ in seq.report["matching"]["pairs"]:  # a group: the unions of its parts (issue 12 item 1)
+        average, ambiguous = vertex_correspondence(v, s_tri[np.isin(source.parts[s_face], s_parts)],
+                                                   Vt, t_tri[np.isin(target.parts[t_face], t_parts)])
         for vertex, position in average.items():
             v_ave[vertex] = position
             checked[vertex] = vertex not in ambiguous
@@ -253,11 +253,11 @@ def test_report_lists_pairs_and_unmatched_parts_by_label(table_mesh, table3):
                                             labels, part_names={100: "top"})
     seq = shapeblend.morph(source, table3)
     m = seq.report["matching"]
-    matched_s = [s for s, _, _ in m["pairs"]]
-    matched_t = [t for _, t, _ in m["pairs"]]
+    matched_s = [s for group, _, _ in m["pairs"] for s in group]
+    matched_t = [t for _, group, _ in m["pairs"] for t in group]
     assert sorted(matched_s + m["unmatched_source"]) == [100, 110, 120, 130, 140]
     assert sorted(matched_t + m["unmatched_target"]) == [0, 1, 2, 3]
-    assert (100, 0) in [(s, t) for s, t, _ in m["pairs"]]  # top matches top
+    assert ([100], [0]) in [(s, t) for s, t, _ in m["pairs"]]  # top matches top
     distances = [d for _, _, d in m["pairs"]]
     assert distances == sorted(distances) and all(0 <= d < 0.25 for d in distances)  # greedy order, below θ
     assert seq.report["blended_parts"] == sorted(matched_s)
@@ -279,7 +279,7 @@ def test_one_part_shapes_always_match_even_beyond_the_threshold(box):
     target = far.to_shape("sphere")
     seq = shapeblend.morph(box, target, alignment="world", similarity_threshold=1e-6)
     (pair,) = seq.report["matching"]["pairs"]
-    assert pair[:2] == (0, 0) and pair[2] > 0.1  # a box is no sphere: far beyond θ = 1e-6
+    assert pair[:2] == ([0], [0]) and pair[2] > 0.1  # a box is no sphere: far beyond θ = 1e-6
     assert seq.report["blended_parts"] == [0]
     assert np.linalg.norm(seq.keys[-1].mean(0) - [50.0, 0, 0]) < 0.1  # it went all the way
 
@@ -318,8 +318,8 @@ def test_deviations_measure_how_far_w1_lies_from_the_reference_part(table, table
     seq = shapeblend.morph(table, table3)
     d = seq.report["deviations"]
     assert [x["source_part"] for x in d] == seq.report["blended_parts"]
-    pairs = {s: t for s, t, _ in seq.report["matching"]["pairs"]}
-    assert all(pairs[x["source_part"]] == x["target_part"] for x in d)
+    pairs = {s: t for group, t, _ in seq.report["matching"]["pairs"] for s in group}
+    assert all(pairs[x["source_part"]] == x["target_parts"] for x in d)
     assert all(0.0 <= x["mean_distance"] <= x["max_distance"] < 0.5 for x in d)
     same = shapeblend.morph(table, moved(table_mesh, 2.0, (1.0, 2.0, 3.0))).report["deviations"]
     assert len(same) == 5 and max(x["max_distance"] for x in same) < 1e-9
