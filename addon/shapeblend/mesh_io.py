@@ -327,6 +327,36 @@ def part_labels_named(read: ReadModel, names: str) -> list[int] | None:
     return [by_name[n] for n in wanted]
 
 
+def part_pairs_named(source: ReadModel, target: ReadModel, text: str) -> list | None:
+    """The explicit part pairs of `text` ("a, b = c; d = e": per pair source parts '=' target parts, names or
+    labels separated by ',', pairs by ';') as [([source labels], [target labels])]; None when `text` is empty."""
+    rows = [row.strip() for row in text.split(";") if row.strip()]
+    if not rows:
+        return None
+    pairs, missing = [], []
+    for row in rows:
+        if row.count("=") != 1:
+            raise InvalidInputError(f"part pair '{row}' must be source parts '=' target parts, e.g. 'body = fuselage, "
+                                    f"wing'")
+        sides = []
+        for read, names in zip((source, target), row.split("=")):
+            by_name = {name: label for label, name in read.part_names.items()}
+            labels = []
+            for name in (n.strip() for n in names.split(",") if n.strip()):
+                if name in by_name:
+                    labels.append(by_name[name])
+                elif name.lstrip("-").isdigit() and int(name) in {int(label) for label in read.shape.part_labels}:
+                    labels.append(int(name))
+                else:
+                    missing.append(f"'{name}' in '{read.model.name}'")
+            sides.append(labels)
+        pairs.append(tuple(sides))
+    if missing:
+        raise InvalidInputError(f"part pairs name parts the models do not have: {', '.join(missing)} (names of the "
+                                f"parts, e.g. their object names, or labels)")
+    return pairs
+
+
 def new_mesh(name: str, vertices, face_indices, face_offsets, validate: bool = True, edges=None):
     """A new Blender mesh from (V, 3) positions and polygons as flat indices + (F+1,) offsets.
     validate: let Blender repair invalid polygons (off: the polygons are kept as given, for

@@ -71,7 +71,8 @@ class SHAPEBLEND_OT_morph(EngineOperator, bpy.types.Operator):
             keywords = dict(
                 key_count=self.key_count, alignment=self.alignment.lower(),
                 placement=self.placement.lower(), size=self.size.lower(),
-                similarity_threshold=self.similarity_threshold,
+                similarity_threshold=self.similarity_threshold, matching=self.matching.lower(),
+                pairs=mesh_io.part_pairs_named(source, target, self.part_pairs),
                 blend_parts=mesh_io.part_labels_named(source, self.blend_parts), relink=self.relink)
             if combined:
                 keywords.update(fill_holes=self.fill_holes, vertex_blend_fallback=self.vertex_blend_fallback)
@@ -153,10 +154,21 @@ def _shown(layer_collection, collection) -> bool:
     return any(not child.exclude and _shown(child, collection) for child in layer_collection.children)
 
 
+def group_names(report, source, target) -> str:
+    """The groups of report["matching"]["pairs"] (pairs with several parts on a side) by part name, e.g.
+    " as groups body → fuselage + wing + tail"; empty when every pair is one-to-one."""
+    def names(read, labels):
+        return " + ".join(read.part_names.get(label, str(label)) for label in labels)
+    groups = [f"{names(source, s)} → {names(target, t)}" for s, t, _ in report["matching"]["pairs"]
+              if len(s) > 1 or len(t) > 1]
+    return f" as groups {'; '.join(groups)}" if groups else ""
+
+
 def summary(sequence, source, target, seconds: float) -> str:
     """One line for the status bar: what matched, how the target was placed, how close w = 1 got."""
     report = sequence.report
     pairs = report["matching"]["pairs"]
+    matched = sum(len(source_parts) for source_parts, _, _ in pairs)
     if report["method"] == "spherical" and report.get("topology") == "source":
         fallbacks = sum(pair["vertex_blend"] for pair in report["pairs"])
         added = sequence.vertex_count - source.shape.vertex_count
@@ -171,7 +183,8 @@ def summary(sequence, source, target, seconds: float) -> str:
         worst = max((d["max_distance"] for d in report["deviations"]), default=0.0)
         detail = f"w=1 within {worst:.3g} of the target parts"
     return (f"Morph '{source.model.name}' → '{target.model.name}': {len(sequence.weights)} keys, "
-            f"{len(pairs)} of {source.shape.part_count} parts matched ({len(report['blended_parts'])} blend), "
+            f"{matched} of {source.shape.part_count} parts matched{group_names(report, source, target)} "
+            f"({len(report['blended_parts'])} blend), "
             f"alignment {report['alignment']['candidate']}, {detail}, "
             f"engine {report['timings_ms']['total']:.0f} ms, total {1000 * seconds:.0f} ms")
 

@@ -56,6 +56,12 @@ PLACEMENT_ITEMS = (
     ('PCA', "Principal Axes", "The target is turned the whole way the alignment found (up to 45°), which may tilt "
                               "it, e.g. a standing figure leaned over to match a four-legged one"),
 )
+MATCHING_ITEMS = (
+    ('GROUPS', "Groups", "A part may pair with a group of parts of the other model (a one-piece body with the "
+                         "fuselage, wing and tail objects of the other) where the group covers it better than one "
+                         "part does"),
+    ('ONE_TO_ONE', "One to One", "Each part pairs with at most one part (seed 000 §4's rule)"),
+)
 SIZE_ITEMS = (
     ('SHAPE', "Even", "The shape changes at an even pace and the size grows or shrinks steadily (by the same factor "
                       "per step), so a small and a large model morph evenly"),
@@ -67,8 +73,8 @@ SIZE_ITEMS = (
 #: Methods whose target may be a chain of models (the operator's `targets`, the panel's target list).
 CHAIN_METHODS = {'RECOMBINE', 'SMOOTH'}
 _PLACING = ("alignment", "placement", "size")
-_PAIR_SETTINGS = ("method", "key_count", "part_source", *_PLACING, "similarity_threshold", "use_modifiers", "relink",
-                  "blend_parts")
+_PAIR_SETTINGS = ("method", "key_count", "part_source", *_PLACING, "similarity_threshold", "matching",
+                  "part_pairs", "use_modifiers", "relink", "blend_parts")
 #: The settings each method uses, in the order the panel and the redo panel show them (the others are not
 #: passed to shapeblend.morph: it refuses options of other methods).
 METHOD_SETTINGS = {
@@ -76,7 +82,9 @@ METHOD_SETTINGS = {
     'SPHERICAL': _PAIR_SETTINGS + ("topology", "fill_holes", "vertex_blend_fallback"),
     'RECOMBINE': ("method", "key_count", *_PLACING, "order", "symmetric_switch", "enforce_contacts", "brush",
                   "live_preview"),
-    'SMOOTH': ("method", "key_count", "part_source", *_PLACING, "similarity_threshold", "use_modifiers", "layers",
+    'SMOOTH': ("method", "key_count", "part_source", *_PLACING, "similarity_threshold", "matching", "part_pairs",
+               "use_modifiers",
+               "layers",
                "surface_smoothness", "detail_transfer", "use_sharp_edges", "fill_holes", "transition", "live_preview"),
 }
 
@@ -112,6 +120,14 @@ def morph_options():
             name="Match Threshold", default=0.25, min=0.001, max=2.0, precision=3,
             description="How different two parts may be and still be paired, as a share of the model's size "
                         "(higher: more parts pair up)"),
+        "matching": bpy.props.EnumProperty(
+            name="Part Pairing", items=MATCHING_ITEMS, default='GROUPS',
+            description="How the parts of the two models are paired (the Part Pairs list overrides it)"),
+        "part_pairs": bpy.props.StringProperty(
+            name="Part Pairs", default="",
+            description="Explicit part pairs, e.g. 'body = fuselage, wing, tail; propeller = engine': per pair the "
+                        "source parts, '=', the target parts (names or labels, separated by ','); pairs separated by "
+                        "';'. Empty: paired automatically"),
         "use_modifiers": bpy.props.BoolProperty(
             name="Use Modifiers", default=True,
             description="Read the meshes as shown (modifiers and shape keys applied); off: the base meshes"),
@@ -211,6 +227,14 @@ def analysis_options():
                         "similar parts (paper: 80 %)"),
         "seed": bpy.props.IntProperty(name="Seed", default=0, min=0,
                                       description="Seed of the sampling and of the symmetry search"),
+        "matching": bpy.props.EnumProperty(
+            name="Part Pairing", items=MATCHING_ITEMS, default='GROUPS',
+            description="How the parts of the two models are paired (the Part Pairs list overrides it)"),
+        "part_pairs": bpy.props.StringProperty(
+            name="Part Pairs", default="",
+            description="Explicit part pairs, e.g. 'body = fuselage, wing, tail; propeller = engine': per pair the "
+                        "source parts, '=', the target parts (names or labels, separated by ','); pairs separated by "
+                        "';'. Empty: paired automatically"),
         "use_modifiers": bpy.props.BoolProperty(
             name="Use Modifiers", default=True,
             description="Analyse the meshes as shown (modifiers and shape keys applied); off: the base meshes"),
@@ -329,6 +353,16 @@ class ShapeblendChainTarget(bpy.types.PropertyGroup):
         return self.collection.name if self.collection else (self.object.name if self.object else "")
 
 
+class ShapeblendPartPair(bpy.types.PropertyGroup):
+    """One row of the panel's part pair list: source parts ↔ target parts, names or labels separated by ','."""
+    __annotations__ = {
+        "source": bpy.props.StringProperty(name="Source Parts", description="Source part names or labels, separated "
+                                                                            "by ',' (a model of objects: object names)"),
+        "target": bpy.props.StringProperty(name="Target Parts", description="Target part names or labels, separated "
+                                                                            "by ','"),
+    }
+
+
 class ShapeblendSettings(bpy.types.PropertyGroup):
     """The panel's choices (scene.shapeblend)."""
     __annotations__ = {
@@ -345,6 +379,10 @@ class ShapeblendSettings(bpy.types.PropertyGroup):
             type=ShapeblendChainTarget, name="Targets",
             description="Recombine, Smooth: the targets in order (source → first → second …); empty: the Target above"),
         "active_chain_target": bpy.props.IntProperty(name="Active Target", default=0),
+        "pair_list": bpy.props.CollectionProperty(
+            type=ShapeblendPartPair, name="Part Pairs",
+            description="Vertex Blend, Spherical, Smooth: explicit part pairs (empty: paired automatically)"),
+        "active_pair": bpy.props.IntProperty(name="Active Pair", default=0),
         "analysis": bpy.props.PointerProperty(type=ShapeblendAnalysisSettings),
     }
 
@@ -356,3 +394,8 @@ class ShapeblendSettings(bpy.types.PropertyGroup):
     def chain_names(self) -> str:
         """The ordered target list as the operator's `targets` ("B;C;D"), empty rows left out."""
         return ";".join(name for name in (item.model_name() for item in self.chain) if name)
+
+    def pair_text(self) -> str:
+        """The part pair list as the operator's `part_pairs` ("a, b = c; d = e"), empty rows left out."""
+        return "; ".join(f"{row.source.strip()} = {row.target.strip()}" for row in self.pair_list
+                         if row.source.strip() or row.target.strip())

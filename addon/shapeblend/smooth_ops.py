@@ -62,7 +62,8 @@ def smooth_keywords(operator, reads: list) -> tuple[dict, list]:
     return dict(
         key_count=operator.key_count, alignment=operator.alignment.lower(),
         placement=operator.placement.lower(), size=operator.size.lower(),
-        similarity_threshold=operator.similarity_threshold, layers=operator.layers,
+        similarity_threshold=operator.similarity_threshold, layers=operator.layers, matching=operator.matching.lower(),
+        pairs=mesh_io.part_pairs_named(reads[0], reads[1], operator.part_pairs) if len(reads) == 2 else None,
         surface_smoothness=operator.surface_smoothness, detail_transfer=operator.detail_transfer,
         landmarks=[[m.get(name, -1) for m in marks] for name in names] or None,
         sharp_edges=[sharp_edges(read.mesh) for read in reads] if operator.use_sharp_edges else None,

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import bpy
 
-from . import analysis_preview, live_preview
+from . import analysis_preview, live_preview, pair_list
 from .ops import (SHAPEBLEND_OT_analyze, SHAPEBLEND_OT_bake_keys, SHAPEBLEND_OT_clear_analysis_cache,
                   SHAPEBLEND_OT_live_preview, SHAPEBLEND_OT_morph)
 from .props import CHAIN_METHODS, analysis_options, morph_options, shown_options
@@ -35,7 +35,10 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
                 buttons.operator(SHAPEBLEND_OT_chain_edit.bl_idname, text="", icon=icon).action = action
         names = shown_options(settings)
         for name in names:
-            column.prop(settings, name)
+            if name != "part_pairs":  # the pair list below stands for it
+                column.prop(settings, name)
+        if settings.method in pair_list.PAIR_LIST_METHODS:
+            pair_list.draw(column, settings)
         if settings.keyframe:
             row = column.row(align=True)
             row.prop(settings, "frame_start")
@@ -44,6 +47,8 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
         op.source = settings.model_name("source")
         for name in morph_options():
             setattr(op, name, getattr(settings, name))
+        if settings.method in pair_list.PAIR_LIST_METHODS:
+            op.part_pairs = settings.pair_text()
         target, chain = settings.model_name("target"), settings.chain_names()
         if settings.method in CHAIN_METHODS and chain:  # the chain: the Target, then the list
             op.target, op.targets = "", ";".join(filter(None, (target, chain)))
