@@ -180,7 +180,7 @@ PartMatching match_part_groups(const std::vector<PartPoints>& source, const std:
     // an edge x–y where x lies over y (coverage(x, y) ≥ coverage_share) and one of them has no pair.
     const double distance = options.coverage_distance * theta;
     DisjointSets components(S + T);
-    std::vector<int> lying_over(S + T, 0);  // per part without a pair: the parts that lie over it
+    std::vector<int> lying_over(S + T, 0);  // per part without a pair: the parts without a pair lying over it
     for (const PartMatch& p : one_to_one.pairs) components.unite(p.source_part, static_cast<int>(S) + p.target_part);
     for (std::size_t s = 0; s < S; ++s)
         for (std::size_t t = 0; t < T; ++t) {
@@ -190,8 +190,8 @@ PartMatching match_part_groups(const std::vector<PartPoints>& source, const std:
             const bool s_over_t = coverage(source[s], target[t], distance) >= options.coverage_share;
             if (!t_over_s && !s_over_t) continue;
             components.unite(static_cast<int>(s), static_cast<int>(S + t));
-            if (t_over_s && s_free) ++lying_over[s];
-            if (s_over_t && t_free) ++lying_over[S + t];
+            if (t_over_s && s_free && t_free) ++lying_over[s];
+            if (s_over_t && t_free && s_free) ++lying_over[S + t];
         }
     std::vector<std::vector<int>> members(S + T);
     for (std::size_t n = 0; n < S + T; ++n) members[static_cast<std::size_t>(components.find(static_cast<int>(n)))].push_back(static_cast<int>(n));
@@ -207,7 +207,7 @@ PartMatching match_part_groups(const std::vector<PartPoints>& source, const std:
         }
         if (group.source.empty() || group.target.empty()) continue;
         // The one-to-one alternative on the component: θ where a part without a pair has two or more parts
-        // lying over it (it blends with nothing, though a group covers it), else its pairs' largest dH,
+        // without a pair lying over it (it blends with nothing, though a group covers it), else its pairs' largest dH,
         // less a quarter: a group must cover
         // clearly better than the pairs it replaces (so a target-only engine lying on a matched wing stays
         // one-to-null, as §4 has it).

@@ -100,7 +100,7 @@ PartMatching match_parts(const std::vector<PartPoints>& source, const std::vecto
 /// and one of them has no pair, x and y; its connected components of three or more parts are the
 /// proposed groups. A component becomes one group where its cost dH(∪S, ∪T) is below θ and below the
 /// one-to-one alternative on it: θ where a part without a pair has two or more parts of the other side
-/// lying over it (it is split there; left alone it does not blend), else 3/4 of the largest dH of its
+/// without a pair lying over it (it is split there; left alone they do not blend), else 3/4 of the largest dH of its
 /// pairs (a group must cover clearly better than the pairs it replaces).
 PartMatching match_part_groups(const std::vector<PartPoints>& source, const std::vector<PartPoints>& target,
                                const MatchingOptions& options = {});

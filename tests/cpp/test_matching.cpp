@@ -38,6 +38,12 @@ RowMatrixX3d points(std::initializer_list<Vector3> list) {
     return P;
 }
 
+MatchingOptions with_threshold(double theta) {
+    MatchingOptions options;
+    options.similarity_threshold = theta;
+    return options;
+}
+
 std::vector<PartPoints> parts_of(const std::vector<RowMatrixX3d>& sets) {
     std::vector<PartPoints> parts;
     parts.reserve(sets.size());
@@ -171,7 +177,7 @@ TEST(MatchParts, GreedyTakesTheSmallestPairFirstNotTheBestAssignment) {
     // pairs under θ = 3, but the greedy rule takes (A,X) first and leaves B and Y unmatched.
     const std::vector<RowMatrixX3d> source = {points({{0, 0, 0}}), points({{2.5, 0, 0}})};
     const std::vector<RowMatrixX3d> target = {points({{1, 0, 0}}), points({{-2, 0, 0}})};
-    const PartMatching m = match_parts(parts_of(source), parts_of(target), {.similarity_threshold = 3.0});
+    const PartMatching m = match_parts(parts_of(source), parts_of(target), with_threshold(3.0));
     ASSERT_EQ(m.pairs.size(), 1u);
     EXPECT_EQ(m.pairs[0].source_part, 0);
     EXPECT_EQ(m.pairs[0].target_part, 0);
@@ -180,7 +186,7 @@ TEST(MatchParts, GreedyTakesTheSmallestPairFirstNotTheBestAssignment) {
     EXPECT_EQ(m.source_of_target, (std::vector<int>{0, -1}));
 
     // with θ = 5 the second pair (B,Y) = 4.5 is accepted after the first
-    const PartMatching loose = match_parts(parts_of(source), parts_of(target), {.similarity_threshold = 5.0});
+    const PartMatching loose = match_parts(parts_of(source), parts_of(target), with_threshold(5.0));
     ASSERT_EQ(loose.pairs.size(), 2u);
     EXPECT_EQ(loose.pairs[1].source_part, 1);
     EXPECT_EQ(loose.pairs[1].target_part, 1);
@@ -191,7 +197,7 @@ TEST(MatchParts, APartMatchesAtMostOnce) {
     // three source parts all closest to target part 0; only the closest gets it
     const std::vector<RowMatrixX3d> source = {points({{0.3, 0, 0}}), points({{0.1, 0, 0}}), points({{0.2, 0, 0}})};
     const std::vector<RowMatrixX3d> target = {points({{0, 0, 0}}), points({{5, 0, 0}})};
-    const PartMatching m = match_parts(parts_of(source), parts_of(target), {.similarity_threshold = 1.0});
+    const PartMatching m = match_parts(parts_of(source), parts_of(target), with_threshold(1.0));
     EXPECT_EQ(m.target_of_source, (std::vector<int>{-1, 0, -1}));
     EXPECT_EQ(m.source_of_target, (std::vector<int>{1, -1}));
     ASSERT_EQ(m.pairs.size(), 1u);
@@ -201,7 +207,7 @@ TEST(MatchParts, APartMatchesAtMostOnce) {
 TEST(MatchParts, NothingBelowThresholdMatchesNothing) {
     const std::vector<RowMatrixX3d> source = {points({{0, 0, 0}}), points({{1, 0, 0}})};
     const std::vector<RowMatrixX3d> target = {points({{0, 0, 3}})};
-    const PartMatching m = match_parts(parts_of(source), parts_of(target), {.similarity_threshold = 0.5});
+    const PartMatching m = match_parts(parts_of(source), parts_of(target), with_threshold(0.5));
     EXPECT_TRUE(m.pairs.empty());
     EXPECT_EQ(m.target_of_source, (std::vector<int>{-1, -1}));
     EXPECT_EQ(m.source_of_target, (std::vector<int>{-1}));
@@ -209,7 +215,7 @@ TEST(MatchParts, NothingBelowThresholdMatchesNothing) {
 
 TEST(MatchParts, OnePartShapesAlwaysMatchEvenAboveTheThreshold) {
     const RowMatrixX3d X = cluster(40, Vector3::Zero(), 0.2, 1), Y = cluster(30, Vector3(10, 0, 0), 0.2, 2);
-    const PartMatching m = match_parts(parts_of({X}), parts_of({Y}), {.similarity_threshold = 0.2});
+    const PartMatching m = match_parts(parts_of({X}), parts_of({Y}), with_threshold(0.2));
     ASSERT_EQ(m.pairs.size(), 1u);
     EXPECT_EQ(m.target_of_source, (std::vector<int>{0}));
     EXPECT_EQ(m.source_of_target, (std::vector<int>{0}));
@@ -230,7 +236,7 @@ TEST(MatchParts, EqualsTheEagerGreedyRuleOnRandomCases) {
         const double theta = 0.4 + 0.6 * (trial % 4);
         const PartMatching expected = eager_greedy(source, target, theta);
         SCOPED_TRACE("trial " + std::to_string(trial));
-        expect_same_matching(match_parts(parts_of(source), parts_of(target), {.similarity_threshold = theta}), expected);
+        expect_same_matching(match_parts(parts_of(source), parts_of(target), with_threshold(theta)), expected);
         matched += static_cast<int>(expected.pairs.size());
         for (const int t : expected.target_of_source) unmatched += t < 0;
     }
@@ -248,7 +254,7 @@ TEST(MatchParts, ExactTiesAreBrokenByPartIds) {
     // The lazy queue must not accept source 1's exact item (dH 5, bound 4.95) before resolving
     // source 0's bound item of the same key (bound = dH = 5). (Found failing: the queue ordered
     // exact items before bound items of equal key.)
-    const PartMatching m = match_parts(parts_of(source), parts_of(target), {.similarity_threshold = 10.0});
+    const PartMatching m = match_parts(parts_of(source), parts_of(target), with_threshold(10.0));
     expect_same_matching(m, expected);
 }
 

@@ -201,7 +201,7 @@ def check_report(report, source, target):
     assert len(matched_s) + len(m["unmatched_source"]) == len(s_labels)  # every part in one pair at most
     assert len(matched_t) + len(m["unmatched_target"]) == len(t_labels)
     assert all(np.isfinite(d) and d >= 0 for _, _, d in m["pairs"])
-    assert set(report["blended_parts"]) <= {s for s, _, _ in m["pairs"]}
+    assert set(report["blended_parts"]) <= set(matched_s)
     for d in report["deviations"]:
         assert np.isfinite(d["max_distance"]) and 0 <= d["mean_distance"] <= d["max_distance"] + 1e-12
     a = report["alignment"]

@@ -269,7 +269,9 @@ def test_report_lists_pairs_and_unmatched_parts_by_label(table_mesh, table3):
 def test_aircraft_parts_match_their_counterparts(plane_pair):
     light, airliner = plane_pair
     m = shapeblend.morph(light, airliner).report["matching"]
-    names = {(light.part_names[s], airliner.part_names[t]) for s, t, _ in m["pairs"]}
+    # parts with good counterparts stay one-to-one under the groups rule (no group covers clearly better)
+    assert all(len(s) == 1 and len(t) == 1 for s, t, _ in m["pairs"]), m["pairs"]
+    names = {(light.part_names[s], airliner.part_names[t]) for (s,), (t,), _ in m["pairs"]}
     assert ("fuselage", "fuselage") in names and ("fin", "fin") in names
     assert {airliner.part_names[t] for t in m["unmatched_target"]} >= {"engine_left_inner", "engine_right_inner"}
 

@@ -56,8 +56,10 @@ def case(pair, method, *marks):
 # ---- issue 12 item 1: parts of different granularity --------------------------------------------------
 
 @pytest.mark.parametrize("pair, method", [
-    case("single_body_plane", "vertex_blend", xfail("issue 12 item 1", "the one body part matches none of the split "
-                                                     "parts, so it never blends: area 0.84 and the target 17 % away at w = 1")),
+    case("single_body_plane", "vertex_blend", xfail("issue 12 item 1", "the body now blends against the union of "
+                                                     "the split parts (one group), but eq. 6's nearest facets fold its "
+                                                     "thin wings onto the other plane's: +37 points at w = 1, area "
+                                                     "0.74, size -14 % (the target 14 % away, 17 % before)")),
     case("single_body_plane", "recombine", xfail("issue 12 item 3", "parts swap at their own sizes: evenness, size")),
 ])
 def test_one_body_against_split_parts_meets_the_aims(pair, method):
