@@ -72,7 +72,9 @@ def test_panel_draws_every_setting_and_passes_them_to_the_operator(box_and_spher
     log = draw_panel()
     shown = {entry[1] for entry in log if entry[0] == "prop"}
     assert {"source_object", "target_object", "key_count", "method", "frame_start", "frame_end"} <= shown
-    passed = {entry[1]: entry[2] for entry in log if entry[0] == "set"}
+    morph_button = log.index(("operator", "shapeblend.morph"))  # (the pair list's buttons set their own action)
+    following = next((i for i in range(morph_button + 1, len(log)) if log[i][0] == "operator"), len(log))
+    passed = {entry[1]: entry[2] for entry in log[morph_button:following] if entry[0] == "set"}
     assert passed["source"] == "Box" and passed["target"] == "Sphere"
     assert set(passed) == set(OPERATOR_OPTIONS)
     assert ("operator", "shapeblend.morph") in log
