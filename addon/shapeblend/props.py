@@ -227,14 +227,6 @@ def analysis_options():
                         "similar parts (paper: 80 %)"),
         "seed": bpy.props.IntProperty(name="Seed", default=0, min=0,
                                       description="Seed of the sampling and of the symmetry search"),
-        "matching": bpy.props.EnumProperty(
-            name="Part Pairing", items=MATCHING_ITEMS, default='GROUPS',
-            description="How the parts of the two models are paired (the Part Pairs list overrides it)"),
-        "part_pairs": bpy.props.StringProperty(
-            name="Part Pairs", default="",
-            description="Explicit part pairs, e.g. 'body = fuselage, wing, tail; propeller = engine': per pair the "
-                        "source parts, '=', the target parts (names or labels, separated by ','); pairs separated by "
-                        "';'. Empty: paired automatically"),
         "use_modifiers": bpy.props.BoolProperty(
             name="Use Modifiers", default=True,
             description="Analyse the meshes as shown (modifiers and shape keys applied); off: the base meshes"),
