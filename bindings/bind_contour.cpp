@@ -101,6 +101,19 @@ void bind_contour(py::module_& m) {
         "ascending from 0 to 1; loop_pairs: per span the related loops (default: overlapping loops of the same kind,\n"
         "then closest vertices); sharp: per key per loop (n,) flags of sharp corners (§2.4.2); sweep_axis 0 (x) or 1\n"
         "(y) and sweep_strength in (-1, 1): the spatially non-uniform transition of §2.4.4 (eq. 9).");
+    m.def(
+        "sliceable_contour_imesh",
+        [](RowMatrixX3d vertices, RowMatrixX3i triangles, std::vector<double> key_times, int sweep_axis,
+           double sweep_strength) {
+            Warp warp;
+            if (sweep_axis >= 0) warp = Warp::sweep(sweep_axis, sweep_strength);
+            return std::make_shared<ContourBlend>(
+                sliceable_imesh(std::move(vertices), std::move(triangles), std::move(key_times), std::move(warp)));
+        },
+        py::arg("vertices"), py::arg("triangles"), py::arg("key_times"), py::kw_only(), py::arg("sweep_axis") = -1,
+        py::arg("sweep_strength") = 0.0,
+        "A stored I-mesh ((N, 3) x, y, t float64; (F, 3) triangles; the key times; the sweep it was made with)\n"
+        "made sliceable again: its slice(w) is the original blend's, bit for bit.");
 }
 
 }  // namespace shapeblend::python

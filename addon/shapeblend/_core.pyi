@@ -155,6 +155,11 @@ def blend_contours(keys: Sequence[Sequence[npt.ArrayLike]], key_times: Sequence[
     """The I-mesh of a 2D contour blend (seed 002 §2.1); use shapeblend.blend_contours, which validates first."""
 
 
+def sliceable_contour_imesh(vertices: npt.ArrayLike, triangles: npt.ArrayLike, key_times: Sequence[float], *,
+                            sweep_axis: int = -1, sweep_strength: float = 0.0) -> ContourBlend:
+    """A stored I-mesh ((N, 3) x, y, t; (F, 3) triangles) made sliceable again; use contours.sliceable_imesh."""
+
+
 def read_mesh_file(path: str) -> dict[str, Any]: ...
 
 

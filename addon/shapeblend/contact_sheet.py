@@ -94,13 +94,20 @@ def _stage(scene, ob, direction, aspect: float = 1.0):
 
 
 def _key_bounds(ob):
-    """World-space bounding box (lower, upper) over all shape keys of `ob`."""
+    """World-space bounding box (lower, upper) over all shape keys of `ob` (a contour result: over the
+    points of its baked key curves)."""
     m = np.array(ob.matrix_world, dtype=np.float64)
     lower, upper = np.full(3, np.inf), np.full(3, -np.inf)
-    for block in ob.data.shape_keys.key_blocks:
-        co = np.empty(len(block.data) * 3, dtype=np.float32)
-        block.data.foreach_get("co", co)
-        world = co.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
+    if ob.type == 'CURVE':
+        blocks = [spline.points for key in ob.children if key.type == 'CURVE' for spline in key.data.splines]
+        width = 4  # (x, y, z, w)
+    else:
+        blocks = [block.data for block in ob.data.shape_keys.key_blocks]
+        width = 3
+    for points in blocks:
+        co = np.empty(len(points) * width, dtype=np.float32)
+        points.foreach_get("co", co)
+        world = co.reshape(-1, width)[:, :3] @ m[:3, :3].T + m[:3, 3]
         lower, upper = np.minimum(lower, world.min(0)), np.maximum(upper, world.max(0))
     return lower, upper
 

@@ -169,3 +169,12 @@ def blend_contours(keys, key_times: Optional[Sequence[float]] = None, loop_pairs
     blend = _core.blend_contours(loops, times, subdivision=int(subdivision), optimize=bool(optimize), loop_pairs=pairs,
                                  sharp=_sharp(sharp, loops), sweep_axis=axis, sweep_strength=strength)
     return ContourSequence(blend, w)
+
+
+def sliceable_imesh(vertices, triangles, key_times, sweep=None) -> _core.ContourBlend:
+    """A stored I-mesh made sliceable again (what a host saved of a ContourSequence: `vertices` (N, 3)
+    float64 x, y, t; `triangles` (F, 3); `key_times`; the `sweep` it was made with): its slice(w) is the
+    sequence's, bit for bit. The Blender add-on's contour results slice their I-mesh object this way."""
+    axis, strength = (-1, 0.0) if sweep is None else (SWEEP_AXES[sweep[0]], float(sweep[1]))
+    return _core.sliceable_contour_imesh(np.asarray(vertices, np.float64), np.asarray(triangles, np.int32),
+                                         [float(t) for t in key_times], sweep_axis=axis, sweep_strength=strength)

@@ -10,6 +10,13 @@ evaluation pass of the same update shows it. Saving removes the live key and the
 and puts them back afterwards (save_post), so a saved file holds only the baked keys and the driver:
 it shows them when reopened, with or without the add-on. Loading a file ends every live preview of
 the objects in it (their plans are not saved).
+
+A contour result (contour_ops: a Curve object whose slices change topology, so no shape keys) goes the
+same way with its curve instead of a live key: the plan is its stored I-mesh (slice(w) -> loops), shown
+by writing the slice as the curve's splines and setting SHOWING_PROPERTY to 1, which its baked key
+children's visibility drivers read (they hide then). Saving empties the curve and sets 0, so the file
+shows the baked children; a reopened file's contour results are made live again from their I-mesh
+objects (they hold everything the slice needs).
 """
 from __future__ import annotations
 
@@ -22,21 +29,25 @@ import bpy
 import numpy as np
 from bpy.app.handlers import persistent
 
-from . import compat
+from . import compat, curve_io
+from ._core import Error
 
 #: The custom property naming a live object's plan (this session's token; not written to files).
 LIVE_PROPERTY = "shapeblend_live"
 #: The shape key a live object shows (pinned), after its baked keys.
 LIVE_KEY = "shapeblend live"
 MORPH_PROPERTY = "morph"
+#: On a contour result: 1 while its curve shows the live slice (its baked key children hide), else 0.
+SHOWING_PROPERTY = "shapeblend_live_shown"
 
 
 @dataclass
 class _Live:
-    plan: Any                   # _core.RecombinePlan or _core.SmoothPlan: evaluate(w, out, matrix) -> (N, 3) float32
+    plan: Any                   # _core.RecombinePlan or _core.SmoothPlan: evaluate(w, out, matrix) -> (N, 3) float32;
+                                # for a curve _core.ContourBlend: slice(w) -> [(n, 2) loops]
     name: str                   # the object's name when it was made live (found again by token if renamed)
-    local_from_world: np.ndarray  # (4, 4): world -> the object's local frame, as its keys were written
-    local: np.ndarray           # (N, 3) float32 buffer
+    local_from_world: Any       # (4, 4): world -> the object's local frame, as its keys were written (None: curve)
+    local: Any                  # (N, 3) float32 buffer (None: curve)
     shown: float = math.nan     # the weight the live key holds
     saving: bool = False        # save_pre took the live key out
     was_showing: bool = False   # ... while it was shown
@@ -47,17 +58,21 @@ _next_token = [random.randrange(1, 2**30)]  # IDProperty ints are 32-bit; random
 
 
 def attach(ob, plan) -> bool:
-    """Makes `ob`, a result written by shape_keys from the sequence of `plan`, show plan's in-betweens.
-    Its keys are in the local frame of its world matrix now. Returns False (nothing changed) without a
-    plan or shape keys."""
-    if plan is None or ob.data.shape_keys is None:
+    """Makes `ob`, a result written by shape_keys from the sequence of `plan` (or a contour result and its
+    stored I-mesh), show plan's in-betweens. Its keys are in the local frame of its world matrix now.
+    Returns False (nothing changed) without a plan or shape keys."""
+    curve = ob.type == 'CURVE'
+    if plan is None or (not curve and ob.data.shape_keys is None):
         return False
-    count = len(ob.data.vertices)
-    if plan.vertex_count != count:
-        raise RuntimeError(f"the plan has {plan.vertex_count} vertices, '{ob.name}' {count}")
+    if curve:
+        live = _Live(plan, ob.name, None, None)
+    else:
+        count = len(ob.data.vertices)
+        if plan.vertex_count != count:
+            raise RuntimeError(f"the plan has {plan.vertex_count} vertices, '{ob.name}' {count}")
+        live = _Live(plan, ob.name, np.linalg.inv(np.array(ob.matrix_world, dtype=np.float64)),
+                     np.empty((count, 3), np.float32))
     forget(ob)
-    live = _Live(plan, ob.name, np.linalg.inv(np.array(ob.matrix_world, dtype=np.float64)),
-                 np.empty((count, 3), np.float32))
     token = _next_token[0]
     _next_token[0] = token % (2**31 - 2) + 1
     _forget_unused()
@@ -77,6 +92,7 @@ def set_showing(ob, on: bool):
         show(ob, _weight(ob))
     else:
         _remove_live_key(ob)
+    ob.update_tag()
 
 
 def forget(ob) -> bool:
@@ -98,14 +114,17 @@ def plan_of(ob):
 
 def is_showing(ob) -> bool:
     """Whether `ob` shows its plan's in-betweens now."""
-    return plan_of(ob) is not None and _live_key(ob) is not None
+    return plan_of(ob) is not None and _shows_live(ob)
 
 
 def show(ob, w: float):
     """Writes the plan's in-between at w (clamped to [0, 1]) into the live key and tags the mesh."""
     live = _PLANS[ob[LIVE_PROPERTY]]
     w = min(max(float(w), 0.0), 1.0)
-    compat.write_key_positions(_live_key(ob), local_positions(ob, w))
+    if ob.type == 'CURVE':
+        curve_io.write_loops(ob.data, live.plan.slice(w))
+    else:
+        compat.write_key_positions(_live_key(ob), local_positions(ob, w))
     ob.data.update_tag()
     live.shown = w
 
@@ -131,13 +150,28 @@ def _live_key(ob):
     return None if key is None else key.key_blocks.get(LIVE_KEY)
 
 
+def _shows_live(ob) -> bool:
+    """Whether the live key is in place (a curve: its live slice)."""
+    return ob.get(SHOWING_PROPERTY, 0) == 1 if ob.type == 'CURVE' else _live_key(ob) is not None
+
+
 def _add_live_key(ob):
+    """Puts the live key in place (a curve: flags it as showing the live slice, written by show())."""
+    if ob.type == 'CURVE':
+        ob[SHOWING_PROPERTY] = 1
+        return
     block = _live_key(ob) or compat.add_shape_key(ob, LIVE_KEY)  # holds the mesh's positions until written
     ob.active_shape_key_index = list(ob.data.shape_keys.key_blocks).index(block)
     ob.show_only_shape_key = True
 
 
 def _remove_live_key(ob):
+    """Takes the live key out (a curve: empties it; its baked key children show)."""
+    if ob.type == 'CURVE':
+        ob[SHOWING_PROPERTY] = 0
+        curve_io.clear_loops(ob.data)
+        ob.update_tag()
+        return
     block = _live_key(ob)
     if block is not None:
         ob.shape_key_remove(block)
@@ -170,9 +204,9 @@ def _forget_unused():
 def _on_update(scene, depsgraph=None):
     """depsgraph_update_post, frame_change_post: show each live object's current weight."""
     for ob, live in _objects():
-        if live.saving or ob.mode == 'EDIT' or _live_key(ob) is None:
+        if live.saving or ob.mode == 'EDIT' or not _shows_live(ob):
             continue
-        if len(ob.data.vertices) != live.local.shape[0]:
+        if live.local is not None and len(ob.data.vertices) != live.local.shape[0]:
             forget(ob)  # its mesh was edited: the plan no longer fits
             continue
         w = min(max(_weight(ob, depsgraph), 0.0), 1.0)
@@ -183,7 +217,7 @@ def _on_update(scene, depsgraph=None):
 @persistent
 def _on_save_pre(*_args):
     for ob, live in _objects():
-        live.saving, live.was_showing = True, _live_key(ob) is not None
+        live.saving, live.was_showing = True, _shows_live(ob)
         _remove_live_key(ob)
         del ob[LIVE_PROPERTY]
 
@@ -206,9 +240,16 @@ def _on_load_post(*_args):
     _PLANS.clear()
     for ob in bpy.data.objects:
         if LIVE_PROPERTY in ob:
-            if ob.type == 'MESH':
+            if ob.type in {'MESH', 'CURVE'}:
                 _remove_live_key(ob)
             del ob[LIVE_PROPERTY]
+    from . import contour_ops  # (it imports this module)
+    for ob in bpy.data.objects:  # contour results slice their stored I-mesh again
+        if contour_ops.is_contour_result(ob) and ob["shapeblend"].get("live_preview", True):
+            try:
+                attach(ob, contour_ops.stored_plan(ob))
+            except Error as error:  # (an edited I-mesh: its baked keys still show)
+                print(f"shapeblend: no live slice for '{ob.name}': {error}")
 
 
 HANDLERS = (("depsgraph_update_post", _on_update), ("frame_change_post", _on_update),

@@ -86,8 +86,9 @@ def model_of_object(ob, role: str) -> Model:
         return Model(ob.name, [ob] + descendants, bool(descendants))
     if descendants:  # an empty (or any non-mesh parent) with mesh children
         return Model(ob.name, descendants, True)
+    hint = " (Curve and Text objects morph with the method Contour)" if ob.type in {'CURVE', 'FONT'} else ""
     raise InvalidInputError(f"{role} '{ob.name}' is a {ob.type.lower()} object, not a mesh; "
-                            "pick a mesh object, a parent of meshes or a collection")
+                            f"pick a mesh object, a parent of meshes or a collection{hint}")
 
 
 def pick_models(context, source: str = "", target: str = "") -> tuple[Model, Model]:

@@ -9,6 +9,7 @@ import numpy as np
 from . import analysis_cache, analysis_preview, live_preview, mesh_io, shape_keys
 from ._core import CancelledError, Error, InvalidInputError
 from .compat import poll_message
+from .contour_ops import prepare_contour
 from .jobs import EngineOperator, Work
 from .morph import morph
 from .props import CHAIN_METHODS, analysis_options, morph_options, shown_options
@@ -55,6 +56,8 @@ class SHAPEBLEND_OT_morph(EngineOperator, bpy.types.Operator):
             return prepare_recombine(self, context, _result_collection)
         if self.method == 'SMOOTH':
             return prepare_smooth(self, context, _result_collection)
+        if self.method == 'CONTOUR':
+            return prepare_contour(self, context, _result_collection)
         return self._prepare_pair(context)
 
     def _prepare_pair(self, context) -> Work:
@@ -516,7 +519,11 @@ class SHAPEBLEND_OT_bake_keys(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return _live_result(cls, context) is not None
+        ob = _live_result(cls, context)
+        if ob is not None and ob.type == 'CURVE':
+            poll_message(cls, "A contour morph's keys are baked when it is made: run Create Morph with more Keys")
+            return False
+        return ob is not None
 
     def invoke(self, context, event):
         if not self.properties.is_property_set("key_count"):

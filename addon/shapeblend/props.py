@@ -20,6 +20,9 @@ METHOD_ITEMS = (
      "A smooth flow through two or more closed models (source, target, further targets) on one mesh; vertex groups "
      "named 'landmark.<name>' pin features together, edges marked sharp stay sharp, a sweep runs the change along "
      "an axis"),
+    ('CONTOUR', "Contour",
+     "Curve and Text objects (letters, logos, outlines): their filled 2D shapes blend, and holes and pieces may "
+     "appear, split, join or vanish; further targets in the middle guide such changes (seed 002 §2.1)"),
 )
 TRANSITION_ITEMS = (
     ('UNIFORM', "Uniform", "Every part of the model changes at the same pace"),
@@ -65,7 +68,7 @@ SIZE_ITEMS = (
 
 
 #: Methods whose target may be a chain of models (the operator's `targets`, the panel's target list).
-CHAIN_METHODS = {'RECOMBINE', 'SMOOTH'}
+CHAIN_METHODS = {'RECOMBINE', 'SMOOTH', 'CONTOUR'}
 _PLACING = ("alignment", "placement", "size")
 _PAIR_SETTINGS = ("method", "key_count", "part_source", *_PLACING, "similarity_threshold", "use_modifiers", "relink",
                   "blend_parts")
@@ -78,16 +81,18 @@ METHOD_SETTINGS = {
                   "live_preview"),
     'SMOOTH': ("method", "key_count", "part_source", *_PLACING, "similarity_threshold", "use_modifiers", "layers",
                "surface_smoothness", "detail_transfer", "use_sharp_edges", "fill_holes", "transition", "live_preview"),
+    'CONTOUR': ("method", "key_count", "contour_subdivision", "sharp_angle", "transition", "live_preview"),
 }
 
 
-def shown_options(settings) -> tuple:
-    """The settings to show for `settings` (the operator or the panel's PropertyGroup): its method's, the
-    sweep's when the transition sweeps, and Animate."""
-    names = METHOD_SETTINGS[settings.method]
-    if settings.method == 'SPHERICAL' and settings.topology == 'SOURCE':
+def shown_options(settings, method: str = "") -> tuple:
+    """The settings to show for `settings` (the operator or the panel's PropertyGroup): its method's (or
+    `method`'s), the sweep's when the transition sweeps, and Animate."""
+    method = method or settings.method
+    names = METHOD_SETTINGS[method]
+    if method == 'SPHERICAL' and settings.topology == 'SOURCE':
         names = tuple(name for name in names if name != "fill_holes")  # the source mesh is kept as it is
-    if settings.method == 'SMOOTH' and settings.transition == 'SWEEP':
+    if method in {'SMOOTH', 'CONTOUR'} and settings.transition == 'SWEEP':
         names += ("sweep_axis", "sweep_strength")
     return names + ("keyframe",)
 
@@ -163,14 +168,24 @@ def morph_options():
         "transition": bpy.props.EnumProperty(name="Transition", items=TRANSITION_ITEMS, default='UNIFORM',
                                              description="Smooth: how the change spreads over the model"),
         "sweep_axis": bpy.props.EnumProperty(name="Sweep Axis", items=SWEEP_AXIS_ITEMS, default='+Z',
-                                             description="Smooth: the axis and direction of a sweep"),
+                                             description="Smooth, Contour (X or Y): the axis and direction of a sweep "
+                                                         "(Contour: in the curves' own plane)"),
         "sweep_strength": bpy.props.FloatProperty(
             name="Sweep Strength", default=0.5, min=0.0, max=0.95,
             description="Smooth: how far the leading end runs ahead (at most a third of the morph at 1)"),
         "live_preview": bpy.props.BoolProperty(
             name="Live Preview", default=True,
-            description="Recombine, Smooth: while you drag Morph or play the animation, show the exact in-between for "
-                        "that moment (not only the mix of the stored keys); files keep the stored keys"),
+            description="Recombine, Smooth, Contour: while you drag Morph or play the animation, show the exact "
+                        "in-between for that moment (not only the mix, or for Contour the nearest, of the stored keys); "
+                        "files keep the stored keys"),
+        "contour_subdivision": bpy.props.IntProperty(
+            name="Subdivision", default=2, min=0, max=5,
+            description="Contour: levels of subdivision of the blending surface (seed 002 §2.1; each makes it 4 times "
+                        "finer: smoother in-betweens, slower)"),
+        "sharp_angle": bpy.props.FloatProperty(
+            name="Sharp Corners", default=0.0, min=0.0, max=179.0, precision=0,
+            description="Contour: corners of the key shapes turning at least this many degrees stay sharp through the "
+                        "blend (seed 002 §2.4.2; 0: none)"),
         "keyframe": bpy.props.BoolProperty(name="Animate", default=False,
                                            description="Keyframe the morph slider over a frame range"),
         "frame_start": bpy.props.IntProperty(name="Start", default=1),
@@ -315,7 +330,7 @@ class ShapeblendAnalysisSettings(bpy.types.PropertyGroup):
 
 
 def _poll_model(_self, ob):
-    return ob.type in {'MESH', 'EMPTY'}
+    return ob.type in {'MESH', 'EMPTY', 'CURVE', 'FONT'}
 
 
 class ShapeblendChainTarget(bpy.types.PropertyGroup):

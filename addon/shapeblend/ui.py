@@ -6,6 +6,7 @@ import bpy
 from . import analysis_preview, live_preview
 from .ops import (SHAPEBLEND_OT_analyze, SHAPEBLEND_OT_bake_keys, SHAPEBLEND_OT_clear_analysis_cache,
                   SHAPEBLEND_OT_live_preview, SHAPEBLEND_OT_morph)
+from .curve_io import CURVE_TYPES
 from .props import CHAIN_METHODS, analysis_options, morph_options, shown_options
 from .recombine_ops import SHAPEBLEND_OT_chain_edit, SHAPEBLEND_OT_swap_parts, SHAPEBLEND_UL_chain
 from .shape_keys import MORPH_PROPERTY
@@ -25,7 +26,10 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             column.prop(settings, f"{role}_object")
             column.prop(settings, f"{role}_collection", text="or Collection")
         column = layout.column()
-        if settings.method in CHAIN_METHODS:
+        # Curve and Text sources morph with the Contour method (the only one that reads them)
+        source = settings.source_object or (None if settings.source_collection else context.active_object)
+        method = 'CONTOUR' if source is not None and source.type in CURVE_TYPES else settings.method
+        if method in CHAIN_METHODS:
             column.label(text="Further Targets (source → target → these, in order):")
             row = column.row()
             row.template_list(SHAPEBLEND_UL_chain.bl_idname, "", settings, "chain", settings, "active_chain_target",
@@ -33,9 +37,12 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             buttons = row.column(align=True)
             for action, icon in (('ADD', 'ADD'), ('REMOVE', 'REMOVE'), ('UP', 'TRIA_UP'), ('DOWN', 'TRIA_DOWN')):
                 buttons.operator(SHAPEBLEND_OT_chain_edit.bl_idname, text="", icon=icon).action = action
-        names = shown_options(settings)
+        names = shown_options(settings, method)
         for name in names:
-            column.prop(settings, name)
+            if name == "method" and method != settings.method:
+                column.label(text="Method: Contour (Curve and Text objects)", icon='OUTLINER_OB_FONT')
+            else:
+                column.prop(settings, name)
         if settings.keyframe:
             row = column.row(align=True)
             row.prop(settings, "frame_start")
@@ -44,8 +51,9 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
         op.source = settings.model_name("source")
         for name in morph_options():
             setattr(op, name, getattr(settings, name))
+        op.method = method
         target, chain = settings.model_name("target"), settings.chain_names()
-        if settings.method in CHAIN_METHODS and chain:  # the chain: the Target, then the list
+        if method in CHAIN_METHODS and chain:  # the chain: the Target, then the list
             op.target, op.targets = "", ";".join(filter(None, (target, chain)))
         else:
             op.target = target
@@ -61,7 +69,8 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
                 showing = live_preview.is_showing(ob)
                 row.operator(SHAPEBLEND_OT_live_preview.bl_idname, text="Live Preview", icon='PLAY' if showing else 'PAUSE',
                              depress=showing).enable = not showing
-                row.operator(SHAPEBLEND_OT_bake_keys.bl_idname, icon='SHAPEKEY_DATA')
+                if ob.type != 'CURVE':  # (a contour result's keys are its children, baked when it is made)
+                    row.operator(SHAPEBLEND_OT_bake_keys.bl_idname, icon='SHAPEKEY_DATA')
             if SHAPEBLEND_OT_swap_parts.poll(context):
                 box.operator(SHAPEBLEND_OT_swap_parts.bl_idname, icon='BRUSH_DATA')
 

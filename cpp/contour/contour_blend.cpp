@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 
 #include "contour/imesh_slice.h"
 #include "contour/imesh_subdivision.h"
@@ -10,6 +11,19 @@
 #include "core/timing.h"
 
 namespace shapeblend {
+namespace {
+
+/// blend.warp = warp and, for a warp, its argument: (x̂, ŷ, 0) in the I-mesh's bounding box.
+void set_warp(ContourBlend& blend, Warp warp) {
+    blend.warp = std::move(warp);
+    if (blend.warp.control.empty()) return;
+    const RowMatrixX3d& X = blend.mesh.vertices;
+    const Eigen::RowVector2d lo = X.leftCols<2>().colwise().minCoeff(), hi = X.leftCols<2>().colwise().maxCoeff();
+    blend.normalized = RowMatrixX3d::Zero(X.rows(), 3);
+    blend.normalized.leftCols<2>() = (X.leftCols<2>().rowwise() - lo).array().rowwise() / (hi - lo).array().max(1e-300);
+}
+
+}  // namespace
 
 ContourBlend blend_contours(std::vector<ContourKey> keys, const std::vector<double>& key_times,
                             const ContourBlendOptions& options) {
@@ -55,14 +69,29 @@ ContourBlend blend_contours(std::vector<ContourKey> keys, const std::vector<doub
     r.ms_subdivide = ms_since(t0);
     if (options.optimize) optimize_imesh(mesh, &r.optimization);
     blend.mesh = std::move(mesh);
-    blend.warp = options.warp;
-    if (!blend.warp.control.empty()) {
-        const RowMatrixX3d& X = blend.mesh.vertices;
-        const Eigen::RowVector2d lo = X.leftCols<2>().colwise().minCoeff(), hi = X.leftCols<2>().colwise().maxCoeff();
-        blend.normalized = RowMatrixX3d::Zero(X.rows(), 3);
-        blend.normalized.leftCols<2>() = (X.leftCols<2>().rowwise() - lo).array().rowwise() / (hi - lo).array().max(1e-300);
-    }
+    set_warp(blend, options.warp);
     r.ms_total = ms_since(start);
+    return blend;
+}
+
+ContourBlend sliceable_imesh(RowMatrixX3d vertices, RowMatrixX3i triangles, std::vector<double> key_times, Warp warp) {
+    if (key_times.size() < 2 || key_times.front() != 0.0 || key_times.back() != 1.0 ||
+        !std::is_sorted(key_times.begin(), key_times.end()))
+        throw InvalidInput("an I-mesh's key times must ascend from 0 to 1 (at least two)");
+    const Eigen::Index n = vertices.rows();
+    if (triangles.size() && (triangles.minCoeff() < 0 || triangles.maxCoeff() >= n))
+        throw InvalidInput("the I-mesh's triangles index vertices outside its " + std::to_string(n) + " vertices");
+    if (n && (!vertices.allFinite() || vertices.col(2).minCoeff() < 0.0 || vertices.col(2).maxCoeff() > 1.0))
+        throw InvalidInput("the I-mesh's t (third column) must be finite and in [0, 1]");
+    check_warp(warp);
+    ContourBlend blend;
+    blend.mesh.vertices = std::move(vertices);
+    blend.mesh.triangles = std::move(triangles);
+    blend.mesh.key_of.assign(static_cast<std::size_t>(n), -1);
+    blend.mesh.t_fixed.assign(static_cast<std::size_t>(n), 0);
+    blend.mesh.in_cap.assign(static_cast<std::size_t>(blend.mesh.triangles.rows()), 0);
+    blend.mesh.key_times = std::move(key_times);
+    set_warp(blend, std::move(warp));
     return blend;
 }
 

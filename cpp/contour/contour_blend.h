@@ -53,4 +53,12 @@ struct ContourBlend {
 ContourBlend blend_contours(std::vector<ContourKey> keys, const std::vector<double>& key_times,
                             const ContourBlendOptions& options = {});
 
+/// A stored I-mesh made sliceable again (a host that saved `mesh.vertices`, `mesh.triangles`, the key
+/// times and the warp, e.g. the Blender add-on's I-mesh object): slice() then gives what the blend that
+/// made it gave, bit for bit (the warp's normalized argument is recomputed the same way). key_of,
+/// t_fixed and sharp edges are not restored (slicing does not read them).
+/// \throws InvalidInput for triangle indices outside the vertices, t outside [0, 1] or bad key times.
+ContourBlend sliceable_imesh(RowMatrixX3d vertices, RowMatrixX3i triangles, std::vector<double> key_times,
+                             Warp warp = {});
+
 }  // namespace shapeblend

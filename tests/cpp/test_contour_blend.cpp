@@ -284,6 +284,31 @@ TEST(ContourBlend, SweepWarpLetsTheLowEndLead) {
     EXPECT_LT(hausdorff(swept.slice(1.0), keys[1].loops), 1e-9);
 }
 
+TEST(ContourBlend, AStoredIMeshSlicesAsTheBlendThatMadeIt) {
+    // What the Blender add-on saves (vertices, triangles, key times, the sweep) slices bit for bit as before.
+    const std::vector<ContourKey> keys{key({square(1.0, 10)}), key({circle(24, 0.4, -0.5), circle(24, 0.4, 0.5)})};
+    ContourBlendOptions swept;
+    swept.warp = Warp::sweep(1, -0.5);
+    for (const ContourBlendOptions& options : {ContourBlendOptions{}, swept}) {
+        const ContourBlend blend = blend_contours(keys, {0.0, 1.0}, options);
+        const ContourBlend stored = sliceable_imesh(blend.mesh.vertices, blend.mesh.triangles, blend.mesh.key_times,
+                                                    options.warp);
+        for (const double w : {0.0, 0.3, 0.5, 0.77, 1.0}) {
+            const std::vector<Contour> a = blend.slice(w), b = stored.slice(w);
+            ASSERT_EQ(a.size(), b.size()) << w;
+            for (std::size_t l = 0; l < a.size(); ++l) EXPECT_EQ(a[l], b[l]) << w;
+        }
+    }
+    const ContourBlend blend = blend_contours(keys, {0.0, 1.0});
+    RowMatrixX3i bad = blend.mesh.triangles;
+    bad(0, 0) = blend.mesh.vertex_count();
+    EXPECT_THROW(sliceable_imesh(blend.mesh.vertices, bad, {0.0, 1.0}), InvalidInput);
+    EXPECT_THROW(sliceable_imesh(blend.mesh.vertices, blend.mesh.triangles, {0.0, 0.5}), InvalidInput);
+    RowMatrixX3d late = blend.mesh.vertices;
+    late(0, 2) = 1.5;
+    EXPECT_THROW(sliceable_imesh(late, blend.mesh.triangles, {0.0, 1.0}), InvalidInput);
+}
+
 TEST(ContourBlend, ExplicitLoopPairsOverrideTheAutomaticOnes) {
     // Two circles swap sides: automatically each pairs with the one it overlaps; given pairs cross them.
     const std::vector<ContourKey> keys{key({circle(24, 0.3, -0.5, 0.0), circle(24, 0.3, 0.5, 0.0)}),

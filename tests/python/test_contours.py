@@ -8,7 +8,7 @@ import pytest
 
 import shapeblend
 from shapeblend.contour_samples import circle, eight, eight_to_seven_middle, polygon, seven, square, star
-from shapeblend.contours import corner_flags
+from shapeblend.contours import corner_flags, sliceable_imesh
 
 
 def point_to_loop(p, loop):
@@ -144,3 +144,17 @@ def test_random_blends_have_simple_in_betweens(seed):
         for w in np.linspace(0, 1, 21):
             s = seq.slice(w)
             shapeblend.blend_contours([s, s], subdivision=0)  # raises InvalidInputError for a bad slice
+
+
+@pytest.mark.parametrize("sweep", [None, ("y", -0.5)])
+def test_a_stored_imesh_slices_as_the_sequence(sweep):
+    """What the Blender add-on saves of a result (the I-mesh, key times, sweep) slices bit for bit as before."""
+    seq = shapeblend.blend_contours([eight(), eight_to_seven_middle(), seven()], sweep=sweep)
+    stored = sliceable_imesh(seq.vertices.copy(), seq.triangles.copy(), seq.key_times, sweep)
+    for w in (0.0, 0.2, 0.5, 0.61, 1.0):
+        a, b = seq.slice(w), stored.slice(w)
+        assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b)), w
+    bad = seq.triangles.copy()
+    bad[0, 0] = len(seq.vertices)
+    with pytest.raises(shapeblend.InvalidInputError, match="outside"):
+        sliceable_imesh(seq.vertices, bad, seq.key_times)
