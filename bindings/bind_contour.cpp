@@ -3,6 +3,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <array>
+#include <cmath>
 #include <memory>
 #include <optional>
 
@@ -74,7 +76,8 @@ void bind_contour(py::module_& m) {
         "blend_contours",
         [](const std::vector<std::vector<Contour2>>& keys, std::vector<double> key_times, int subdivision, bool optimize,
            std::optional<std::vector<std::vector<std::array<int, 2>>>> loop_pairs,
-           std::optional<std::vector<std::vector<Flags>>> sharp, int sweep_axis, double sweep_strength) {
+           std::optional<std::vector<std::vector<Flags>>> sharp, int sweep_axis, double sweep_strength,
+           const std::vector<std::array<double, 6>>& pulls) {
             std::vector<ContourKey> engine_keys(keys.size());
             for (std::size_t k = 0; k < keys.size(); ++k) {
                 for (std::size_t l = 0; l < keys[k].size(); ++l) engine_keys[k].loops.push_back(contour_of(keys[k][l], k, l));
@@ -91,16 +94,21 @@ void bind_contour(py::module_& m) {
             options.subdivision = subdivision, options.optimize = optimize;
             options.loop_pairs = std::move(loop_pairs);
             if (sweep_axis >= 0) options.warp = Warp::sweep(sweep_axis, sweep_strength);
+            for (const auto& [t, x, y, dx, dy, level] : pulls) {
+                if (level != std::floor(level)) throw InvalidInput("a pull's level must be a whole number, got " + std::to_string(level));
+                options.pulls.push_back(ContourPull{t, {x, y}, {dx, dy}, static_cast<int>(level)});
+            }
             py::gil_scoped_release release;
             return std::make_shared<ContourBlend>(blend_contours(std::move(engine_keys), key_times, options));
         },
         py::arg("keys"), py::arg("key_times"), py::kw_only(), py::arg("subdivision") = 2, py::arg("optimize") = true,
         py::arg("loop_pairs") = py::none(), py::arg("sharp") = py::none(), py::arg("sweep_axis") = -1,
-        py::arg("sweep_strength") = 0.0,
+        py::arg("sweep_strength") = 0.0, py::arg("pulls") = std::vector<std::array<double, 6>>{},
         "The I-mesh of a 2D contour blend (seed 002 §2.1): keys: per key a list of closed (n, 2) loops; key_times:\n"
         "ascending from 0 to 1; loop_pairs: per span the related loops (default: overlapping loops of the same kind,\n"
         "then closest vertices); sharp: per key per loop (n,) flags of sharp corners (§2.4.2); sweep_axis 0 (x) or 1\n"
-        "(y) and sweep_strength in (-1, 1): the spatially non-uniform transition of §2.4.4 (eq. 9).");
+        "(y) and sweep_strength in (-1, 1): the spatially non-uniform transition of §2.4.4 (eq. 9); pulls: (t, x, y, dx,\n"
+        "dy, level) rows, the transiently exaggerated shapes of §2.4.3.");
     m.def(
         "sliceable_contour_imesh",
         [](RowMatrixX3d vertices, RowMatrixX3i triangles, std::vector<double> key_times, int sweep_axis,

@@ -151,7 +151,8 @@ class ContourBlend:
 def blend_contours(keys: Sequence[Sequence[npt.ArrayLike]], key_times: Sequence[float], *, subdivision: int = 2,
                    optimize: bool = True, loop_pairs: Optional[Sequence[Sequence[tuple[int, int]]]] = None,
                    sharp: Optional[Sequence[Sequence[npt.ArrayLike]]] = None, sweep_axis: int = -1,
-                   sweep_strength: float = 0.0) -> ContourBlend:
+                   sweep_strength: float = 0.0, pulls: Sequence[tuple[float, float, float, float, float, float]] = []
+                   ) -> ContourBlend:
     """The I-mesh of a 2D contour blend (seed 002 §2.1); use shapeblend.blend_contours, which validates first."""
 
 

@@ -166,8 +166,6 @@ def _new_curve(name: str, source, loops=()):
                 setattr(curve, attribute, getattr(data, attribute))
             except (TypeError, AttributeError, ValueError):
                 pass  # (a text's value a curve does not take)
-    if source.type == 'FONT':
-        curve.fill_mode = 'BOTH'  # text is filled on both sides
     for material in data.materials:
         curve.materials.append(material)
     curve_io.write_loops(curve, loops)

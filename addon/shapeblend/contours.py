@@ -123,8 +123,33 @@ def _sharp(sharp, keys: list) -> Optional[list]:
     return out
 
 
+def _pulls(pulls) -> list:
+    """(t, x, y, dx, dy, level) rows of the pulls' dicts (t, point, offset, level)."""
+    if pulls is None:
+        return []
+    rows = []
+    for i, pull in enumerate(pulls):
+        try:
+            extra = set(pull) - {"t", "point", "offset", "level"}
+            if extra:
+                raise KeyError(sorted(extra))
+            (x, y), (dx, dy) = pull["point"], pull["offset"]
+            level = pull.get("level", PULL_LEVEL)
+            if isinstance(level, bool) or not isinstance(level, (int, np.integer)):
+                raise TypeError(level)
+            rows.append((float(pull["t"]), float(x), float(y), float(dx), float(dy), float(level)))
+        except (TypeError, KeyError, ValueError) as error:
+            raise InvalidInputError(f"pulls[{i}] must be a dict with t, point (x, y), offset (dx, dy) and an integer "
+                                    f"level (0 global ... 5 local, default {PULL_LEVEL}), got {pull!r} ({error})") from None
+    return rows
+
+
+#: A pull's default resolution level (§2.4.3: Figs. 12–13 attach constraints at levels 1, 2 and 3).
+PULL_LEVEL = 1
+
+
 def blend_contours(keys, key_times: Optional[Sequence[float]] = None, loop_pairs=None, *, subdivision: int = 2,
-                   optimize: bool = True, sharp: Union[None, float, Sequence] = None, sweep=None,
+                   optimize: bool = True, sharp: Union[None, float, Sequence] = None, sweep=None, pulls=None,
                    weights: Optional[Sequence[float]] = None, key_count: int = 6) -> ContourSequence:
     """Blends closed 2D contours through key shapes (seed 002 §2.1, Fig. 1).
 
@@ -136,8 +161,11 @@ def blend_contours(keys, key_times: Optional[Sequence[float]] = None, loop_pairs
     subdivision: levels of 1-to-4 subdivision (§2.1 step 2); optimize: the variational optimization
     (§2.3, with the keys fixed). sharp (§2.4.2): per key per loop (n,) flags, or an angle in degrees
     (corners turning at least that much). sweep (§2.4.4): (axis 'x' or 'y', strength in (-1, 1)), the
-    low end of the axis leading for a positive strength. weights (default `key_count` evenly spaced
-    from 0 to 1): where `baked` slices.
+    low end of the axis leading for a positive strength. pulls (§2.4.3, Figs. 12–13, transiently
+    exaggerated shapes): dicts with t in (0, 1), point (x, y) and offset (dx, dy): the in-between at t
+    is pulled by offset where it passes nearest to point, the keys staying as they are; level 0
+    (global: a wide region follows) to 5 (local), default 1. weights (default `key_count` evenly
+    spaced from 0 to 1): where `baked` slices.
     """
     loops = _keys(keys)
     times = _key_times(key_times, len(loops))
@@ -167,7 +195,8 @@ def blend_contours(keys, key_times: Optional[Sequence[float]] = None, loop_pairs
         except (TypeError, ValueError):
             raise InvalidInputError(f"loop_pairs must be lists of (lower loop, upper loop) index pairs, got {loop_pairs!r}") from None
     blend = _core.blend_contours(loops, times, subdivision=int(subdivision), optimize=bool(optimize), loop_pairs=pairs,
-                                 sharp=_sharp(sharp, loops), sweep_axis=axis, sweep_strength=strength)
+                                 sharp=_sharp(sharp, loops), sweep_axis=axis, sweep_strength=strength,
+                                 pulls=_pulls(pulls))
     return ContourSequence(blend, w)
 
 

@@ -67,7 +67,9 @@ ContourBlend blend_contours(std::vector<ContourKey> keys, const std::vector<doub
     t0 = Clock::now();
     for (int level = 0; level < options.subdivision; ++level) mesh = subdivide(mesh);
     r.ms_subdivide = ms_since(t0);
-    if (options.optimize) optimize_imesh(mesh, &r.optimization);
+    if (!options.optimize && !options.pulls.empty())
+        throw InvalidInput("pulls (exaggerated shapes, §2.4.3) are constraints of the optimization: keep optimize on");
+    if (options.optimize) optimize_imesh(mesh, &r.optimization, options.pulls);
     blend.mesh = std::move(mesh);
     set_warp(blend, options.warp);
     r.ms_total = ms_since(start);

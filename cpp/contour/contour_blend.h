@@ -27,6 +27,8 @@ struct ContourBlendOptions {
     /// The spatially non-uniform transition of §2.4.4 (eq. 9, the 3D interpolator's Warp on the
     /// normalized (x̂, ŷ, 0)); empty = slices at t = const.
     Warp warp;
+    /// Transiently exaggerated shapes (§2.4.3, Figs. 12–13): point constraints of the optimization.
+    std::vector<ContourPull> pulls;
 };
 
 struct ContourBlendReport {

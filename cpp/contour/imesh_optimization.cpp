@@ -4,7 +4,9 @@
 #include <Eigen/SparseLU>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/errors.h"
@@ -15,10 +17,20 @@ namespace shapeblend {
 
 namespace {
 
+/// A pull found on the I-mesh: its vertex, the hat weights of its force (per vertex, 0 outside).
+struct PlacedPull {
+    int vertex = -1;
+    Eigen::Vector2d offset;
+    Eigen::VectorXd hat;
+};
+
 /// Minimizes Σ_{v ∈ R} |(U X)_v|² for the columns `cols` of the vertices (x, y: 0, 1; t: 2) over
-/// the vertices not `fixed`; R: the rows of row_of ≥ 0. Returns the unknowns' count.
+/// the vertices not `fixed`; R: the rows of row_of ≥ 0. With pulls (on free vertices), columns 0
+/// and 1 take them as point constraints through their hats (imesh_optimization.h). Returns the
+/// unknowns' count.
 int solve_columns(ContourIMesh& mesh, const SparseMatrix& U, const std::vector<int>& row_of, int rows,
-                  const std::vector<bool>& fixed, const std::vector<int>& cols) {
+                  const std::vector<bool>& fixed, const std::vector<int>& cols,
+                  const std::vector<PlacedPull>& pulls = {}) {
     const int N = mesh.vertex_count();
     std::vector<int> free_of(static_cast<std::size_t>(N), -1);
     int free_count = 0;
@@ -48,28 +60,46 @@ int solve_columns(ContourIMesh& mesh, const SparseMatrix& U, const std::vector<i
         return Error("the I-mesh optimization is singular (a free vertex has no smoothing row); this is a bug, please "
                      "report it with the contours");
     };
+    // The pulls' hats on the unknowns (columns of H) and, after the solve, G = (U_fᵀU_f)⁻¹ H.
+    const Eigen::Index P = static_cast<Eigen::Index>(pulls.size());
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(free_count, P), G;
+    for (Eigen::Index p = 0; p < P; ++p)
+        for (int v = 0; v < N; ++v)
+            if (free_of[v] >= 0) H(free_of[v], p) = pulls[p].hat(v);
     Eigen::MatrixXd X;
     if (square && mesh.sharp_edges.empty()) {
         Eigen::VectorXd degree = Eigen::VectorXd::Zero(free_count);
         for (Eigen::Index c = 0; c < U.outerSize(); ++c)
             for (SparseMatrix::InnerIterator it(U, c); it; ++it)
                 if (it.row() != c && row_of[it.row()] >= 0) degree(row_of[it.row()]) += 1.0;
-        const SparseMatrix L = degree.asDiagonal() * Uf;
+        const SparseMatrix L = degree.asDiagonal() * Uf;  // symmetric: U_fᵀU_f = L D⁻² L
         Eigen::SimplicialLDLT<SparseMatrix> solver(L);
         if (solver.info() != Eigen::Success) throw singular();
         X = solver.solve(Eigen::MatrixXd(degree.asDiagonal() * B));
+        if (P) G = solver.solve(Eigen::MatrixXd(degree.array().square().matrix().asDiagonal() * solver.solve(H)));
     } else if (square) {
         Eigen::SparseLU<SparseMatrix> solver;
         Uf.makeCompressed();
         solver.compute(Uf);
         if (solver.info() != Eigen::Success) throw singular();
         X = solver.solve(B);
+        if (P) G = solver.solve(Eigen::MatrixXd(solver.transpose().solve(H)));
     } else {
         const SparseMatrix Uft = Uf.transpose();
         Eigen::SimplicialLDLT<SparseMatrix> solver(Uft * Uf);
         if (solver.info() != Eigen::Success || (solver.vectorD().array() <= 1e-14 * solver.vectorD().cwiseAbs().maxCoeff()).any())
             throw singular();
         X = solver.solve(Eigen::MatrixXd(Uft * B));
+        if (P) G = solver.solve(H);
+    }
+    if (P) {  // α: every pulled vertex moves by its offset, X += G α (columns x and y)
+        Eigen::MatrixXd M(P, P), offsets = Eigen::MatrixXd::Zero(P, C);
+        for (Eigen::Index p = 0; p < P; ++p) {
+            M.row(p) = G.row(free_of[pulls[p].vertex]);
+            for (Eigen::Index j = 0; j < C; ++j)
+                if (cols[j] < 2) offsets(p, j) = pulls[p].offset(cols[j]);
+        }
+        X += G * M.fullPivLu().solve(offsets);
     }
     for (int v = 0; v < N; ++v)
         if (free_of[v] >= 0)
@@ -79,7 +109,40 @@ int solve_columns(ContourIMesh& mesh, const SparseMatrix& U, const std::vector<i
 
 }  // namespace
 
-void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report) {
+/// Each pull's vertex (the free vertex nearest to (point, t), t scaled by the I-mesh's extent s) and
+/// its hat max(0, 1 − d / r), d the distance in (x, y, s·t), r = s · 2^−level.
+std::vector<PlacedPull> place_pulls(const ContourIMesh& mesh, const std::vector<bool>& fixed_xy,
+                                    const std::vector<ContourPull>& pulls) {
+    const int N = mesh.vertex_count();
+    const RowMatrixX3d& X = mesh.vertices;
+    const double s = (X.leftCols<2>().colwise().maxCoeff() - X.leftCols<2>().colwise().minCoeff()).norm();
+    const auto at = [&](int v) { return Eigen::Vector3d(X(v, 0), X(v, 1), s * X(v, 2)); };
+    std::vector<PlacedPull> placed;
+    for (std::size_t p = 0; p < pulls.size(); ++p) {
+        const ContourPull& pull = pulls[p];
+        const std::string which = "pulls[" + std::to_string(p) + "]";
+        if (!(pull.t > 0.0 && pull.t < 1.0)) throw InvalidInput(which + ": t must be inside (0, 1), between the first and last key");
+        if (pull.level < 0 || pull.level > 5) throw InvalidInput(which + ": level must be 0 (global) to 5 (local)");
+        if (!pull.point.allFinite() || !pull.offset.allFinite()) throw InvalidInput(which + " has a NaN or infinite value");
+        const Eigen::Vector3d q(pull.point.x(), pull.point.y(), s * pull.t);
+        PlacedPull out;
+        double best = 1e300;
+        for (int v = 0; v < N; ++v)
+            if (!fixed_xy[v] && (at(v) - q).squaredNorm() < best) best = (at(v) - q).squaredNorm(), out.vertex = v;
+        if (out.vertex < 0) throw InvalidInput(which + ": the I-mesh has no free vertex to pull (subdivide it)");
+        for (const PlacedPull& other : placed)
+            if (other.vertex == out.vertex)
+                throw InvalidInput(which + " falls on the vertex of an earlier pull: pull points further apart");
+        const double r = s * std::ldexp(1.0, -pull.level);
+        out.offset = pull.offset;
+        out.hat = Eigen::VectorXd::Zero(N);
+        for (int v = 0; v < N; ++v) out.hat(v) = std::max(0.0, 1.0 - (at(v) - at(out.vertex)).norm() / r);
+        placed.push_back(std::move(out));
+    }
+    return placed;
+}
+
+void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report, const std::vector<ContourPull>& pulls) {
     const auto t0 = Clock::now();
     const int N = mesh.vertex_count();
     const Eigen::Index F = mesh.triangles.rows();
@@ -110,12 +173,13 @@ void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report) {
         if (!boundary[v] && !fixed_t[v]) rows_t[v] = count_t++;
     }
     const SparseMatrix U = umbrella_operator(N, mesh.triangles, mesh.sharp_edges);
+    const std::vector<PlacedPull> placed = place_pulls(mesh, fixed_xy, pulls);  // (on the unoptimized I-mesh)
     int unknowns = 0;
-    if (rows_xy == rows_t && fixed_xy == fixed_t) {
+    if (rows_xy == rows_t && fixed_xy == fixed_t && placed.empty()) {
         unknowns = solve_columns(mesh, U, rows_xy, count_xy, fixed_xy, {0, 1, 2});
     } else {
-        unknowns = solve_columns(mesh, U, rows_xy, count_xy, fixed_xy, {0, 1});
-        solve_columns(mesh, U, rows_t, count_t, fixed_t, {2});
+        solve_columns(mesh, U, rows_t, count_t, fixed_t, {2});  // t first: the pulls move x, y only
+        unknowns = solve_columns(mesh, U, rows_xy, count_xy, fixed_xy, {0, 1}, placed);
     }
     if (report) {
         report->free_vertices = unknowns;

@@ -223,7 +223,7 @@ def test_the_redo_panel_shows_only_the_chosen_methods_settings(method):
     shown = redo_panel(method)
     others = set().union(*METHOD_SETTINGS.values()) - set(METHOD_SETTINGS[method])
     assert set(METHOD_SETTINGS[method]) <= shown and not shown & others, (method, shown & others)
-    assert ("targets" in shown) == (method in {'RECOMBINE', 'SMOOTH'})
+    assert ("targets" in shown) == (method in {'RECOMBINE', 'SMOOTH', 'CONTOUR'})
     assert {"sweep_axis", "sweep_strength"} <= redo_panel('SMOOTH', transition='SWEEP')
     assert {"frame_start", "frame_end"} <= redo_panel(method, keyframe=True)
 

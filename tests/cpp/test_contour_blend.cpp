@@ -284,6 +284,43 @@ TEST(ContourBlend, SweepWarpLetsTheLowEndLead) {
     EXPECT_LT(hausdorff(swept.slice(1.0), keys[1].loops), 1e-9);
 }
 
+TEST(ContourBlend, PullsExaggerateTransientlyAndTheirLevelSetsTheReach) {
+    // §2.4.3, Figs. 12–13: a circle into itself, pulled out at (1, 0) halfway by 0.5.
+    const std::vector<ContourKey> keys{key({circle(40, 1.0)}), key({circle(40, 1.0)})};
+    const auto pulled = [&](int level) {
+        ContourBlendOptions options;
+        options.pulls = {ContourPull{0.5, {1.0, 0.0}, {0.5, 0.0}, level}};
+        return blend_contours(keys, {0.0, 1.0}, options);
+    };
+    const auto max_x = [](const std::vector<Contour>& s) { return s.at(0).col(0).maxCoeff(); };
+    // the largest distance from the unit circle among the slice's points more than 60° away from the pull
+    const auto far_change = [](const std::vector<Contour>& s) {
+        double m = 0.0;
+        for (Eigen::Index i = 0; i < s.at(0).rows(); ++i) {
+            const Eigen::Vector2d p = s[0].row(i).transpose();
+            if (std::atan2(std::abs(p.y()), p.x()) > kPi / 3) m = std::max(m, std::abs(p.norm() - 1.0));
+        }
+        return m;
+    };
+    const ContourBlend plain = blend_contours(keys, {0.0, 1.0}), global = pulled(1), local = pulled(3);
+    const double reach = max_x(plain.slice(0.5));  // 0.995: on the circle's chords
+    EXPECT_NEAR(reach, 1.0, 0.01);
+    for (const ContourBlend* b : {&global, &local}) {
+        EXPECT_NEAR(max_x(b->slice(0.5)), reach + 0.5, 1e-9);                 // the pulled point lands exactly
+        EXPECT_LT(hausdorff(b->slice(0.0), keys[0].loops), 1e-12);            // the keys stay as they are
+        EXPECT_LT(hausdorff(b->slice(1.0), keys[1].loops), 1e-12);
+        EXPECT_GT(max_x(b->slice(0.25)), 1.01);                               // transient: it grows ...
+        EXPECT_LT(max_x(b->slice(0.25)), max_x(b->slice(0.5)) - 0.05);        // ... towards t and back
+        EXPECT_NEAR(max_x(b->slice(0.25)), max_x(b->slice(0.75)), 1e-9);
+    }
+    EXPECT_GT(far_change(global.slice(0.5)), 2.0 * far_change(local.slice(0.5)));  // level 1 reaches further
+    ContourBlendOptions bad;
+    bad.pulls = {ContourPull{1.0, {1.0, 0.0}, {0.5, 0.0}, 1}};
+    EXPECT_THROW(blend_contours(keys, {0.0, 1.0}, bad), InvalidInput);
+    bad.pulls = {ContourPull{0.5, {1.0, 0.0}, {0.5, 0.0}, 9}};
+    EXPECT_THROW(blend_contours(keys, {0.0, 1.0}, bad), InvalidInput);
+}
+
 TEST(ContourBlend, AStoredIMeshSlicesAsTheBlendThatMadeIt) {
     // What the Blender add-on saves (vertices, triangles, key times, the sweep) slices bit for bit as before.
     const std::vector<ContourKey> keys{key({square(1.0, 10)}), key({circle(24, 0.4, -0.5), circle(24, 0.4, 0.5)})};

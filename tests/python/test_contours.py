@@ -158,3 +158,26 @@ def test_a_stored_imesh_slices_as_the_sequence(sweep):
     bad[0, 0] = len(seq.vertices)
     with pytest.raises(shapeblend.InvalidInputError, match="outside"):
         sliceable_imesh(seq.vertices, bad, seq.key_times)
+
+
+def test_a_pull_exaggerates_the_in_between_transiently():
+    """§2.4.3 (Figs. 12–13): a circle into itself pulled out at (1, 0) halfway by 0.4: the in-between at
+    0.5 reaches 0.4 further exactly, the keys stay, level 0 moves the far side more than level 3."""
+    keys = [[circle(40, 1.0)], [circle(40, 1.0)]]
+    plain = shapeblend.blend_contours(keys)
+    pulled = {level: shapeblend.blend_contours(keys, pulls=[dict(t=0.5, point=(1, 0), offset=(0.4, 0), level=level)])
+              for level in (0, 3)}
+    reach = plain.slice(0.5)[0][:, 0].max()  # (0.995: the in-between's vertex there, on the unit circle's chords)
+    assert reach == pytest.approx(1.0, abs=0.01)
+    far = {}
+    for level, seq in pulled.items():
+        assert seq.slice(0.5)[0][:, 0].max() == pytest.approx(reach + 0.4, abs=1e-9)
+        assert 1.0 < seq.slice(0.2)[0][:, 0].max() < 1.4 - 0.05
+        np.testing.assert_allclose(seq.slice(0.0)[0], plain.slice(0.0)[0], atol=1e-12)
+        p = seq.slice(0.5)[0]
+        far[level] = np.abs(np.linalg.norm(p[p[:, 0] < -0.5], axis=1) - 1).max()
+    assert far[0] > 2 * far[3]
+    with pytest.raises(shapeblend.InvalidInputError, match="pulls\\[0\\]"):
+        shapeblend.blend_contours(keys, pulls=[dict(t=0.5, point=(1, 0))])
+    with pytest.raises(shapeblend.InvalidInputError, match="inside"):
+        shapeblend.blend_contours(keys, pulls=[dict(t=0.0, point=(1, 0), offset=(0.4, 0))])
