@@ -1,6 +1,6 @@
 """Contact sheet of a contour morph made in Blender (README, issue 15): Text objects "8" → "9" (the
 topological key-shape at t = 0.5) → "7", extruded and bevelled, rendered with Cycles on the CPU at
-w = 0, 1/8, … 1 (the live slice of the result; contact_sheet.render_contact_sheet).
+w = 0, 1/8, … 1 (five columns; the live slice of the result; contact_sheet.render_contact_sheet).
 
     blender -b --factory-startup --python bench/contour_blender_sheet.py -- [docs/contour_blender_sheet.png]
 
@@ -30,8 +30,8 @@ def main(path: str):
     result = bpy.context.view_layer.objects.active
     for name in ("Eight", "Nine", "Seven"):
         bpy.data.objects[name].hide_render = True
-    contact_sheet.render_contact_sheet(bpy.context, result, path, [k / 8 for k in range(9)], tile=(240, 240),
-                                       columns=9, samples=16, direction=(0.35, -1.0, 0.55))
+    contact_sheet.render_contact_sheet(bpy.context, result, path, [k / 8 for k in range(9)], tile=(300, 300),
+                                       columns=5, samples=16, direction=(0.2, -1.0, 0.45))
     print(f"wrote {path}")
 
 
