@@ -2,6 +2,7 @@
 result curve, its baked key curves switched by drivers, its I-mesh object, the live slice, the carried
 curve settings, errors that leave nothing behind, undo, and a saved file reopened without the add-on."""
 import os
+import types
 
 import addon_utils
 import bpy
@@ -271,3 +272,15 @@ def test_undo_removes_the_result():
     assert len(bpy.data.objects) == len(before["objects"]) + 8  # the result, 6 keys, the I-mesh
     bpy.ops.ed.undo()
     assert sorted(bpy.data.objects.keys()) == before["objects"]
+
+
+def test_panel_offers_the_contour_method_for_a_text_source(eight_nine_seven):
+    from shapeblend.ui import SHAPEBLEND_PT_morph
+    helpers.select(eight_nine_seven[0], eight_nine_seven[2])
+    log = []
+    SHAPEBLEND_PT_morph.draw(types.SimpleNamespace(layout=helpers.FakeLayout(log)), bpy.context)
+    assert ("label", "Method: Contour (Curve and Text objects)") in log
+    shown = {entry[1] for entry in log if entry[0] == "prop"}
+    assert {"contour_subdivision", "sharp_angle", "key_count"} <= shown and "part_source" not in shown
+    assert ("set", "method", 'CONTOUR') == [e for e in log if e[:2] == ("set", "method")][-1]
+    assert ("list", "SHAPEBLEND_UL_chain", "chain") in log  # middle keys: the ordered target list
