@@ -6,6 +6,7 @@ import bpy
 from . import analysis_preview, live_preview, pair_list
 from .ops import (SHAPEBLEND_OT_analyze, SHAPEBLEND_OT_bake_keys, SHAPEBLEND_OT_clear_analysis_cache,
                   SHAPEBLEND_OT_live_preview, SHAPEBLEND_OT_morph)
+from .curve_io import CURVE_TYPES
 from .props import CHAIN_METHODS, analysis_options, morph_options, shown_options
 from .recombine_ops import SHAPEBLEND_OT_chain_edit, SHAPEBLEND_OT_swap_parts, SHAPEBLEND_UL_chain
 from .shape_keys import MORPH_PROPERTY
@@ -25,7 +26,10 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             column.prop(settings, f"{role}_object")
             column.prop(settings, f"{role}_collection", text="or Collection")
         column = layout.column()
-        if settings.method in CHAIN_METHODS:
+        # Curve and Text sources morph with the Contour method (the only one that reads them)
+        source = settings.source_object or (None if settings.source_collection else context.active_object)
+        method = 'CONTOUR' if source is not None and source.type in CURVE_TYPES else settings.method
+        if method in CHAIN_METHODS:
             column.label(text="Further Targets (source → target → these, in order):")
             row = column.row()
             row.template_list(SHAPEBLEND_UL_chain.bl_idname, "", settings, "chain", settings, "active_chain_target",
@@ -33,11 +37,15 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
             buttons = row.column(align=True)
             for action, icon in (('ADD', 'ADD'), ('REMOVE', 'REMOVE'), ('UP', 'TRIA_UP'), ('DOWN', 'TRIA_DOWN')):
                 buttons.operator(SHAPEBLEND_OT_chain_edit.bl_idname, text="", icon=icon).action = action
-        names = shown_options(settings)
+        names = shown_options(settings, method)
         for name in names:
-            if name != "part_pairs":  # the pair list below stands for it
+            if name == "part_pairs":  # the pair list below stands for it
+                continue
+            if name == "method" and method != settings.method:
+                column.label(text="Method: Contour (Curve and Text objects)", icon='OUTLINER_OB_FONT')
+            else:
                 column.prop(settings, name)
-        if settings.method in pair_list.PAIR_LIST_METHODS:
+        if method in pair_list.PAIR_LIST_METHODS:
             pair_list.draw(column, settings)
         if settings.keyframe:
             row = column.row(align=True)
@@ -47,10 +55,11 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
         op.source = settings.model_name("source")
         for name in morph_options():
             setattr(op, name, getattr(settings, name))
-        if settings.method in pair_list.PAIR_LIST_METHODS:
+        op.method = method
+        if method in pair_list.PAIR_LIST_METHODS:
             op.part_pairs = settings.pair_text()
         target, chain = settings.model_name("target"), settings.chain_names()
-        if settings.method in CHAIN_METHODS and chain:  # the chain: the Target, then the list
+        if method in CHAIN_METHODS and chain:  # the chain: the Target, then the list
             op.target, op.targets = "", ";".join(filter(None, (target, chain)))
         else:
             op.target = target
@@ -66,7 +75,8 @@ class SHAPEBLEND_PT_morph(bpy.types.Panel):
                 showing = live_preview.is_showing(ob)
                 row.operator(SHAPEBLEND_OT_live_preview.bl_idname, text="Live Preview", icon='PLAY' if showing else 'PAUSE',
                              depress=showing).enable = not showing
-                row.operator(SHAPEBLEND_OT_bake_keys.bl_idname, icon='SHAPEKEY_DATA')
+                if ob.type != 'CURVE':  # (a contour result's keys are its children, baked when it is made)
+                    row.operator(SHAPEBLEND_OT_bake_keys.bl_idname, icon='SHAPEKEY_DATA')
             if SHAPEBLEND_OT_swap_parts.poll(context):
                 box.operator(SHAPEBLEND_OT_swap_parts.bl_idname, icon='BRUSH_DATA')
 

@@ -27,6 +27,8 @@ struct ContourBlendOptions {
     /// The spatially non-uniform transition of §2.4.4 (eq. 9, the 3D interpolator's Warp on the
     /// normalized (x̂, ŷ, 0)); empty = slices at t = const.
     Warp warp;
+    /// Transiently exaggerated shapes (§2.4.3, Figs. 12–13): point constraints of the optimization.
+    std::vector<ContourPull> pulls;
 };
 
 struct ContourBlendReport {
@@ -52,5 +54,13 @@ struct ContourBlend {
 /// both split and join (insert a topological key-shape).
 ContourBlend blend_contours(std::vector<ContourKey> keys, const std::vector<double>& key_times,
                             const ContourBlendOptions& options = {});
+
+/// A stored I-mesh made sliceable again (a host that saved `mesh.vertices`, `mesh.triangles`, the key
+/// times and the warp, e.g. the Blender add-on's I-mesh object): slice() then gives what the blend that
+/// made it gave, bit for bit (the warp's normalized argument is recomputed the same way). key_of,
+/// t_fixed and sharp edges are not restored (slicing does not read them).
+/// \throws InvalidInput for triangle indices outside the vertices, t outside [0, 1] or bad key times.
+ContourBlend sliceable_imesh(RowMatrixX3d vertices, RowMatrixX3i triangles, std::vector<double> key_times,
+                             Warp warp = {});
 
 }  // namespace shapeblend

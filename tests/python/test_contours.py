@@ -8,7 +8,7 @@ import pytest
 
 import shapeblend
 from shapeblend.contour_samples import circle, eight, eight_to_seven_middle, polygon, seven, square, star
-from shapeblend.contours import corner_flags
+from shapeblend.contours import corner_flags, sliceable_imesh
 
 
 def point_to_loop(p, loop):
@@ -144,3 +144,40 @@ def test_random_blends_have_simple_in_betweens(seed):
         for w in np.linspace(0, 1, 21):
             s = seq.slice(w)
             shapeblend.blend_contours([s, s], subdivision=0)  # raises InvalidInputError for a bad slice
+
+
+@pytest.mark.parametrize("sweep", [None, ("y", -0.5)])
+def test_a_stored_imesh_slices_as_the_sequence(sweep):
+    """What the Blender add-on saves of a result (the I-mesh, key times, sweep) slices bit for bit as before."""
+    seq = shapeblend.blend_contours([eight(), eight_to_seven_middle(), seven()], sweep=sweep)
+    stored = sliceable_imesh(seq.vertices.copy(), seq.triangles.copy(), seq.key_times, sweep)
+    for w in (0.0, 0.2, 0.5, 0.61, 1.0):
+        a, b = seq.slice(w), stored.slice(w)
+        assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b)), w
+    bad = seq.triangles.copy()
+    bad[0, 0] = len(seq.vertices)
+    with pytest.raises(shapeblend.InvalidInputError, match="outside"):
+        sliceable_imesh(seq.vertices, bad, seq.key_times)
+
+
+def test_a_pull_exaggerates_the_in_between_transiently():
+    """§2.4.3 (Figs. 12–13): a circle into itself pulled out at (1, 0) halfway by 0.4: the in-between at
+    0.5 reaches 0.4 further exactly, the keys stay, level 0 moves the far side more than level 3."""
+    keys = [[circle(40, 1.0)], [circle(40, 1.0)]]
+    plain = shapeblend.blend_contours(keys)
+    pulled = {level: shapeblend.blend_contours(keys, pulls=[dict(t=0.5, point=(1, 0), offset=(0.4, 0), level=level)])
+              for level in (0, 3)}
+    reach = plain.slice(0.5)[0][:, 0].max()  # (0.995: the in-between's vertex there, on the unit circle's chords)
+    assert reach == pytest.approx(1.0, abs=0.01)
+    far = {}
+    for level, seq in pulled.items():
+        assert seq.slice(0.5)[0][:, 0].max() == pytest.approx(reach + 0.4, abs=1e-9)
+        assert 1.0 < seq.slice(0.2)[0][:, 0].max() < 1.4 - 0.05
+        np.testing.assert_allclose(seq.slice(0.0)[0], plain.slice(0.0)[0], atol=1e-12)
+        p = seq.slice(0.5)[0]
+        far[level] = np.abs(np.linalg.norm(p[p[:, 0] < -0.5], axis=1) - 1).max()
+    assert far[0] > 2 * far[3]
+    with pytest.raises(shapeblend.InvalidInputError, match="pulls\\[0\\]"):
+        shapeblend.blend_contours(keys, pulls=[dict(t=0.5, point=(1, 0))])
+    with pytest.raises(shapeblend.InvalidInputError, match="inside"):
+        shapeblend.blend_contours(keys, pulls=[dict(t=0.0, point=(1, 0), offset=(0.4, 0))])
