@@ -158,7 +158,7 @@ def morph_options():
                         "target part all the way through (or use Swap Selected Parts on the result)"),
         "topology": bpy.props.EnumProperty(
             name="Result Mesh", items=TOPOLOGY_ITEMS, default='COMBINED',
-            description="Spherical: which mesh the morph is made of"),
+            description="Spherical, Smooth: which mesh the morph is made of"),
         "fill_holes": bpy.props.BoolProperty(
             name="Fill Holes", default=True,
             description="Spherical, Smooth: close holes in open parts first (these methods need closed parts)"),
@@ -181,7 +181,7 @@ def morph_options():
             name="Keep Sharp Edges", default=True,
             description="Smooth: edges marked sharp in the key shapes stay sharp through the morph"),
         "transition": bpy.props.EnumProperty(name="Transition", items=TRANSITION_ITEMS, default='UNIFORM',
-                                             description="Smooth: how the change spreads over the model"),
+                                             description="Smooth, Contour: how the change spreads over the model"),
         "sweep_axis": bpy.props.EnumProperty(name="Sweep Axis", items=SWEEP_AXIS_ITEMS, default='+Z',
                                              description="Smooth, Contour (X or Y): the axis and direction of a sweep "
                                                          "(Contour: in the curves' own plane)"),
