@@ -29,9 +29,10 @@ add_library(shapeblend_warnings INTERFACE)
 target_compile_options(shapeblend_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${SHAPEBLEND_WERROR}>:-Werror>)
 if(SHAPEBLEND_SANITIZE)
   # -O1 (asserts stay on): CGAL and Eigen code at -O0 under ASan ran the tests 50-90x slower than Release
-  # and compiled no faster; at -O1 ASan's usual 2-3x remains. GCC's maybe-uninitialized is unreliable with
-  # the sanitizers (false positives in OpenMesh's VectorT here); the Release build keeps it as an error.
-  add_compile_options(-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+  # and compiled no faster; at -O1 ASan's usual 2-3x remains. -g1 (line tables: reports keep file:line)
+  # builds about 2.5x faster than full debug info. GCC's maybe-uninitialized is unreliable with the
+  # sanitizers (false positives in OpenMesh's VectorT here); the Release build keeps it as an error.
+  add_compile_options(-O1 -g1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
                       -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
