@@ -63,9 +63,7 @@ def _curve_loops(curve, name: str, kind: str) -> list[np.ndarray]:
         if spline.type == 'BEZIER':
             controls.append(('BEZIER', _bezier_controls(spline)))
         elif spline.type == 'POLY':
-            co = np.empty(4 * len(spline.points), np.float64)
-            spline.points.foreach_get("co", co)
-            controls.append(('POLY', co.reshape(-1, 4)[:, :3]))
+            controls.append(('POLY', _poly_points(spline)[:, :3]))
         else:
             raise InvalidInputError(f"spline {i} of {kind} '{name}' is a {spline.type} spline: only Bézier and poly "
                                     "splines are read (convert it with Curve > Set Spline Type)")
@@ -83,6 +81,13 @@ def _curve_loops(curve, name: str, kind: str) -> list[np.ndarray]:
         keep = np.linalg.norm(loop - np.roll(loop, 1, axis=0), axis=1) > 1e-9 * size  # repeated points
         loops.append(np.ascontiguousarray(loop[keep]))
     return loops
+
+
+def _poly_points(spline) -> np.ndarray:
+    """(m, 4): a poly spline's points (x, y, z, w)."""
+    co = np.empty(4 * len(spline.points), np.float64)
+    spline.points.foreach_get("co", co)
+    return co.reshape(-1, 4)
 
 
 def _bezier_controls(spline) -> np.ndarray:
@@ -165,9 +170,4 @@ def clear_loops(curve):
 
 def written_loops(curve) -> list[np.ndarray]:
     """The (n, 2) loops of a curve written by write_loops."""
-    out = []
-    for spline in curve.splines:
-        co = np.empty(4 * len(spline.points), np.float64)
-        spline.points.foreach_get("co", co)
-        out.append(co.reshape(-1, 4)[:, :2].copy())
-    return out
+    return [_poly_points(spline)[:, :2].copy() for spline in curve.splines]

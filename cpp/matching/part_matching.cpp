@@ -207,10 +207,9 @@ PartMatching match_part_groups(const std::vector<PartPoints>& source, const std:
         }
         if (group.source.empty() || group.target.empty()) continue;
         // The one-to-one alternative on the component: θ where a part without a pair has two or more parts
-        // without a pair lying over it (it blends with nothing, though a group covers it), else its pairs' largest dH,
-        // less a quarter: a group must cover
-        // clearly better than the pairs it replaces (so a target-only engine lying on a matched wing stays
-        // one-to-null, as §4 has it).
+        // without a pair lying over it (it blends with nothing, though a group covers it), else kGroupGain × its
+        // pairs' largest dH: a group must cover clearly better than the pairs it replaces (so a target-only engine
+        // lying on a matched wing stays one-to-null, as §4 has it).
         double alternative = anchor ? theta : 0.0;
         std::vector<int> touching;
         for (std::size_t g = 0; g < result.groups.size(); ++g) {

@@ -976,13 +976,13 @@ SmoothBlendResult morph_smooth(const std::vector<const Shape*>& keys, const Smoo
     BlendStages stages;
     stages.shapes.resize(static_cast<std::size_t>(n));
     report.by_parts = n == 2 && (keys[0]->part_count() > 1 || keys[1]->part_count() > 1);
-    if (report.by_parts) prepare_part_pairs(keys, options, report, stages);
-    else prepare_whole_shapes(keys, options, report, stages);
     report.topology = options.topology;
-    if (options.topology == OutputTopology::Source && report.by_parts)
+    if (options.topology == OutputTopology::Source && report.by_parts)  // refused before the part pairs are matched
         throw Unsupported("the smooth blend's source topology takes two one-piece key shapes, but '" + keys[0]->name +
                           "' has " + std::to_string(keys[0]->part_count()) + " parts and '" + keys[1]->name + "' " +
                           std::to_string(keys[1]->part_count()) + "; use topology 'combined' (it blends matched part pairs)");
+    if (report.by_parts) prepare_part_pairs(keys, options, report, stages);
+    else prepare_whole_shapes(keys, options, report, stages);
     report.ms_preprocess = ms_since(t0);
     // The shared surfaces and their I-meshes.
     result.plan.key_times = report.key_times;
