@@ -141,15 +141,20 @@ void bind_recombine(py::module_& m) {
             if (shapes.size() == 2) {
                 RecombineResult result;
                 std::vector<KeyContactGaps> gaps;
+                double gaps_ms = 0.0;
                 {
                     py::gil_scoped_release release;
                     result = recombine(*shapes[0], *engine_analyses[0], *shapes[1], *engine_analyses[1], options,
                                        Progress(std::move(callback)));
+                    const auto gaps_start = std::chrono::steady_clock::now();
                     gaps = contact_gaps(result.plan, *shapes[0], *shapes[1], options.weights);
+                    gaps_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - gaps_start).count();
                 }
                 out = sequence_dict(std::move(result.sequence));
                 py::dict report = plan_report(result.plan, *engine_analyses[0], *engine_analyses[1]);
                 add_contact_gaps(report, gaps, engine_analyses[0]->diagonal);
+                py::dict plan_timings = report["timings_ms"];
+                plan_timings["contact_gaps"] = gaps_ms;
                 out["report"] = report;
                 *plan = single_blend(std::move(result.plan));
             } else {

@@ -13,28 +13,61 @@
 namespace shapeblend {
 namespace {
 
+/// Shape s's polygons grouped by part: faces[part_face_begin[p] .. part_face_begin[p+1]) are part p's
+/// (a part owns the output vertices of its first corner). Built once per shape, so that each node's
+/// surface costs only its own polygons.
+struct PartFaces {
+    std::vector<int> begin;  ///< #P+1
+    std::vector<int> faces;  ///< #F, grouped by part
+};
+
+PartFaces part_faces(const ShapeLayout& layout, const Shape& shape) {
+    const std::size_t parts = layout.part_begin.size() - 1;
+    std::vector<int> part(static_cast<std::size_t>(shape.face_count()), -1);
+    PartFaces result;
+    result.begin.assign(parts + 1, 0);
+    for (int f = 0; f < shape.face_count(); ++f) {
+        const int o = shape.face_offsets[static_cast<std::size_t>(f)];
+        if (shape.face_offsets[static_cast<std::size_t>(f) + 1] - o < 3) continue;
+        const int v = layout.corner[static_cast<std::size_t>(o)];
+        part[static_cast<std::size_t>(f)] = static_cast<int>(
+            std::upper_bound(layout.part_begin.begin(), layout.part_begin.end(), v) - layout.part_begin.begin() - 1);
+        ++result.begin[static_cast<std::size_t>(part[static_cast<std::size_t>(f)]) + 1];
+    }
+    for (std::size_t p = 0; p < parts; ++p) result.begin[p + 1] += result.begin[p];
+    result.faces.resize(static_cast<std::size_t>(result.begin[parts]));
+    std::vector<int> next(result.begin.begin(), result.begin.end() - 1);
+    for (int f = 0; f < shape.face_count(); ++f)
+        if (part[static_cast<std::size_t>(f)] >= 0)
+            result.faces[static_cast<std::size_t>(next[static_cast<std::size_t>(part[static_cast<std::size_t>(f)])]++)] = f;
+    return result;
+}
+
 /// The rest surface of finest node j of shape s: its parts' polygons fanned into triangles over the
-/// layout's rest positions.
-SurfaceIndex node_surface(const RecombinePlan& plan, const Shape& shape, int s, int j) {
+/// layout's rest positions of its own vertices (a part's output vertices are contiguous).
+SurfaceIndex node_surface(const RecombinePlan& plan, const Shape& shape, const PartFaces& by_part, int s, int j) {
     const ShapeLayout& layout = plan.layout[static_cast<std::size_t>(s)];
     const auto& nodes = s == 0 ? plan.match.source_finest() : plan.match.target_finest();
-    std::vector<char> in_node(layout.part_begin.size() - 1, 0);
-    for (const int p : nodes[static_cast<std::size_t>(j)].parts) in_node[static_cast<std::size_t>(p)] = 1;
-    const auto part_of = [&](int v) {
-        return static_cast<std::size_t>(std::upper_bound(layout.part_begin.begin(), layout.part_begin.end(), v) -
-                                        layout.part_begin.begin() - 1);
-    };
+    const std::vector<int>& parts = nodes[static_cast<std::size_t>(j)].parts;
+    std::vector<std::array<double, 3>> points;
     std::vector<std::array<int, 3>> fan;
-    for (int f = 0; f < shape.face_count(); ++f) {
-        const int o = shape.face_offsets[static_cast<std::size_t>(f)], e = shape.face_offsets[static_cast<std::size_t>(f) + 1];
-        if (e - o < 3 || !in_node[part_of(layout.corner[static_cast<std::size_t>(o)])]) continue;
-        for (int c = o + 1; c + 1 < e; ++c)
-            fan.push_back({layout.corner[static_cast<std::size_t>(o)], layout.corner[static_cast<std::size_t>(c)],
-                           layout.corner[static_cast<std::size_t>(c) + 1]});
+    for (const int p : parts) {
+        const int first = layout.part_begin[static_cast<std::size_t>(p)];
+        const int base = static_cast<int>(points.size()) - first;  // output vertex v is row v + base
+        for (int v = first; v < layout.part_begin[static_cast<std::size_t>(p) + 1]; ++v) {
+            const float* x = &layout.rest[3 * static_cast<std::size_t>(v)];
+            points.push_back({x[0], x[1], x[2]});
+        }
+        for (int i = by_part.begin[static_cast<std::size_t>(p)]; i < by_part.begin[static_cast<std::size_t>(p) + 1]; ++i) {
+            const int f = by_part.faces[static_cast<std::size_t>(i)];
+            const int o = shape.face_offsets[static_cast<std::size_t>(f)], e = shape.face_offsets[static_cast<std::size_t>(f) + 1];
+            for (int c = o + 1; c + 1 < e; ++c)
+                fan.push_back({layout.corner[static_cast<std::size_t>(o)] + base, layout.corner[static_cast<std::size_t>(c)] + base,
+                               layout.corner[static_cast<std::size_t>(c) + 1] + base});
+        }
     }
-    RowMatrixX3d V(layout.vertex_count(), 3);
-    for (int v = 0; v < layout.vertex_count(); ++v)
-        for (int k = 0; k < 3; ++k) V(v, k) = layout.rest[3 * static_cast<std::size_t>(v) + static_cast<std::size_t>(k)];
+    RowMatrixX3d V(static_cast<Eigen::Index>(points.size()), 3);
+    for (std::size_t v = 0; v < points.size(); ++v) V.row(static_cast<Eigen::Index>(v)) << points[v][0], points[v][1], points[v][2];
     RowMatrixX3i T(static_cast<Eigen::Index>(fan.size()), 3);
     for (std::size_t i = 0; i < fan.size(); ++i) T.row(static_cast<Eigen::Index>(i)) << fan[i][0], fan[i][1], fan[i][2];
     return SurfaceIndex(V, T);
@@ -73,10 +106,13 @@ std::vector<KeyContactGaps> contact_gaps(const RecombinePlan& plan, const Shape&
                                          const std::vector<double>& weights) {
     check_weights(weights);
     const std::array<const Shape*, 2> shapes = {&source, &target};
+    const std::array<PartFaces, 2> by_part = {part_faces(plan.layout[0], source), part_faces(plan.layout[1], target)};
     std::map<std::pair<int, int>, std::unique_ptr<SurfaceIndex>> surfaces;  // (shape, node) → rest surface
     const auto surface = [&](int s, int j) -> const SurfaceIndex& {
         std::unique_ptr<SurfaceIndex>& index = surfaces[{s, j}];
-        if (!index) index = std::make_unique<SurfaceIndex>(node_surface(plan, *shapes[static_cast<std::size_t>(s)], s, j));
+        if (!index)
+            index = std::make_unique<SurfaceIndex>(node_surface(plan, *shapes[static_cast<std::size_t>(s)],
+                                                                by_part[static_cast<std::size_t>(s)], s, j));
         return *index;
     };
     std::vector<KeyContactGaps> result;
@@ -91,14 +127,18 @@ std::vector<KeyContactGaps> contact_gaps(const RecombinePlan& plan, const Shape&
                 solution.translation[static_cast<std::size_t>(e.shape_a)][static_cast<std::size_t>(e.node_a)],
                 solution.translation[static_cast<std::size_t>(e.shape_b)][static_cast<std::size_t>(e.node_b)]};
             const std::array<int, 2> shape = {e.shape_a, e.shape_b}, node = {e.node_a, e.node_b};
+            // The key reports the largest over its springs of each spring's smallest gap: once a sample
+            // comes within the largest so far, the rest of this spring's samples cannot change it.
+            const double known2 = key.largest * key.largest;
             double gap2 = std::numeric_limits<double>::infinity();
-            for (int end = 0; end < 2; ++end) {  // contact samples of one end against the other end's surface
+            for (int end = 0; end < 2 && gap2 > known2; ++end) {  // one end's contact samples against the other's surface
                 const NodeContact* contact = node_contact(plan.contacts, shape[end], node[end], node[1 - end]);
                 if (!contact) continue;
                 if (contact->proximity) continue;  // a link between pieces that do not touch: no contact to keep
                 const SurfaceIndex &own = surface(shape[end], node[end]), &other = surface(shape[1 - end], node[1 - end]);
-                for (const Vector3& x : contact->points)  // in the other end's rest frame
-                    gap2 = std::min(gap2, closest_approach(own, other, x + t[end] - t[1 - end], t[end] - t[1 - end]));
+                for (std::size_t i = 0; i < contact->points.size() && gap2 > known2; ++i)  // in the other end's rest frame
+                    gap2 = std::min(gap2, closest_approach(own, other, contact->points[i] + t[end] - t[1 - end],
+                                                           t[end] - t[1 - end]));
             }
             if (std::isfinite(gap2)) key.largest = std::max(key.largest, std::sqrt(gap2));
         }
