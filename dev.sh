@@ -5,9 +5,11 @@
 # in Blender 3.4's user add-on folder.
 #
 #   ./dev.sh demo [OUT]   morph the built-in samples in Blender: OUT/demo.blend, OUT/{contact,spherical,recombine,smooth}_sheet.png
-#   ./dev.sh test         every test: C++ (ASan+UBSan), binding (pytest + hypothesis), add-on in Blender 3.4
-#                         (background, then windowed under xvfb-run: modal jobs, Esc, undo), and the built
-#                         extension installed into fresh profiles of bpy 4.5 and bpy 5.0 (PyPI)
+#   ./dev.sh test         every test: C++ (on the Release build the wheel is made from), binding (pytest +
+#                         hypothesis), add-on in Blender 3.4 (background, then windowed under xvfb-run: modal
+#                         jobs, Esc, undo), and the built extension installed into fresh profiles of bpy 4.5 and
+#                         bpy 5.0 (PyPI)
+#   ./dev.sh test-sanitized  the C++ tests built with AddressSanitizer + UndefinedBehaviorSanitizer (asserts on)
 #   ./dev.sh test-trixie  the engine built on Debian 13 (CGAL 6, OpenMesh 11, CPython 3.13) in a debootstrap
 #                         root: its C++ tests, the extension with both engines validated by Blender 4.3.2, the
 #                         add-on tests in bpy 5.2 (run ./dev.sh test first: it builds the CPython 3.11 wheel)
@@ -62,10 +64,17 @@ python_env() {
   "$PY" -m pip install -q --disable-pip-version-check "$@"
 }
 
+# build_package [ON]: the wheel, built by scikit-build-core in $RELEASE (Release), with ON also the C++
+# test suite in the same tree: the engine is compiled once, and the C++ tests run the code that ships.
+# No build isolation: the venv's scikit-build-core and pybind11 keep the paths stable, so rebuilds are incremental.
+RELEASE=build/release
+PACKAGE_BUILD_TOOLS=("scikit-build-core>=0.10" "pybind11>=2.10")
 build_package() {
-  step "building and installing the shapeblend wheel (scikit-build-core)"
+  step "building and installing the shapeblend wheel (scikit-build-core)${1:+, with the C++ tests}"
   rm -f build/dist/shapeblend-*.whl "$EXTENSION"
-  "$PY" -m pip wheel -q --disable-pip-version-check --no-deps -w build/dist .
+  # (Debian's cmake, named: scikit-build-core gives `cmake --version` 5 s, which a wrapper earlier on PATH can miss)
+  CMAKE_EXECUTABLE=/usr/bin/cmake "$PY" -m pip wheel -q --disable-pip-version-check --no-deps --no-build-isolation -w build/dist \
+    --config-settings=build-dir="$RELEASE" --config-settings=cmake.define.SHAPEBLEND_BUILD_TESTS="${1:-OFF}" .
   "$PY" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps build/dist/shapeblend-*-cp311-*.whl
 }
 
@@ -89,7 +98,7 @@ install_addon() {
 
 setup() {
   debian_packages "${BUILD_PACKAGES[@]}"
-  python_env "numpy>=1.24" auditwheel patchelf
+  python_env "numpy>=1.24" auditwheel patchelf "${PACKAGE_BUILD_TOOLS[@]}"
   build_package
   build_extension
   install_addon
@@ -114,13 +123,13 @@ test_in_bpy() {
 
 run_tests() {
   timed "Debian packages" debian_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
-  timed "venv (pytest, hypothesis, auditwheel)" python_env "numpy>=1.24" pytest hypothesis auditwheel patchelf
-  timed "wheel (scikit-build-core, Release)" build_package
+  timed "venv (pytest, hypothesis, auditwheel, build tools)" python_env "numpy>=1.24" pytest hypothesis auditwheel patchelf \
+    "${PACKAGE_BUILD_TOOLS[@]}"
+  timed "wheel and C++ tests (scikit-build-core, Release)" build_package ON
   timed "extension (auditwheel, zip)" build_extension
   timed "legacy add-on into Blender 3.4" install_addon
-  step "C++ tests (GoogleTest, AddressSanitizer + UndefinedBehaviorSanitizer)"
-  timed "C++ build (ASan + UBSan)" cmake_asan
-  timed "C++ tests" ctest --test-dir build/asan --output-on-failure -j2
+  step "C++ tests (GoogleTest, the Release build of the wheel)"
+  timed "C++ tests" ctest --test-dir "$RELEASE" --output-on-failure -j2
   step "binding tests (pytest, hypothesis) against the installed wheel"
   timed "binding tests" "$PY" -m pytest tests/python -q
   step "add-on tests in Blender $(blender -b --version 2>/dev/null | head -n1 | cut -d' ' -f2) (Debian, background)"
@@ -132,6 +141,18 @@ run_tests() {
     timed "bpy $v (PyPI) install" bpy_env "$v"
     timed "bpy $v extension tests" test_in_bpy "$v"
   done
+  summary
+}
+
+# The C++ tests under AddressSanitizer + UndefinedBehaviorSanitizer (-O1 -g1, asserts on). A command of
+# its own: a second compile of the engine, about 12 minutes from scratch, would take ./dev.sh test past
+# CI's 45 minutes on a fresh machine. Run it before merging engine changes.
+run_sanitized_tests() {
+  timed "Debian packages" debian_packages g++ cmake ninja-build libcgal-dev libopenmesh-dev libeigen3-dev libgtest-dev
+  mkdir -p build
+  step "C++ tests (GoogleTest, AddressSanitizer + UndefinedBehaviorSanitizer)"
+  timed "C++ build (ASan + UBSan)" cmake_asan
+  timed "C++ tests (ASan + UBSan)" ctest --test-dir build/asan --output-on-failure -j2
   summary
 }
 
@@ -236,8 +257,9 @@ bench() {
 case "${1:-}" in
   demo) shift; demo "$@" ;;
   test) run_tests ;;
+  test-sanitized) run_sanitized_tests ;;
   test-trixie) run_trixie_tests ;;
   bench) bench ;;
   setup) setup ;;
-  *) sed -n '2,17p' "$0"; exit 2 ;;
+  *) sed -n '2,19p' "$0"; exit 2 ;;
 esac

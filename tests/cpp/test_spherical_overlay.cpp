@@ -332,22 +332,19 @@ TEST(SphericalOverlay, OrganicHandAgainstSpool) {
     expect_valid(o, A, B);
 }
 
+/// Meshes of the size users give (16 386 against 10 242 and 16 386 vertices, random turns): a valid overlay.
+/// Its speed is bench/bench_spherical's (a benchmark, not a timed test). Release builds only: under the
+/// sanitizers it takes minutes.
 #ifdef NDEBUG
-TEST(SphericalOverlay, TimingTwentyThousand) {
+TEST(SphericalOverlay, TwentyThousandVertices) {
     const SMesh A = subdivided(0, 6);  // 16 386 vertices
     const SMesh B = rotated(subdivided(1, 5), random_rotation(11));  // 10 242 vertices
     const SMesh C = rotated(subdivided(0, 6), random_rotation(12));
     for (const SMesh* other : {&B, &C}) {
-        double best = 1e30;
-        SphericalOverlay o;
-        for (int r = 0; r < 3; ++r) {
-            o = spherical_overlay(A.V, A.T, other->V, other->T);
-            best = std::min(best, o.total_ms);
-        }
-        std::printf("%d + %d vertices: %d crossings, %lld triangles, best %.1f ms\n", o.a_vertices, o.b_vertices,
-                    o.crossings, static_cast<long long>(o.triangles.rows()), best);
+        const SphericalOverlay o = spherical_overlay(A.V, A.T, other->V, other->T);
+        std::printf("%d + %d vertices: %d crossings, %lld triangles, %.1f ms\n", o.a_vertices, o.b_vertices,
+                    o.crossings, static_cast<long long>(o.triangles.rows()), o.total_ms);
         expect_valid(o, A, *other);
-        EXPECT_LT(best, 500.0);
     }
 }
 #endif
