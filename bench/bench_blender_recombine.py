@@ -6,7 +6,7 @@ engine time, and the live preview's latency on a 1 M-vertex result.
     python bench/bench_blender_recombine.py --extension build/dist/shapeblend-<v>.zip [options]   (PyPI bpy)
 
 options: --runs N (default 3), --json PATH, --extension ZIP (the bpy module: the extension installed into a
-fresh profile first, as users install it).
+fresh profile first, as users install it), --live-only (only the live preview's latency: about a minute).
 
 Models: 204 copies of samples.airliner() (11 parts, 12 388 triangles each: 2.53 M triangles) and 250 copies
 of samples.light_plane() (7 parts, 9 980 triangles each: 2.50 M triangles), one mesh object each whose
@@ -21,7 +21,8 @@ loose parts are the parts. Printed, ms:
   operator  the whole bpy.ops call, and operator / engine
   live preview   the median time from setting ob["morph"] (then update_tag, view_layer.update) to the
             evaluated positions, on a result of about 1 M vertices (82 airliners into 100 light planes), and
-            the check that they are the plan's.
+            the check that they are the plan's; its breakdown: the plan's evaluation (the engine), the key
+            write, Blender's evaluation of the object (the rest), and how many times the key was written.
 """
 from __future__ import annotations
 
@@ -41,7 +42,7 @@ def options(argv):
     runs = int(argv[argv.index("--runs") + 1]) if "--runs" in argv else 3
     out = argv[argv.index("--json") + 1] if "--json" in argv else None
     extension = argv[argv.index("--extension") + 1] if "--extension" in argv else None
-    return runs, out, extension
+    return runs, out, extension, "--live-only" in argv
 
 
 def start_blender(extension):
@@ -144,10 +145,12 @@ def recombine_runs(source, target, runs: int) -> tuple[dict, int]:
 
 
 def live_latency(repeats: int = 20) -> dict:
-    """ms from ob["morph"] = w to the evaluated positions (view_layer.update), on a ~1 M-vertex result."""
+    """ms from ob["morph"] = w to the evaluated positions (view_layer.update), on a ~1 M-vertex result, with
+    the plan's evaluation and the key write inside it (medians over the updates)."""
     import bpy
     import numpy as np
-    samples, live_preview = addon("samples"), addon("live_preview")
+    from bench_blender import Probe
+    samples, live_preview, compat = addon("samples"), addon("live_preview"), addon("compat")
     light, airliner = samples.plane_pair()
     a, b = fleet(airliner, 82, "LiveAirliners"), fleet(light, 100, "LiveLightPlanes")
     for ob in (a, b):
@@ -158,14 +161,19 @@ def live_latency(repeats: int = 20) -> dict:
     if not live_preview.is_showing(ob):
         sys.exit("the result is not live")
     view_layer = bpy.context.view_layer
-    times = []
+    times, stages, writes = [], {"evaluate": [], "write": []}, set()
     rng = np.random.default_rng(0)
     for w in rng.uniform(0.0, 1.0, repeats):
-        start = time.perf_counter()
-        ob["morph"] = float(w)
-        ob.update_tag()
-        view_layer.update()
-        times.append(1000.0 * (time.perf_counter() - start))
+        with Probe([(live_preview, "local_positions", "evaluate"), (compat, "write_key_positions", "write")]) as probe:
+            start = time.perf_counter()
+            ob["morph"] = float(w)
+            ob.update_tag()
+            view_layer.update()
+            times.append(1000.0 * (time.perf_counter() - start))
+        for stage in stages:
+            stages[stage].append(probe.record[stage])
+        writes.add(len(probe.results["write"]))
+    blender = [t - e - k for t, e, k in zip(times, stages["evaluate"], stages["write"])]
     evaluated = ob.evaluated_get(bpy.context.evaluated_depsgraph_get())
     co = np.empty(3 * len(evaluated.data.vertices), np.float32)
     evaluated.data.vertices.foreach_get("co", co)
@@ -174,18 +182,37 @@ def live_latency(repeats: int = 20) -> dict:
         + np.linalg.inv(matrix)[:3, 3].astype(np.float32)
     error = float(np.abs(co.reshape(-1, 3) - expected).max())
     return {"vertices": len(ob.data.vertices), "median_ms": statistics.median(times), "min_ms": min(times),
-            "max_ms": max(times), "max_error": error}
+            "max_ms": max(times), "max_error": error, "evaluate_ms": statistics.median(stages["evaluate"]),
+            "write_ms": statistics.median(stages["write"]), "blender_ms": statistics.median(blender),
+            "writes_per_update": sorted(writes)}
+
+
+def print_live(live: dict):
+    print(f"  Live preview on {live['vertices']} vertices: ob['morph'] → evaluated positions median "
+          f"{live['median_ms']:.1f} ms (min {live['min_ms']:.1f}, max {live['max_ms']:.1f}); the plan's positions "
+          f"within {live['max_error']:.1e}")
+    print(f"    medians: the plan's evaluation {live['evaluate_ms']:.1f} ms, the key write {live['write_ms']:.1f} ms, "
+          f"Blender's evaluation and the rest {live['blender_ms']:.1f} ms; key writes per update "
+          f"{live['writes_per_update']}; load average {os.getloadavg()[0]:.1f}")
 
 
 def main():
     global ADDON
-    runs, out, extension = options(sys.argv)
+    runs, out, extension, live_only = options(sys.argv)
     ADDON = start_blender(extension)
     import bpy
     sys.path.insert(0, HERE)
     samples = addon("samples")
     for ob in list(bpy.data.objects):
         bpy.data.objects.remove(ob)
+    if live_only:
+        live = live_latency()
+        print(f"\nBlender {bpy.app.version_string}:")
+        print_live(live)
+        if out:
+            with open(out, "w") as fh:
+                json.dump({"blender": bpy.app.version_string, "live_preview": live}, fh, indent=1)
+        return
     light_plane, airliner = samples.plane_pair()
     source, target = fleet(airliner, 204, "Airliners"), fleet(light_plane, 250, "LightPlanes")
     triangles = [int((samples_triangles(s)) * c) for s, c in ((airliner, 204), (light_plane, 250))]
@@ -200,9 +227,7 @@ def main():
     for s in ("read", "engine", "morph", "write", "live", "operator"):
         print(f"    {s:<9} {summary[s]['median']:8.0f} {summary[s]['min']:8.0f} ms")
     print(f"    operator / engine: {summary['operator']['median'] / summary['engine']['median']:.2f}")
-    print(f"  Live preview on {live['vertices']} vertices: ob['morph'] → evaluated positions median "
-          f"{live['median_ms']:.1f} ms (min {live['min_ms']:.1f}, max {live['max_ms']:.1f}); the plan's positions "
-          f"within {live['max_error']:.1e}")
+    print_live(live)
     if out:
         with open(out, "w") as fh:
             json.dump({"blender": bpy.app.version_string, "triangles": triangles, "result_vertices": vertices,

@@ -3,10 +3,15 @@ in-between its method computes for that weight (MorphSequence.plan.evaluate: the
 contact enforcement at w, the I-mesh's slice at w), not only Blender's linear mix of the baked keys.
 
 How: the plan stays in memory (this session only); the result gets one more shape key, LIVE_KEY,
-after its baked keys, shown alone (the object's shape-key pin, `show_only_shape_key`). After every
-depsgraph update and frame change a handler compares each live object's `morph` with the weight it
-shows, evaluates the plan into that key when they differ and tags the mesh, so that Blender's second
-evaluation pass of the same update shows it. Saving removes the live key and the pin first (save_pre)
+after its baked keys, shown alone (the object's shape-key pin, `show_only_shape_key`). Before every
+depsgraph evaluation (depsgraph_update_pre: a slider drag or a script's `ob["morph"] = w`) a handler
+compares each live object's `morph` with the weight it shows and, when they differ, evaluates the plan
+into that key and tags the mesh, so that this very evaluation shows it: one pass over the mesh per
+change. After every update and frame change (post) the same check reads the *evaluated* `morph`
+(keyframes and drivers are only known then) and writes what the first pass could not know, so that
+Blender's second pass of that update shows it. The baked keys keep their values and mute flags: the
+pin makes Blender copy the live key alone (measured: muting them saves nothing; what the 1 M-vertex
+update still costs is Blender's copy of the whole Key datablock, every key, when the live key changes). Saving removes the live key and the pin first (save_pre)
 and puts them back afterwards (save_post), so a saved file holds only the baked keys and the driver:
 it shows them when reopened, with or without the add-on. Loading a file ends every live preview of
 the objects in it (their plans are not saved).
@@ -200,9 +205,9 @@ def _forget_unused():
         del _PLANS[token]
 
 
-@persistent
-def _on_update(scene, depsgraph=None):
-    """depsgraph_update_post, frame_change_post: show each live object's current weight."""
+def _show_current(depsgraph):
+    """Shows each live object's current weight: the evaluated `morph` of `depsgraph`, or (None) the
+    object's own property, as set before the evaluation."""
     for ob, live in _objects():
         if live.saving or ob.mode == 'EDIT' or not _shows_live(ob):
             continue
@@ -212,6 +217,26 @@ def _on_update(scene, depsgraph=None):
         w = min(max(_weight(ob, depsgraph), 0.0), 1.0)
         if w != live.shown:
             show(ob, w)
+
+
+@persistent
+def _on_update_pre(*_args):
+    """depsgraph_update_pre: the weight just set goes into the live key before Blender evaluates the mesh
+    (the handler gets no depsgraph here, and needs none: the property is read from the object)."""
+    _show_current(None)
+
+
+@persistent
+def _on_update(scene, depsgraph=None):
+    """depsgraph_update_post, frame_change_post: the evaluated weight (animated, driven) where it differs."""
+    _show_current(depsgraph)
+
+
+@persistent
+def _on_undo(*_args):
+    """undo_post, redo_post: the restored live key may hold another weight's in-between than `shown`."""
+    for live in _PLANS.values():
+        live.shown = math.nan
 
 
 @persistent
@@ -252,7 +277,8 @@ def _on_load_post(*_args):
                 print(f"shapeblend: no live slice for '{ob.name}': {error}")
 
 
-HANDLERS = (("depsgraph_update_post", _on_update), ("frame_change_post", _on_update),
+HANDLERS = (("depsgraph_update_pre", _on_update_pre), ("depsgraph_update_post", _on_update),
+            ("frame_change_post", _on_update), ("undo_post", _on_undo), ("redo_post", _on_undo),
             ("save_pre", _on_save_pre), ("save_post", _on_save_post), ("load_post", _on_load_post))
 
 

@@ -2,6 +2,7 @@
 method computes for that weight (its plan), not only the mix of the baked keys; Live Preview off shows the
 keys again; Bake Keys stores the plan's in-betweens; files saved while live reopen with the baked keys,
 with and without the add-on. Also what the operators show: the redo panel, the Object menu, poll reasons."""
+import inspect
 import json
 import os
 import subprocess
@@ -70,6 +71,51 @@ def test_frames_play_the_plans_in_betweens(tables):
         scene.frame_set(frame)
         w = (frame - 1) / 20
         np.testing.assert_allclose(helpers.evaluated_vertices(ob), planned_local(ob, w), atol=2e-5, err_msg=str(frame))
+
+
+def key_writes(monkeypatch):
+    """The handler of each write of the live key ("_on_update_pre": before Blender evaluates the mesh)."""
+    writes, write = [], live_preview.compat.write_key_positions
+
+    def recording(block, positions):
+        writes.append(next((f.function for f in inspect.stack() if f.function.startswith("_on_")), "direct"))
+        write(block, positions)
+    monkeypatch.setattr(live_preview.compat, "write_key_positions", recording)
+    return writes
+
+
+def test_a_slider_change_is_written_before_blender_evaluates_the_mesh(tables, monkeypatch):
+    ob = recombined()
+    writes = key_writes(monkeypatch)
+    for w in (0.1, 0.6):
+        helpers.set_morph(ob, w)
+        np.testing.assert_allclose(helpers.evaluated_vertices(ob), planned_local(ob, w), atol=2e-5, err_msg=str(w))
+    assert writes == ["_on_update_pre"] * 2  # one evaluation of the mesh per change, not two
+    helpers.set_morph(ob, 0.6)  # the weight it shows: nothing written
+    assert len(writes) == 2
+
+
+def key_state(ob, baked_only=False) -> list:
+    """What a user sees of each shape key (baked_only: leaving out the live one) and of the object's pin."""
+    blocks = shape_keys.baked_key_blocks(ob) if baked_only else ob.data.shape_keys.key_blocks
+    return [(b.name, b.value, b.mute, b.slider_min, b.slider_max, b.relative_key.name, b.vertex_group,
+             b.interpolation) for b in blocks] + [ob.show_only_shape_key, ob.active_shape_key_index]
+
+
+def test_the_baked_keys_keep_their_state_while_live_after_saving_and_after_baking(tables, tmp_path):
+    still = recombined(key_count=3, live_preview=False)
+    still.name = "Still"
+    expected = key_state(still)
+    ob = recombined(key_count=3)
+    assert key_state(ob, baked_only=True)[:3] == expected[:3] and ob.show_only_shape_key  # as without live preview
+    helpers.set_morph(ob, 0.3)
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "live.blend"))
+    seen = reopen_without_the_add_on(tmp_path, tmp_path / "live.blend", 0.3)
+    assert seen["state"] == [list(s) for s in expected[:3]] + expected[3:]  # (JSON: tuples as lists)
+    assert live_preview.is_showing(ob) and key_state(ob, baked_only=True)[:3] == expected[:3] and ob.show_only_shape_key
+    helpers.select(ob)
+    assert bpy.ops.shapeblend.bake_keys(key_count=3) == {'FINISHED'}
+    assert key_state(ob) == expected
 
 
 def test_live_preview_off_shows_the_baked_keys_and_on_the_plan_again(tables):
@@ -154,8 +200,11 @@ REOPEN = textwrap.dedent('''
         block.data.foreach_get("co", data)
         keys.append(data.tolist())
     addons = [a.module for a in bpy.context.preferences.addons if "shapeblend" in a.module]
+    state = [[b.name, b.value, b.mute, b.slider_min, b.slider_max, b.relative_key.name, b.vertex_group,
+              b.interpolation] for b in ob.data.shape_keys.key_blocks] + [ob.show_only_shape_key,
+                                                                          ob.active_shape_key_index]
     json.dump({"evaluated": co.tolist(), "keys": keys, "names": [b.name for b in ob.data.shape_keys.key_blocks],
-               "pinned": ob.show_only_shape_key, "properties": list(ob.keys()), "addons": addons,
+               "pinned": ob.show_only_shape_key, "properties": list(ob.keys()), "addons": addons, "state": state,
                "has_operator": hasattr(bpy.ops.shapeblend, "morph") and "morph" in dir(bpy.ops.shapeblend)},
               open(out, "w"))
 ''')
