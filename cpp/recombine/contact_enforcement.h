@@ -79,6 +79,8 @@ struct ContactEnforcementOptions {
     /// moves by more than that in an iteration (bidirectional springs that contradict each other
     /// leave the least-squares compromise, see enforce_contacts).
     double relative_tolerance = 1e-4;
+
+    bool operator==(const ContactEnforcementOptions&) const = default;
 };
 
 /// A zero-length spring between two contact masses: mass a on node (shape_a, node_a) at point_a,

@@ -296,7 +296,9 @@ std::vector<char> slots_from_target(const RecombinePlan& plan, double w) {
 }
 
 ContactSolution solve_layout(const RecombinePlan& plan, double w) {
-    return enforce_contacts(plan.contacts, slots_from_target(plan, w), plan.enforcement);
+    const std::vector<char> from_target = slots_from_target(plan, w);
+    return plan.memo.get(from_target, plan.enforcement,
+                         [&] { return enforce_contacts(plan.contacts, from_target, plan.enforcement); });
 }
 
 void write_positions(const RecombinePlan& plan, const ContactSolution& solution, float* source_out, float* target_out) {

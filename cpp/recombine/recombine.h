@@ -9,6 +9,7 @@
 /// at any weight is then node selection + the mass-spring solve (node-level) + one pass over the
 /// output vertices (evaluate).
 #include <array>
+#include <mutex>
 #include <optional>
 #include <vector>
 
@@ -67,6 +68,42 @@ struct ShapeLayout {
     int vertex_count() const { return static_cast<int>(vertex.size()); }
 };
 
+/// The last contact solution of a plan, with the slot choice and options it was solved for:
+/// enforce_contacts depends on w only through that choice (reschedule changes which choice a w makes,
+/// not the solution of a choice), so a slider moving between two swaps re-uses it instead of relaxing
+/// the springs again (at 1 M vertices most of an in-between's time). A copied plan starts empty (its
+/// options may be changed); the contact graph is fixed by planning. Locked: evaluations may run in
+/// parallel.
+class LayoutMemo {
+public:
+    LayoutMemo() = default;
+    LayoutMemo(const LayoutMemo&) {}
+    LayoutMemo& operator=(const LayoutMemo&) { return forget(); }
+    LayoutMemo(LayoutMemo&&) noexcept {}
+    LayoutMemo& operator=(LayoutMemo&&) noexcept { return forget(); }
+
+    /// solve(from_target, options) unless the last call was for the same choice and options.
+    template <class Solve>
+    ContactSolution get(const std::vector<char>& from_target, const ContactEnforcementOptions& options, Solve&& solve) const {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        if (!last_ || last_->from_target != from_target || !(options_ == options)) {
+            last_ = solve();
+            options_ = options;
+        }
+        return *last_;
+    }
+
+private:
+    LayoutMemo& forget() noexcept {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        last_.reset();
+        return *this;
+    }
+    mutable std::mutex mutex_;
+    mutable std::optional<ContactSolution> last_;
+    mutable ContactEnforcementOptions options_;
+};
+
 struct RecombinePlan {
     PairAlignment alignment;  ///< the placement used (DESIGN.md: reported)
     /// Algorithm 1's hierarchies; the finest level's node j of both is slot j.
@@ -82,6 +119,7 @@ struct RecombinePlan {
     /// s₀^(1−w) s₁^w of the two shapes' extents, its centroid moved to the linear path between theirs.
     bool renormalize = true;
     double ms_align = 0, ms_match = 0, ms_contacts = 0, ms_layout = 0, ms_total = 0;
+    LayoutMemo memo;  ///< solve_layout's last solution
 
     int slot_count() const { return static_cast<int>(match.source_finest().size()); }
     int vertex_count() const { return layout[0].vertex_count() + layout[1].vertex_count(); }
@@ -104,7 +142,8 @@ void reschedule(RecombinePlan& plan, SwitchOrder order, bool symmetric_switch, c
 /// #slots: 1 where slot j comes from the target at weight w (§3.2.2).
 std::vector<char> slots_from_target(const RecombinePlan& plan, double w);
 
-/// Node selection and contact enforcement at weight w (node-level work only).
+/// Node selection and contact enforcement at weight w (node-level work only; the springs are relaxed
+/// only when the slot choice differs from the previous call's, see LayoutMemo).
 ContactSolution solve_layout(const RecombinePlan& plan, double w);
 
 /// Writes every output vertex for `solution`: a present node's vertices at rest + its translation,

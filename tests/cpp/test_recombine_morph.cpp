@@ -479,6 +479,34 @@ TEST(RecombineContacts, WithoutEnforcementNodesStayWhereTheyWereAndGapsOpen) {
     EXPECT_GT(worst, 10 * blend.plan.contacts.contact_distance);  // the chair's legs are shorter than the table's
 }
 
+TEST(RecombineContacts, TheLastSolutionIsReusedOnlyForTheSameSlotChoiceAndOptions) {
+    RecombinePlan plan = chair_to_table().plan;  // (a copy: its memo starts empty)
+    const auto same = [](const ContactSolution& a, const ContactSolution& b) {
+        return a.from_target == b.from_target && a.translation == b.translation && a.collapse == b.collapse &&
+               a.iterations == b.iterations && a.springs.size() == b.springs.size();
+    };
+    int reused = 0;
+    std::vector<char> previous;
+    for (const double w : sweep(41)) {  // every solution as a fresh solve, bit for bit
+        const std::vector<char> choice = slots_from_target(plan, w);
+        reused += choice == previous;
+        previous = choice;
+        EXPECT_TRUE(same(solve_layout(plan, w), enforce_contacts(plan.contacts, choice, plan.enforcement))) << w;
+    }
+    EXPECT_GT(reused, 0);  // (the sweep does pass weights of the same choice)
+    const double w = 0.5;
+    const ContactSolution enforced = solve_layout(plan, w);
+    ASSERT_GT(enforced.iterations, 0);
+    plan.enforcement.enabled = false;  // other options: solved again
+    const ContactSolution loose = solve_layout(plan, w);
+    EXPECT_EQ(loose.iterations, 0);
+    EXPECT_TRUE(same(loose, enforce_contacts(plan.contacts, slots_from_target(plan, w), plan.enforcement)));
+    RecombinePlan copy = plan;  // a copy does not share the memo
+    copy.enforcement.enabled = true;
+    EXPECT_TRUE(same(solve_layout(copy, w), enforced));
+    EXPECT_TRUE(same(solve_layout(plan, w), loose));
+}
+
 TEST(RecombineContacts, AbsentPartsCollapseOntoTheSurfaceTheyAttachTo) {
     // At w = 0 every target node is absent: a node with contacts collapses to its attachment, a
     // point on a (present) source node's surface.
