@@ -9,10 +9,10 @@ compares each live object's `morph` with the weight it shows and, when they diff
 into that key and tags the mesh, so that this very evaluation shows it: one pass over the mesh per
 change. After every update and frame change (post) the same check reads the *evaluated* `morph`
 (keyframes and drivers are only known then) and writes what the first pass could not know, so that
-Blender's second pass of that update shows it. The baked keys keep their values and mute flags: the
-pin makes Blender copy the live key alone (measured: muting them saves nothing; what the 1 M-vertex
-update still costs is Blender's copy of the whole Key datablock, every key, when the live key changes). Saving removes the live key and the pin first (save_pre)
-and puts them back afterwards (save_post), so a saved file holds only the baked keys and the driver:
+Blender's second pass of that update shows it. The baked keys keep their values and mute flags (the
+pin makes Blender copy the live key alone; muting them saves nothing, measured). Saving removes the
+live key and the pin first (save_pre) and puts them back afterwards (save_post), so a saved file
+holds only the baked keys and the driver:
 it shows them when reopened, with or without the add-on. Loading a file ends every live preview of
 the objects in it (their plans are not saved).
 
