@@ -20,8 +20,9 @@ struct Contact {
 
 /// All contacts between the parts, sorted by (part_a, part_b). The paper's point test on the
 /// surfaces themselves: a sample of part a is in contact with part b when one of b's triangles comes
-/// closer than the contact distance (CGAL AABB tree over the triangles that can touch another part,
-/// exact point–triangle distances), however b happens to be sampled or tessellated there. Beyond it,
+/// closer than the contact distance (a CGAL AABB tree per part over its triangles that can touch
+/// another part, exact point–triangle distances), however b happens to be sampled or tessellated
+/// there. Beyond it,
 /// two parts whose triangles come that close where no sample of either does (a finely tessellated
 /// part resting on a coarse one, a tangent sphere, an edge on a face) are found triangle against
 /// triangle (CGAL's exact Triangle_3 distance) and get, each, the sample nearest to where they touch.

@@ -27,10 +27,8 @@ using Triangle = Kernel::Triangle_3;
 
 Point to_point(const Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
-}  // namespace
-
-double squared_distance_to_triangle(const Vector3& p, const Vector3& a, const Vector3& b, const Vector3& c) {
-    const Point q = to_point(p), pa = to_point(a), pb = to_point(b), pc = to_point(c);
+/// The squared distance from q to the triangle (pa, pb, pc); see squared_distance_to_triangle.
+double point_triangle_squared_distance(const Point& q, const Point& pa, const Point& pb, const Point& pc) {
     if (!CGAL::collinear(pa, pb, pc)) {
         const double d2 = CGAL::to_double(CGAL::squared_distance(q, Triangle(pa, pb, pc)));
         if (std::isfinite(d2)) return d2;  // a sliver can make the inexact construction fail: use the edges
@@ -39,6 +37,11 @@ double squared_distance_to_triangle(const Vector3& p, const Vector3& a, const Ve
     for (const Kernel::Segment_3& edge : {Kernel::Segment_3(pa, pb), Kernel::Segment_3(pb, pc), Kernel::Segment_3(pc, pa)})
         best = std::min(best, CGAL::to_double(CGAL::squared_distance(q, edge)));
     return best;
+}
+}  // namespace
+
+double squared_distance_to_triangle(const Vector3& p, const Vector3& a, const Vector3& b, const Vector3& c) {
+    return point_triangle_squared_distance(to_point(p), to_point(a), to_point(b), to_point(c));
 }
 
 double squared_distance_between_triangles(const std::array<Vector3, 3>& a, const std::array<Vector3, 3>& b) {
@@ -146,6 +149,39 @@ Vector3 SurfaceIndex::closest_point(const Vector3& query) const {
     if (impl_->triangles.empty()) return query;
     const Point p = impl_->tree->closest_point(to_point(query));
     return {p.x(), p.y(), p.z()};
+}
+
+namespace {
+/// CGAL AABB-tree traversal traits of SurfaceIndex::any_within: descend into the boxes closer than
+/// the radius, stop at the first triangle closer than it.
+struct WithinTraversal {
+    Point centre;
+    double squared_radius = 0.0, prune = 0.0;  ///< prune: the squared radius with a margin for the rounding of box distances
+    bool found = false;
+    bool go_further() const { return !found; }
+    template <class Query, class Primitive>
+    void intersection(const Query&, const Primitive& primitive) {
+        const Triangle& t = primitive.datum();
+        if (point_triangle_squared_distance(centre, t.vertex(0), t.vertex(1), t.vertex(2)) < squared_radius) found = true;
+    }
+    template <class Query, class Node>
+    bool do_intersect(const Query&, const Node& node) const {
+        const CGAL::Bbox_3& b = node.bbox();
+        double d2 = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            const double gap = std::max({b.min(a) - centre[a], centre[a] - b.max(a), 0.0});
+            d2 += gap * gap;
+        }
+        return d2 < prune;
+    }
+};
+}  // namespace
+
+bool SurfaceIndex::any_within(const Vector3& query, double radius) const {
+    if (impl_->triangles.empty() || !(radius > 0.0)) return false;
+    WithinTraversal traversal{to_point(query), radius * radius, radius * radius * (1.0 + 1e-9)};
+    impl_->tree->traversal(traversal.centre, traversal);
+    return traversal.found;
 }
 
 void SurfaceIndex::triangles_in_box(const Vector3& lo, const Vector3& hi, std::vector<int>& out) const {

@@ -58,6 +58,10 @@ public:
     /// (much faster than an unaccelerated query, and than building the acceleration).
     double squared_distance(const Vector3& query, const Vector3& hint) const;
     Vector3 closest_point(const Vector3& query) const;
+    /// Whether some triangle comes closer than `radius` to the query (the same distances as
+    /// `squared_distance_to_triangle`): a traversal that visits only the boxes within `radius` and stops
+    /// at the first such triangle, so much cheaper than the closest point when only the yes/no matters.
+    bool any_within(const Vector3& query, double radius) const;
     /// Rows of `triangles` (as given to the constructor) whose bounding boxes meet the box [lo, hi],
     /// appended to `out` in no particular order (CGAL `all_intersected_primitives`; degenerate
     /// triangles, which the tree leaves out, are never reported).

@@ -96,6 +96,24 @@ TEST(SurfaceIndex, HintedAndUnacceleratedQueriesAgreeWithTheAcceleratedOne) {
     }
 }
 
+TEST(SurfaceIndex, AnyWithinAgreesWithTheDistanceOnEitherSideOfIt) {
+    const Vector3 lo(-1, -0.5, 0), hi(2, 0.5, 0.25);
+    const Shape box = test::make_subdivided_box(3, lo, hi);
+    const Triangulation t = triangulate(box);
+    const SurfaceIndex index(box.vertices, t.triangles, /*accelerate=*/false);
+    const RowMatrixX3d Q = test::random_points(200, 37, 2.5, (lo + hi) / 2);
+    for (Eigen::Index q = 0; q < Q.rows(); ++q) {
+        const Vector3 p = Q.row(q);
+        const double distance = std::sqrt(index.squared_distance(p));
+        EXPECT_TRUE(index.any_within(p, distance * 1.001 + 1e-9)) << q;
+        if (distance > 1e-6) {
+            EXPECT_FALSE(index.any_within(p, distance * 0.999)) << q;
+        }
+    }
+    EXPECT_FALSE(index.any_within(Vector3(0, 0, 0.125), 0.0)) << "no triangle is closer than 0";
+    EXPECT_FALSE(SurfaceIndex(box.vertices, RowMatrixX3i(0, 3)).any_within(Vector3::Zero(), 10.0));
+}
+
 TEST(SquaredDistanceToTriangle, ClosedFormsIncludingDegenerateTriangles) {
     const Vector3 a(0, 0, 0), b(2, 0, 0), c(0, 2, 0);
     EXPECT_NEAR(squared_distance_to_triangle({0.5, 0.5, 3}, a, b, c), 9.0, 1e-15);     // above the interior
