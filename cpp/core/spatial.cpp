@@ -59,6 +59,9 @@ struct PointIndex::Impl {
     using Search = CGAL::Orthogonal_k_neighbor_search<Traits>;
     using Tree = Search::Tree;
     static constexpr unsigned kBucketSize = 20;  ///< points per leaf (CGAL: 10): cheaper builds, ~10 % faster here
+    /// Up to this many points, `nearest` scans them: the part samples of models of many small parts
+    /// (32 each) made setting up CGAL's search (≈1 µs, an allocation) most of the symmetry stage's time.
+    static constexpr std::size_t kLinearScan = 64;
 
     std::vector<Point> points;
     std::unique_ptr<Tree> tree;
@@ -84,6 +87,16 @@ int PointIndex::size() const { return static_cast<int>(impl_->points.size()); }
 
 PointIndex::Hit PointIndex::nearest(const Vector3& query) const {
     if (impl_->points.empty()) return {};
+    if (impl_->points.size() <= Impl::kLinearScan) {  // a scan: no search object to set up (lowest row on ties)
+        Hit best{-1, std::numeric_limits<double>::infinity()};
+        for (std::size_t i = 0; i < impl_->points.size(); ++i) {
+            const Point& p = impl_->points[i];
+            const double dx = p.x() - query.x(), dy = p.y() - query.y(), dz = p.z() - query.z();
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            if (d2 < best.squared_distance) best = {static_cast<int>(i), d2};
+        }
+        if (best.index >= 0) return best;  // (NaN queries go to the tree)
+    }
     const Impl::Search search(*impl_->tree, to_point(query), 1, 0.0, true,
                               Impl::Search::Distance(CGAL::make_property_map(std::as_const(impl_->points))));
     const auto& best = *search.begin();

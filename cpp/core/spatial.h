@@ -17,7 +17,8 @@ double squared_distance_to_triangle(const Vector3& p, const Vector3& a, const Ve
 /// they intersect); +infinity when either is degenerate (collinear corners: it has no area).
 double squared_distance_between_triangles(const std::array<Vector3, 3>& a, const std::array<Vector3, 3>& b);
 
-/// Nearest-neighbour queries on a fixed point set (CGAL `Kd_tree`, `Orthogonal_k_neighbor_search`).
+/// Nearest-neighbour queries on a fixed point set (CGAL `Kd_tree`, `Orthogonal_k_neighbor_search`;
+/// `nearest` scans sets of up to 64 points, which is cheaper than setting up the search).
 class PointIndex {
 public:
     /// points: #P×3 (copied; may be empty, then every query returns index -1).

@@ -13,16 +13,18 @@ namespace shapeblend {
 namespace {
 
 TEST(PointIndex, NearestMatchesBruteForceOnRandomPoints) {
-    const RowMatrixX3d P = test::random_points(500, 11);
-    const RowMatrixX3d Q = test::random_points(300, 12, 1.5);
-    const PointIndex index(P);
-    EXPECT_EQ(index.size(), 500);
-    for (Eigen::Index q = 0; q < Q.rows(); ++q) {
-        Eigen::Index best = 0;
-        const double d2 = (P.rowwise() - Q.row(q)).rowwise().squaredNorm().minCoeff(&best);
-        const PointIndex::Hit hit = index.nearest(Q.row(q));
-        EXPECT_EQ(hit.index, best) << "query " << q;
-        EXPECT_NEAR(hit.squared_distance, d2, 1e-12) << "query " << q;
+    for (const int n : {500, 64, 65, 20}) {  // the kd-tree, and the scan of small sets (kLinearScan)
+        const RowMatrixX3d P = test::random_points(n, 11);
+        const RowMatrixX3d Q = test::random_points(300, 12, 1.5);
+        const PointIndex index(P);
+        EXPECT_EQ(index.size(), n);
+        for (Eigen::Index q = 0; q < Q.rows(); ++q) {
+            Eigen::Index best = 0;
+            const double d2 = (P.rowwise() - Q.row(q)).rowwise().squaredNorm().minCoeff(&best);
+            const PointIndex::Hit hit = index.nearest(Q.row(q));
+            EXPECT_EQ(hit.index, best) << n << " points, query " << q;
+            EXPECT_NEAR(hit.squared_distance, d2, 1e-12) << n << " points, query " << q;
+        }
     }
 }
 
