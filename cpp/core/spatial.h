@@ -17,7 +17,8 @@ double squared_distance_to_triangle(const Vector3& p, const Vector3& a, const Ve
 /// they intersect); +infinity when either is degenerate (collinear corners: it has no area).
 double squared_distance_between_triangles(const std::array<Vector3, 3>& a, const std::array<Vector3, 3>& b);
 
-/// Nearest-neighbour queries on a fixed point set (CGAL `Kd_tree`, `Orthogonal_k_neighbor_search`).
+/// Nearest-neighbour queries on a fixed point set (CGAL `Kd_tree`, `Orthogonal_k_neighbor_search`;
+/// `nearest` scans sets of up to 64 points, which is cheaper than setting up the search).
 class PointIndex {
 public:
     /// points: #P×3 (copied; may be empty, then every query returns index -1).
@@ -58,6 +59,10 @@ public:
     /// (much faster than an unaccelerated query, and than building the acceleration).
     double squared_distance(const Vector3& query, const Vector3& hint) const;
     Vector3 closest_point(const Vector3& query) const;
+    /// Whether some triangle comes closer than `radius` to the query (the same distances as
+    /// `squared_distance_to_triangle`): a traversal that visits only the boxes within `radius` and stops
+    /// at the first such triangle, so much cheaper than the closest point when only the yes/no matters.
+    bool any_within(const Vector3& query, double radius) const;
     /// Rows of `triangles` (as given to the constructor) whose bounding boxes meet the box [lo, hi],
     /// appended to `out` in no particular order (CGAL `all_intersected_primitives`; degenerate
     /// triangles, which the tree leaves out, are never reported).

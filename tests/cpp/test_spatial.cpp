@@ -13,16 +13,18 @@ namespace shapeblend {
 namespace {
 
 TEST(PointIndex, NearestMatchesBruteForceOnRandomPoints) {
-    const RowMatrixX3d P = test::random_points(500, 11);
-    const RowMatrixX3d Q = test::random_points(300, 12, 1.5);
-    const PointIndex index(P);
-    EXPECT_EQ(index.size(), 500);
-    for (Eigen::Index q = 0; q < Q.rows(); ++q) {
-        Eigen::Index best = 0;
-        const double d2 = (P.rowwise() - Q.row(q)).rowwise().squaredNorm().minCoeff(&best);
-        const PointIndex::Hit hit = index.nearest(Q.row(q));
-        EXPECT_EQ(hit.index, best) << "query " << q;
-        EXPECT_NEAR(hit.squared_distance, d2, 1e-12) << "query " << q;
+    for (const int n : {500, 64, 65, 20}) {  // the kd-tree, and the scan of small sets (kLinearScan)
+        const RowMatrixX3d P = test::random_points(n, 11);
+        const RowMatrixX3d Q = test::random_points(300, 12, 1.5);
+        const PointIndex index(P);
+        EXPECT_EQ(index.size(), n);
+        for (Eigen::Index q = 0; q < Q.rows(); ++q) {
+            Eigen::Index best = 0;
+            const double d2 = (P.rowwise() - Q.row(q)).rowwise().squaredNorm().minCoeff(&best);
+            const PointIndex::Hit hit = index.nearest(Q.row(q));
+            EXPECT_EQ(hit.index, best) << n << " points, query " << q;
+            EXPECT_NEAR(hit.squared_distance, d2, 1e-12) << n << " points, query " << q;
+        }
     }
 }
 
@@ -94,6 +96,24 @@ TEST(SurfaceIndex, HintedAndUnacceleratedQueriesAgreeWithTheAcceleratedOne) {
         for (const Vector3& hint : {Vector3(lo), Vector3(hi), Vector3(box.vertices.row(q % box.vertex_count()))})
             EXPECT_NEAR(plain.squared_distance(p, hint), expected, 1e-12);
     }
+}
+
+TEST(SurfaceIndex, AnyWithinAgreesWithTheDistanceOnEitherSideOfIt) {
+    const Vector3 lo(-1, -0.5, 0), hi(2, 0.5, 0.25);
+    const Shape box = test::make_subdivided_box(3, lo, hi);
+    const Triangulation t = triangulate(box);
+    const SurfaceIndex index(box.vertices, t.triangles, /*accelerate=*/false);
+    const RowMatrixX3d Q = test::random_points(200, 37, 2.5, (lo + hi) / 2);
+    for (Eigen::Index q = 0; q < Q.rows(); ++q) {
+        const Vector3 p = Q.row(q);
+        const double distance = std::sqrt(index.squared_distance(p));
+        EXPECT_TRUE(index.any_within(p, distance * 1.001 + 1e-9)) << q;
+        if (distance > 1e-6) {
+            EXPECT_FALSE(index.any_within(p, distance * 0.999)) << q;
+        }
+    }
+    EXPECT_FALSE(index.any_within(Vector3(0, 0, 0.125), 0.0)) << "no triangle is closer than 0";
+    EXPECT_FALSE(SurfaceIndex(box.vertices, RowMatrixX3i(0, 3)).any_within(Vector3::Zero(), 10.0));
 }
 
 TEST(SquaredDistanceToTriangle, ClosedFormsIncludingDegenerateTriangles) {
