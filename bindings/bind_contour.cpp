@@ -41,6 +41,9 @@ void bind_contour(py::module_& m) {
                                "(N, 3) float64: x, y and the blending axis t")
         .def_property_readonly("triangles", [](const ContourBlend& b) { return RowMatrixX3i(b.mesh.triangles); },
                                "(F, 3) int32")
+        .def_property_readonly("diagonals", [](const ContourBlend& b) { return to_numpy(b.mesh.diagonal); },
+                               "(F,) int8: per triangle its edge (e, e + 1) that is a strip quad's diagonal, or -1; a slice "
+                               "passes over it without a point")
         .def_property_readonly("key_of", [](const ContourBlend& b) { return to_numpy(b.mesh.key_of); },
                                "(N,) int32: the key whose contour a vertex lies on, -1 for the free vertices")
         .def_property_readonly("key_times", [](const ContourBlend& b) { return b.mesh.key_times; })
@@ -112,15 +115,17 @@ void bind_contour(py::module_& m) {
     m.def(
         "sliceable_contour_imesh",
         [](RowMatrixX3d vertices, RowMatrixX3i triangles, std::vector<double> key_times, int sweep_axis,
-           double sweep_strength) {
+           double sweep_strength, std::vector<std::int8_t> diagonals) {
             Warp warp;
             if (sweep_axis >= 0) warp = Warp::sweep(sweep_axis, sweep_strength);
             return std::make_shared<ContourBlend>(
-                sliceable_imesh(std::move(vertices), std::move(triangles), std::move(key_times), std::move(warp)));
+                sliceable_imesh(std::move(vertices), std::move(triangles), std::move(key_times), std::move(warp),
+                                std::move(diagonals)));
         },
         py::arg("vertices"), py::arg("triangles"), py::arg("key_times"), py::kw_only(), py::arg("sweep_axis") = -1,
-        py::arg("sweep_strength") = 0.0,
-        "A stored I-mesh ((N, 3) x, y, t float64; (F, 3) triangles; the key times; the sweep it was made with)\n"
+        py::arg("sweep_strength") = 0.0, py::arg("diagonals") = std::vector<std::int8_t>{},
+        "A stored I-mesh ((N, 3) x, y, t float64; (F, 3) triangles; the key times; the sweep it was made with; its\n"
+        "(F,) diagonals)\n"
         "made sliceable again: its slice(w) is the original blend's, bit for bit.");
 }
 

@@ -134,6 +134,9 @@ class ContourBlend:
     def triangles(self) -> Int32Array:
         """(F, 3) int32"""
     @property
+    def diagonals(self) -> npt.NDArray[np.int8]:
+        """(F,) int8: per triangle its edge (e, e + 1) that is a strip quad's diagonal, or -1"""
+    @property
     def key_of(self) -> Int32Array:
         """(N,) int32: the key whose contour a vertex lies on, -1 for the free vertices"""
     @property
@@ -157,7 +160,8 @@ def blend_contours(keys: Sequence[Sequence[npt.ArrayLike]], key_times: Sequence[
 
 
 def sliceable_contour_imesh(vertices: npt.ArrayLike, triangles: npt.ArrayLike, key_times: Sequence[float], *,
-                            sweep_axis: int = -1, sweep_strength: float = 0.0) -> ContourBlend:
+                            sweep_axis: int = -1, sweep_strength: float = 0.0,
+                            diagonals: Sequence[int] = ()) -> ContourBlend:
     """A stored I-mesh ((N, 3) x, y, t; (F, 3) triangles) made sliceable again; use contours.sliceable_imesh."""
 
 

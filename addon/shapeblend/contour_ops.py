@@ -32,6 +32,7 @@ from .shape_keys import MORPH_PROPERTY
 CHILD_PROPERTY = "shapeblend_contour"
 #: On the I-mesh's mesh: the exact (N·3) float64 x, y, t; the key times; the sweep (axis, strength).
 IMESH_XYT, IMESH_KEY_TIMES, IMESH_SWEEP = "shapeblend_xyt", "shapeblend_key_times", "shapeblend_sweep"
+IMESH_DIAGONALS = "shapeblend_diagonals"
 #: Curve settings carried from the source to the result and its keys (where both have them).
 CARRIED = ("resolution_u", "render_resolution_u", "fill_mode", "extrude", "bevel_depth", "bevel_resolution",
            "offset", "bevel_mode", "use_fill_caps", "use_fill_deform", "taper_radius_mode", "twist_mode",
@@ -207,6 +208,7 @@ def _imesh_object(name: str, sequence, sweep):
                             np.arange(0, 3 * len(triangles) + 1, 3, dtype=np.int64), validate=False)
     mesh[IMESH_XYT] = xyt.ravel().tolist()
     mesh[IMESH_KEY_TIMES] = [float(t) for t in sequence.key_times]
+    mesh[IMESH_DIAGONALS] = np.asarray(sequence.diagonals, np.int32).tolist()
     mesh[IMESH_SWEEP] = [-1.0, 0.0] if sweep is None else [float(SWEEP_AXES[sweep[0]]), float(sweep[1])]
     ob = bpy.data.objects.new(name, mesh)
     ob[CHILD_PROPERTY] = {"role": "imesh", "t_scale": size}
@@ -236,7 +238,9 @@ def stored_plan(result):
                                 "(run the morph again)")
     axis, strength = mesh[IMESH_SWEEP]
     sweep = None if axis < 0 else ("xy"[int(axis)], float(strength))
-    return sliceable_imesh(xyt, compat.corner_vertices(mesh).reshape(-1, 3), list(mesh[IMESH_KEY_TIMES]), sweep)
+    diagonals = mesh[IMESH_DIAGONALS].to_list() if IMESH_DIAGONALS in mesh else ()
+    return sliceable_imesh(xyt, compat.corner_vertices(mesh).reshape(-1, 3), list(mesh[IMESH_KEY_TIMES]), sweep,
+                           diagonals)
 
 
 def is_contour_result(ob) -> bool:

@@ -21,7 +21,8 @@ SWEEP_AXES = {"x": 0, "y": 1, 0: 0, 1: 1}
 class ContourSequence:
     """The I-mesh of a contour blend (the paper's Fig. 1c) and its slices.
 
-    vertices: (N, 3) float64 (x, y, t); triangles: (F, 3) int32; key_of: (N,) int32 (the key a vertex
+    vertices: (N, 3) float64 (x, y, t); triangles: (F, 3) int32; diagonals: (F,) int8 (per triangle its
+    edge (e, e + 1) that is a strip quad's diagonal, which slices pass over, or -1); key_of: (N,) int32 (the key a vertex
     lies on, -1 if free); key_times; loop_pairs: per span the related loops; weights: (K,) and baked:
     per weight the list of (n, 2) contours; report: sizes and timings.
     """
@@ -30,6 +31,7 @@ class ContourSequence:
         self._blend = blend
         self.vertices = blend.vertices
         self.triangles = blend.triangles
+        self.diagonals = blend.diagonals
         self.key_of = blend.key_of
         self.key_times = list(blend.key_times)
         self.loop_pairs = [[tuple(p) for p in span] for span in blend.loop_pairs]
@@ -200,10 +202,11 @@ def blend_contours(keys, key_times: Optional[Sequence[float]] = None, loop_pairs
     return ContourSequence(blend, w)
 
 
-def sliceable_imesh(vertices, triangles, key_times, sweep=None) -> _core.ContourBlend:
+def sliceable_imesh(vertices, triangles, key_times, sweep=None, diagonals=()) -> _core.ContourBlend:
     """A stored I-mesh made sliceable again (what a host saved of a ContourSequence: `vertices` (N, 3)
-    float64 x, y, t; `triangles` (F, 3); `key_times`; the `sweep` it was made with): its slice(w) is the
+    float64 x, y, t; `triangles` (F, 3); `key_times`; the `sweep` it was made with; its `diagonals`): its slice(w) is the
     sequence's, bit for bit. The Blender add-on's contour results slice their I-mesh object this way."""
     axis, strength = (-1, 0.0) if sweep is None else (SWEEP_AXES[sweep[0]], float(sweep[1]))
     return _core.sliceable_contour_imesh(np.asarray(vertices, np.float64), np.asarray(triangles, np.int32),
-                                         [float(t) for t in key_times], sweep_axis=axis, sweep_strength=strength)
+                                         [float(t) for t in key_times], sweep_axis=axis, sweep_strength=strength,
+                                         diagonals=np.asarray(diagonals, np.int8))

@@ -76,7 +76,8 @@ ContourBlend blend_contours(std::vector<ContourKey> keys, const std::vector<doub
     return blend;
 }
 
-ContourBlend sliceable_imesh(RowMatrixX3d vertices, RowMatrixX3i triangles, std::vector<double> key_times, Warp warp) {
+ContourBlend sliceable_imesh(RowMatrixX3d vertices, RowMatrixX3i triangles, std::vector<double> key_times, Warp warp,
+                             std::vector<std::int8_t> diagonal) {
     if (key_times.size() < 2 || key_times.front() != 0.0 || key_times.back() != 1.0 ||
         !std::is_sorted(key_times.begin(), key_times.end()))
         throw InvalidInput("an I-mesh's key times must ascend from 0 to 1 (at least two)");
@@ -85,6 +86,9 @@ ContourBlend sliceable_imesh(RowMatrixX3d vertices, RowMatrixX3i triangles, std:
         throw InvalidInput("the I-mesh's triangles index vertices outside its " + std::to_string(n) + " vertices");
     if (n && (!vertices.allFinite() || vertices.col(2).minCoeff() < 0.0 || vertices.col(2).maxCoeff() > 1.0))
         throw InvalidInput("the I-mesh's t (third column) must be finite and in [0, 1]");
+    if (!diagonal.empty() && (diagonal.size() != static_cast<std::size_t>(triangles.rows()) ||
+                              std::any_of(diagonal.begin(), diagonal.end(), [](std::int8_t e) { return e < -1 || e > 2; })))
+        throw InvalidInput("the I-mesh's diagonals must be one edge index (-1, 0, 1 or 2) per triangle");
     check_warp(warp);
     ContourBlend blend;
     blend.mesh.vertices = std::move(vertices);
@@ -92,6 +96,7 @@ ContourBlend sliceable_imesh(RowMatrixX3d vertices, RowMatrixX3i triangles, std:
     blend.mesh.key_of.assign(static_cast<std::size_t>(n), -1);
     blend.mesh.t_fixed.assign(static_cast<std::size_t>(n), 0);
     blend.mesh.in_cap.assign(static_cast<std::size_t>(blend.mesh.triangles.rows()), 0);
+    blend.mesh.diagonal = std::move(diagonal);
     blend.mesh.key_times = std::move(key_times);
     set_warp(blend, std::move(warp));
     return blend;

@@ -57,10 +57,12 @@ ContourBlend blend_contours(std::vector<ContourKey> keys, const std::vector<doub
 
 /// A stored I-mesh made sliceable again (a host that saved `mesh.vertices`, `mesh.triangles`, the key
 /// times and the warp, e.g. the Blender add-on's I-mesh object): slice() then gives what the blend that
-/// made it gave, bit for bit (the warp's normalized argument is recomputed the same way). key_of,
-/// t_fixed and sharp edges are not restored (slicing does not read them).
-/// \throws InvalidInput for triangle indices outside the vertices, t outside [0, 1] or bad key times.
+/// made it gave, bit for bit (the warp's normalized argument is recomputed the same way); diagonal:
+/// `mesh.diagonal` (per triangle its quad diagonal edge or −1; empty: none). key_of, t_fixed and
+/// sharp edges are not restored (slicing does not read them).
+/// \throws InvalidInput for triangle indices outside the vertices, t outside [0, 1], bad key times
+/// or diagonals.
 ContourBlend sliceable_imesh(RowMatrixX3d vertices, RowMatrixX3i triangles, std::vector<double> key_times,
-                             Warp warp = {});
+                             Warp warp = {}, std::vector<std::int8_t> diagonal = {});
 
 }  // namespace shapeblend

@@ -20,6 +20,11 @@ struct ContourIMesh {
     std::vector<std::uint8_t> t_fixed;
     /// Per triangle: part of a cap (where a loop closes off); subdivision passes it on.
     std::vector<std::uint8_t> in_cap;
+    /// Per triangle: its edge (e, e + 1) that is the diagonal of a strip's quad (two triangles between
+    /// two rungs), or −1. A slice passes over a diagonal without a point there, so a quad's slice is
+    /// the straight segment between its rungs' points, as a bilinear patch's is (initial_imesh.h);
+    /// subdivision passes it on to the children's edges along it. Empty: none.
+    std::vector<std::int8_t> diagonal;
     /// Sharp edges (§2.4.2): vertex pairs whose chain carries a sharp source corner along t.
     std::vector<std::array<int, 2>> sharp_edges;
     /// The key times t_0 < … < t_{K−1} (t_0 = 0, t_{K−1} = 1).

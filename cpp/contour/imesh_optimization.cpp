@@ -172,7 +172,15 @@ void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report, const
         if (!boundary[v]) rows_xy[v] = count_xy++;
         if (!boundary[v] && !fixed_t[v]) rows_t[v] = count_t++;
     }
-    const SparseMatrix U = umbrella_operator(N, mesh.triangles, mesh.sharp_edges);
+    // The quads' diagonals (contour_imesh.h) are no neighbours: a quad vertex averages its rung and
+    // loop neighbours, so the membrane does not shear the quads along their diagonals (which would
+    // bring back the staircase in the slices).
+    std::vector<std::array<int, 2>> diagonals;
+    for (std::size_t f = 0; f < mesh.diagonal.size(); ++f)
+        if (const int e = mesh.diagonal[f]; e >= 0)
+            diagonals.push_back({mesh.triangles(static_cast<Eigen::Index>(f), e),
+                                 mesh.triangles(static_cast<Eigen::Index>(f), (e + 1) % 3)});
+    const SparseMatrix U = umbrella_operator(N, mesh.triangles, mesh.sharp_edges, diagonals);
     const std::vector<PlacedPull> placed = place_pulls(mesh, fixed_xy, pulls);  // (on the unoptimized I-mesh)
     int unknowns = 0;
     if (rows_xy == rows_t && fixed_xy == fixed_t && placed.empty()) {

@@ -72,6 +72,13 @@ std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::
     }
     std::sort(crossing.begin(), crossing.end());
     crossing.erase(std::unique(crossing.begin(), crossing.end()), crossing.end());
+    std::vector<std::uint64_t> diagonals;  // the strips' quad diagonals (contour_imesh.h)
+    for (std::size_t t = 0; t < mesh.diagonal.size(); ++t)
+        if (const int e = mesh.diagonal[t]; e >= 0)
+            diagonals.push_back(edge_key(mesh.triangles(static_cast<Eigen::Index>(t), e),
+                                         mesh.triangles(static_cast<Eigen::Index>(t), (e + 1) % 3)));
+    std::sort(diagonals.begin(), diagonals.end());
+    std::vector<bool> skipped(crossing.size(), false);  // inside a diagonal: the quad's slice goes straight over it
     const auto point_of = [&](std::uint64_t key) {
         return static_cast<int>(std::lower_bound(crossing.begin(), crossing.end(), key) - crossing.begin());
     };
@@ -83,6 +90,7 @@ std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::
         double s = denominator > 0.0 ? std::clamp(-f[a] / denominator, 0.0, 1.0) : 0.0;
         if (s < kSnap) s = 0.0;  // at a vertex within rounding: one point for all its edges
         if (s > 1.0 - kSnap) s = 1.0;
+        skipped[i] = s > 0.0 && s < 1.0 && std::binary_search(diagonals.begin(), diagonals.end(), crossing[i]);
         points[i] = (1.0 - s) * mesh.vertices.row(a).head<2>().transpose() + s * mesh.vertices.row(b).head<2>().transpose();
     }
     std::vector<std::array<int, 2>> next(points.size(), {-1, -1});  // the two segments' other ends per point
@@ -106,7 +114,8 @@ std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::
         int previous = -1, current = static_cast<int>(start);
         while (current >= 0 && !visited[current]) {
             visited[current] = true;
-            if (chain.empty() || (points[current] - chain.back()).norm() > tolerance) chain.push_back(points[current]);
+            if (!skipped[current] && (chain.empty() || (points[current] - chain.back()).norm() > tolerance))
+                chain.push_back(points[current]);
             const int candidate = next[current][0] != previous ? next[current][0] : next[current][1];
             previous = current, current = candidate;
         }

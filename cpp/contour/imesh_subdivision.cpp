@@ -29,16 +29,38 @@ ContourIMesh subdivide(const ContourIMesh& mesh) {
     for (Eigen::Index f = 0; f < F; ++f)  // a cap's new points keep their t, as do those on a branch's level
         for (int e = 0; e < 3 && mesh.in_cap[f]; ++e)
             out.t_fixed[midpoint.at(key(mesh.triangles(f, e), mesh.triangles(f, (e + 1) % 3)))] = 1;
+    // A quad's diagonal (contour_imesh.h) splits at the quad's bilinear centre, the mean of its two
+    // ends and the two opposite corners: the children are then the bilinear patch's four quarters,
+    // whose slices pass through the patch's own points (1 − s) A(u) + s B(u).
+    std::vector<std::array<int, 2>> opposite(mesh.diagonal.empty() ? 0 : new_edges.size(), {-1, -1});
+    for (Eigen::Index f = 0; f < F && !opposite.empty(); ++f)
+        if (const int e = mesh.diagonal[f]; e >= 0) {
+            auto& o = opposite[midpoint.at(key(mesh.triangles(f, e), mesh.triangles(f, (e + 1) % 3))) - N];
+            o[o[0] < 0 ? 0 : 1] = mesh.triangles(f, (e + 2) % 3);
+        }
     for (std::size_t i = 0; i < new_edges.size(); ++i) {
         const auto [a, b] = new_edges[i];
         const Eigen::Index v = N + static_cast<Eigen::Index>(i);
-        out.vertices.row(v) = 0.5 * (mesh.vertices.row(a) + mesh.vertices.row(b));
+        if (!opposite.empty() && opposite[i][1] >= 0)
+            out.vertices.row(v) = 0.25 * (mesh.vertices.row(a) + mesh.vertices.row(b) + mesh.vertices.row(opposite[i][0]) +
+                                          mesh.vertices.row(opposite[i][1]));
+        else
+            out.vertices.row(v) = 0.5 * (mesh.vertices.row(a) + mesh.vertices.row(b));
         if (mesh.key_of[a] >= 0 && mesh.key_of[a] == mesh.key_of[b]) out.key_of[v] = mesh.key_of[a];  // a contour edge
         if (mesh.t_fixed[a] && mesh.t_fixed[b] && mesh.vertices(a, 2) == mesh.vertices(b, 2)) out.t_fixed[v] = 1;
     }
     out.triangles.resize(4 * F, 3);
     out.in_cap.resize(static_cast<std::size_t>(4 * F));
     for (Eigen::Index f = 0; f < 4 * F; ++f) out.in_cap[f] = mesh.in_cap[f / 4];
+    // The children's edges along a diagonal: the corners' edge e, the middle triangle's e + 1.
+    if (!mesh.diagonal.empty()) {
+        out.diagonal.resize(static_cast<std::size_t>(4 * F));
+        for (Eigen::Index f = 0; f < F; ++f) {
+            const std::int8_t d = mesh.diagonal[f];
+            for (int c = 0; c < 3; ++c) out.diagonal[4 * f + c] = d;
+            out.diagonal[4 * f + 3] = d < 0 ? d : static_cast<std::int8_t>((d + 1) % 3);
+        }
+    }
     for (Eigen::Index f = 0; f < F; ++f) {
         const int a = mesh.triangles(f, 0), b = mesh.triangles(f, 1), c = mesh.triangles(f, 2);
         const int ab = midpoint.at(key(a, b)), bc = midpoint.at(key(b, c)), ca = midpoint.at(key(c, a));

@@ -18,12 +18,16 @@ struct Builder {
     std::vector<int> key_of;
     std::vector<std::uint8_t> t_fixed, in_cap, on_bridge;
     std::vector<std::array<int, 3>> triangles;
+    std::vector<std::int8_t> diagonal;  // per triangle (contour_imesh.h)
 
     int add(const Eigen::Vector3d& p, int key, bool fixed_t = false) {
         positions.push_back(p), key_of.push_back(key), t_fixed.push_back(fixed_t ? 1 : 0), on_bridge.push_back(0);
         return static_cast<int>(positions.size()) - 1;
     }
     Eigen::Vector2d xy(int v) const { return positions[v].head<2>(); }
+    void triangle(int a, int b, int c, int diagonal_edge = -1) {
+        triangles.push_back({a, b, c}), diagonal.push_back(static_cast<std::int8_t>(diagonal_edge));
+    }
 };
 
 /// Cumulative normalized xy arc length of a closed sequence of vertices from its entry `start`:
@@ -40,9 +44,60 @@ std::vector<double> arc_length(const Builder& b, const std::vector<int>& loop, i
     return s;
 }
 
-/// A strip between two closed sequences of the same orientation, lower (A) and upper (B),
-/// from their closest pair of vertices on (§2.1, Shinagawa et al.).
-void strip(Builder& b, const std::vector<int>& A, const std::vector<int>& B) {
+/// A vertex on the edge (u, v) at fraction f of it: on the key (or the branch's level) that holds both.
+int on_edge(Builder& b, int u, int v, double f) {
+    const int key = b.key_of[u] >= 0 && b.key_of[u] == b.key_of[v] ? b.key_of[u] : -1;
+    return b.add((1.0 - f) * b.positions[u] + f * b.positions[v], key, b.t_fixed[u] && b.t_fixed[v]);
+}
+
+std::uint64_t edge_key(int a, int b) {
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+}
+
+/// Vertices inserted on a loop's edge (u, v), in order from u to v.
+struct EdgeSplit {
+    int u, v;
+    std::vector<int> inner;
+};
+
+/// Triangles [0, end) that hold a split edge become fans over its inserted vertices (the other side
+/// of a key loop, a cap, a copy's strip): the mesh stays a manifold and its slices keep their shape
+/// (the new points are on the edge, so each slice segment only gains collinear points).
+void split_earlier_triangles(Builder& b, const std::vector<EdgeSplit>& splits, std::size_t end) {
+    if (splits.empty()) return;
+    std::unordered_map<std::uint64_t, std::size_t> at;
+    for (std::size_t k = 0; k < splits.size(); ++k) at.emplace(edge_key(splits[k].u, splits[k].v), k);
+    b.in_cap.resize(b.triangles.size(), 0);
+    for (std::size_t f = 0; f < end; ++f)
+        for (int e = 0; e < 3; ++e) {  // a triangle holds at most one loop edge
+            const auto [p, q, r] = std::array{b.triangles[f][e], b.triangles[f][(e + 1) % 3], b.triangles[f][(e + 2) % 3]};
+            const auto found = at.find(edge_key(p, q));
+            if (found == at.end()) continue;
+            std::vector<int> chain{p};
+            const EdgeSplit& split = splits[found->second];
+            split.u == p ? chain.insert(chain.end(), split.inner.begin(), split.inner.end())
+                         : chain.insert(chain.end(), split.inner.rbegin(), split.inner.rend());
+            chain.push_back(q);
+            // A quad's diagonal (q, r) or (r, p) stays with the piece that holds it.
+            const int diagonal = b.diagonal[f] < 0 ? -1 : (b.diagonal[f] - e + 3) % 3;  // 1: (q, r), 2: (r, p)
+            b.triangles[f] = {chain[0], chain[1], r}, b.diagonal[f] = static_cast<std::int8_t>(diagonal == 2 ? 2 : -1);
+            for (std::size_t c = 1; c + 1 < chain.size(); ++c)
+                b.triangle(chain[c], chain[c + 1], r, c + 2 == chain.size() && diagonal == 1 ? 1 : -1),
+                    b.in_cap.push_back(b.in_cap[f]);
+            break;
+        }
+}
+
+/// A strip between two closed sequences of the same orientation, lower (A) and upper (B), from their
+/// closest pair of vertices on (§2.1, Shinagawa et al.), rung by rung at common normalized arc
+/// length: each loop gets a vertex on its edge at every arc-length parameter of the other loop
+/// (unless one of its own lies within kMerge of that edge's length), so the rungs join A(u) to B(u)
+/// one to one and each quad between two rungs is two triangles; a slice is then the polyline of the
+/// points (1 − s) A(u) + s B(u), with no staircase of alternating steps along A and along B where the
+/// two loops are sampled differently. Edges of zero arc length (bridges) fan from one vertex. A and B
+/// come back with the inserted vertices; earlier triangles on their split edges become fans.
+void strip(Builder& b, std::vector<int>& A, std::vector<int>& B) {
+    constexpr double kMerge = 0.1;  // of an edge's arc length: a closer parameter reuses the vertex (no slivers)
     const int n = static_cast<int>(A.size()), m = static_cast<int>(B.size());
     int i0 = 0, j0 = 0;
     double best = std::numeric_limits<double>::infinity();
@@ -54,16 +109,58 @@ void strip(Builder& b, const std::vector<int>& A, const std::vector<int>& B) {
     const std::vector<double> sa = arc_length(b, A, i0), sb = arc_length(b, B, j0);
     const auto a = [&](int i) { return A[(i0 + i) % n]; };
     const auto c = [&](int j) { return B[(j0 + j) % m]; };
-    int i = 0, j = 0;
+    const std::size_t first_triangle = b.triangles.size();
+    std::vector<EdgeSplit> splits;
+    std::vector<int> refined_a{a(0)}, refined_b{c(0)};
+    // The current point of each loop (a vertex, or one inserted on the edge after original vertex i or j).
+    int i = 0, j = 0, ca = a(0), cb = c(0);
+    double pa = 0.0, pb = 0.0;
+    const auto insert = [&](int u, int v, double s0, double s1, double at, int& current, double& p,
+                            std::vector<int>& refined) {
+        const int x = on_edge(b, u, v, (at - s0) / (s1 - s0));
+        if (splits.empty() || splits.back().u != u || splits.back().v != v) splits.push_back({u, v, {}});
+        splits.back().inner.push_back(x);
+        current = x, p = at, refined.push_back(x);
+    };
+    const auto add = [&](int x, int y, int z, int diagonal_edge = -1) { b.triangle(x, y, z, diagonal_edge); };
     while (i < n || j < m) {
-        if (j == m || (i < n && sa[i + 1] <= sb[j + 1])) {
-            b.triangles.push_back({a(i), a(i + 1), c(j)});
-            ++i;
+        const double na = i < n ? sa[i + 1] : std::numeric_limits<double>::infinity();
+        const double nb = j < m ? sb[j + 1] : std::numeric_limits<double>::infinity();
+        const double ea = i < n ? sa[i + 1] - sa[i] : 0.0, eb = j < m ? sb[j + 1] - sb[j] : 0.0;
+        if (i < n && (na <= pa || j == m)) {  // a zero-length edge (a bridge), or B done: A alone
+            add(ca, a(i + 1), cb), ca = a(++i), pa = na, refined_a.push_back(ca);
+        } else if (j < m && (nb <= pb || i == n)) {
+            add(ca, c(j + 1), cb), cb = c(++j), pb = nb, refined_b.push_back(cb);
+        } else if (na <= nb ? nb - na <= kMerge * eb : na - nb <= kMerge * ea) {  // matching vertices: a quad
+            const int xa = a(i + 1), xb = c(j + 1);
+            if ((b.xy(xa) - b.xy(cb)).squaredNorm() <= (b.xy(xb) - b.xy(ca)).squaredNorm()) add(ca, xa, cb, 1), add(xa, xb, cb, 2);
+            else add(ca, xb, cb, 0), add(ca, xa, xb, 2);
+            ca = xa, cb = xb, pa = na, pb = nb, ++i, ++j, refined_a.push_back(ca), refined_b.push_back(cb);
+        } else if (na < nb) {  // A's vertex first: B gets one at its parameter, unless B's current point is that close
+            const int xa = a(i + 1);
+            if (na - pb <= kMerge * eb) {
+                add(ca, xa, cb);
+            } else {
+                const int previous = cb;
+                insert(c(j), c(j + 1), sb[j], sb[j + 1], na, cb, pb, refined_b);
+                add(ca, xa, previous, 1), add(xa, cb, previous, 2);
+            }
+            ca = xa, pa = na, ++i, refined_a.push_back(ca);
         } else {
-            b.triangles.push_back({a(i), c(j + 1), c(j)});
-            ++j;
+            const int xb = c(j + 1);
+            if (nb - pa <= kMerge * ea) {
+                add(ca, xb, cb);
+            } else {
+                const int previous = ca;
+                insert(a(i), a(i + 1), sa[i], sa[i + 1], nb, ca, pa, refined_a);
+                add(previous, ca, cb, 1), add(ca, xb, cb, 2);
+            }
+            cb = xb, pb = nb, ++j, refined_b.push_back(cb);
         }
     }
+    refined_a.pop_back(), refined_b.pop_back();  // the way back to the start
+    A = std::move(refined_a), B = std::move(refined_b);
+    split_earlier_triangles(b, splits, first_triangle);
 }
 
 /// The loop closes off at an apex above its area centroid at t_apex (a fan).
@@ -80,7 +177,7 @@ void cap(Builder& b, const std::vector<int>& loop, double t_apex, bool upper) {
     const int apex = b.add(Eigen::Vector3d(centroid.x(), centroid.y(), t_apex), -1, true);
     for (std::size_t i = 0; i < n; ++i) {
         const int u = loop[i], v = loop[(i + 1) % n];
-        b.triangles.push_back(upper ? std::array<int, 3>{v, u, apex} : std::array<int, 3>{u, v, apex});
+        upper ? b.triangle(v, u, apex) : b.triangle(u, v, apex);
         b.in_cap.resize(b.triangles.size(), 0), b.in_cap.back() = 1;
     }
 }
@@ -158,10 +255,6 @@ std::vector<int> composite(Builder& b, const std::vector<std::vector<int>>& loop
     return out;
 }
 
-std::uint64_t edge_key(int a, int b) {
-    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
-}
-
 }  // namespace
 
 ContourIMesh initial_imesh(const std::vector<ContourKey>& keys, const std::vector<double>& key_times,
@@ -183,22 +276,22 @@ ContourIMesh initial_imesh(const std::vector<ContourKey>& keys, const std::vecto
         const double t_lo = key_times[s], t_hi = key_times[s + 1], t_mid = 0.5 * (t_lo + t_hi);
         const std::size_t first_triangle = b.triangles.size();
         for (const LoopGroup& g : groups[s]) {
-            std::vector<std::vector<int>> lower, upper;
-            for (const int l : g.lower) lower.push_back(ids[s][l]);
-            for (const int l : g.upper) upper.push_back(ids[s + 1][l]);
-            if (upper.empty()) cap(b, lower[0], t_mid, false);
-            else if (lower.empty()) cap(b, upper[0], t_mid, true);
-            else if (lower.size() == 1 && upper.size() == 1) strip(b, lower[0], upper[0]);
+            std::vector<std::vector<int>*> lower, upper;  // the keys' loops, refined by the strips
+            for (const int l : g.lower) lower.push_back(&ids[s][l]);
+            for (const int l : g.upper) upper.push_back(&ids[s + 1][l]);
+            if (upper.empty()) cap(b, *lower[0], t_mid, false);
+            else if (lower.empty()) cap(b, *upper[0], t_mid, true);
+            else if (lower.size() == 1 && upper.size() == 1) strip(b, *lower[0], *upper[0]);
             else {  // a split (or a join): copies of the many loops at t_mid, their composite stitched to the one loop
                 const bool split = lower.size() == 1;
                 std::vector<std::vector<int>> copies;
-                for (const std::vector<int>& loop : split ? upper : lower) {
+                for (std::vector<int>* loop : split ? upper : lower) {
                     std::vector<int>& copy = copies.emplace_back();
-                    for (const int v : loop) copy.push_back(b.add(Eigen::Vector3d(b.xy(v).x(), b.xy(v).y(), t_mid), -1, true));
-                    split ? strip(b, copy, loop) : strip(b, loop, copy);
+                    for (const int v : *loop) copy.push_back(b.add(Eigen::Vector3d(b.xy(v).x(), b.xy(v).y(), t_mid), -1, true));
+                    split ? strip(b, copy, *loop) : strip(b, *loop, copy);
                 }
-                const std::vector<int> joined = composite(b, copies, t_mid);
-                split ? strip(b, lower[0], joined) : strip(b, joined, upper[0]);
+                std::vector<int> joined = composite(b, copies, t_mid);
+                split ? strip(b, *lower[0], joined) : strip(b, joined, *upper[0]);
             }
         }
         std::unordered_map<std::uint64_t, int> uses;
@@ -221,6 +314,7 @@ ContourIMesh initial_imesh(const std::vector<ContourKey>& keys, const std::vecto
     mesh.t_fixed = std::move(b.t_fixed);
     b.in_cap.resize(b.triangles.size(), 0);
     mesh.in_cap = b.in_cap;
+    mesh.diagonal = std::move(b.diagonal);
     mesh.key_times = key_times;
     // Sharp corners (§2.4.2): the rung to the nearest neighbour below and above each sharp vertex.
     std::vector<std::vector<int>> neighbours(static_cast<std::size_t>(N));

@@ -19,9 +19,11 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 /// row v = x_v − mean of its neighbours; with source sharpness flags (§2.4.2) the rule changes as
 /// subdivision crease rules do: a vertex on exactly two sharp edges averages only its two crease
 /// neighbours, a vertex on one or on three or more sharp edges (a corner) has no row (stays as the
-/// keys make it). triangles: #T×3; sharp_edges: pairs (a, b) of shared vertices. #V×#V.
+/// keys make it). triangles: #T×3; sharp_edges: pairs (a, b) of shared vertices; ignored_edges: pairs
+/// left out of the rings (the 2D I-mesh's quad diagonals, so its quads average their 4 neighbours). #V×#V.
 SparseMatrix umbrella_operator(int vertex_count, const RowMatrixX3i& triangles,
-                               const std::vector<std::array<int, 2>>& sharp_edges = {});
+                               const std::vector<std::array<int, 2>>& sharp_edges = {},
+                               const std::vector<std::array<int, 2>>& ignored_edges = {});
 
 /// The blending-axis layers: L values t_0 = 0 < … < t_{L−1} = 1, evenly spaced except that every
 /// key value lands on a layer (the nearest one is moved onto it).

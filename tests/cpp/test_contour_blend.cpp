@@ -204,13 +204,20 @@ TEST(ContourBlend, KeyVerticesStayFixedAndSubdivisionCounts) {
     ContourBlendOptions none;
     none.subdivision = 0;
     const ContourBlend coarse = blend_contours(keys, {0.0, 1.0}, none);
-    EXPECT_EQ(coarse.mesh.triangles.rows(), 16 + 20);  // one triangle per contour edge
+    // Each loop gains a vertex at the other's arc-length parameters (bar merged ones), all on the
+    // keys' edges; every vertex is on one of the two loops, and an annulus has one triangle per
+    // boundary edge.
+    const Eigen::Index V = coarse.mesh.vertex_count();
+    EXPECT_GT(V, 16 + 20);
+    EXPECT_LE(V, 2 * (16 + 20));
+    EXPECT_EQ(coarse.mesh.triangles.rows(), V);
+    for (Eigen::Index v = 0; v < V; ++v) EXPECT_GE(coarse.mesh.key_of[v], 0) << v;
     ContourIMesh fine = coarse.mesh;
     for (int level = 1; level <= 3; ++level) {
         const ContourIMesh next = subdivide(fine);
         EXPECT_EQ(next.triangles.rows(), 4 * fine.triangles.rows());
         // Euler: an annulus keeps V − E + F = 0; V grows by E.
-        const Eigen::Index E = 3 * fine.triangles.rows() / 2 + (16 + 20) * (1 << (level - 1)) / 2;
+        const Eigen::Index E = 3 * fine.triangles.rows() / 2 + V * (1 << (level - 1)) / 2;
         EXPECT_EQ(next.vertex_count(), fine.vertex_count() + E);
         fine = next;
     }
@@ -322,14 +329,14 @@ TEST(ContourBlend, PullsExaggerateTransientlyAndTheirLevelSetsTheReach) {
 }
 
 TEST(ContourBlend, AStoredIMeshSlicesAsTheBlendThatMadeIt) {
-    // What the Blender add-on saves (vertices, triangles, key times, the sweep) slices bit for bit as before.
+    // What the Blender add-on saves (vertices, triangles, key times, the sweep, the diagonals) slices bit for bit as before.
     const std::vector<ContourKey> keys{key({square(1.0, 10)}), key({circle(24, 0.4, -0.5), circle(24, 0.4, 0.5)})};
     ContourBlendOptions swept;
     swept.warp = Warp::sweep(1, -0.5);
     for (const ContourBlendOptions& options : {ContourBlendOptions{}, swept}) {
         const ContourBlend blend = blend_contours(keys, {0.0, 1.0}, options);
         const ContourBlend stored = sliceable_imesh(blend.mesh.vertices, blend.mesh.triangles, blend.mesh.key_times,
-                                                    options.warp);
+                                                    options.warp, blend.mesh.diagonal);
         for (const double w : {0.0, 0.3, 0.5, 0.77, 1.0}) {
             const std::vector<Contour> a = blend.slice(w), b = stored.slice(w);
             ASSERT_EQ(a.size(), b.size()) << w;
@@ -344,6 +351,7 @@ TEST(ContourBlend, AStoredIMeshSlicesAsTheBlendThatMadeIt) {
     RowMatrixX3d late = blend.mesh.vertices;
     late(0, 2) = 1.5;
     EXPECT_THROW(sliceable_imesh(late, blend.mesh.triangles, {0.0, 1.0}), InvalidInput);
+    EXPECT_THROW(sliceable_imesh(blend.mesh.vertices, blend.mesh.triangles, {0.0, 1.0}, {}, {0, 1}), InvalidInput);
 }
 
 TEST(ContourBlend, ExplicitLoopPairsOverrideTheAutomaticOnes) {
