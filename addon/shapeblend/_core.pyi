@@ -161,7 +161,7 @@ def blend_contours(keys: Sequence[Sequence[npt.ArrayLike]], key_times: Sequence[
 
 def sliceable_contour_imesh(vertices: npt.ArrayLike, triangles: npt.ArrayLike, key_times: Sequence[float], *,
                             sweep_axis: int = -1, sweep_strength: float = 0.0,
-                            diagonals: Sequence[int] = ()) -> ContourBlend:
+                            diagonals: Sequence[int] = []) -> ContourBlend:
     """A stored I-mesh ((N, 3) x, y, t; (F, 3) triangles) made sliceable again; use contours.sliceable_imesh."""
 
 

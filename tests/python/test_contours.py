@@ -148,9 +148,9 @@ def test_random_blends_have_simple_in_betweens(seed):
 
 @pytest.mark.parametrize("sweep", [None, ("y", -0.5)])
 def test_a_stored_imesh_slices_as_the_sequence(sweep):
-    """What the Blender add-on saves of a result (the I-mesh, key times, sweep) slices bit for bit as before."""
+    """What the Blender add-on saves of a result (the I-mesh, key times, sweep, diagonals) slices bit for bit as before."""
     seq = shapeblend.blend_contours([eight(), eight_to_seven_middle(), seven()], sweep=sweep)
-    stored = sliceable_imesh(seq.vertices.copy(), seq.triangles.copy(), seq.key_times, sweep)
+    stored = sliceable_imesh(seq.vertices.copy(), seq.triangles.copy(), seq.key_times, sweep, seq.diagonals.copy())
     for w in (0.0, 0.2, 0.5, 0.61, 1.0):
         a, b = seq.slice(w), stored.slice(w)
         assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b)), w
