@@ -60,48 +60,114 @@ struct EdgeSplit {
     std::vector<int> inner;
 };
 
-/// Triangles [0, end) that hold a split edge become fans over its inserted vertices (the other side
-/// of a key loop, a cap, a copy's strip): the mesh stays a manifold and its slices keep their shape
-/// (the new points are on the edge, so each slice segment only gains collinear points).
-void split_earlier_triangles(Builder& b, const std::vector<EdgeSplit>& splits, std::size_t end) {
+/// Triangles [0, end) that hold a split edge: a quad's two triangles (diagonal) become as many quads
+/// as the edge has pieces, its opposite edge split at the same fractions (and that split passed on to
+/// the triangles beyond it, so a middle key's loop refined by the next span keeps the previous span
+/// rung by rung); any other triangle (a cap's fan) becomes a fan over the inserted vertices. The mesh
+/// stays a manifold and its slices keep their shape (the new points are on the edges).
+void split_earlier_triangles(Builder& b, std::vector<EdgeSplit> splits, std::size_t end) {
     if (splits.empty()) return;
-    std::unordered_map<std::uint64_t, std::size_t> at;
-    for (std::size_t k = 0; k < splits.size(); ++k) at.emplace(edge_key(splits[k].u, splits[k].v), k);
     b.in_cap.resize(b.triangles.size(), 0);
-    for (std::size_t f = 0; f < end; ++f)
-        for (int e = 0; e < 3; ++e) {  // a triangle holds at most one loop edge
-            const auto [p, q, r] = std::array{b.triangles[f][e], b.triangles[f][(e + 1) % 3], b.triangles[f][(e + 2) % 3]};
-            const auto found = at.find(edge_key(p, q));
-            if (found == at.end()) continue;
-            std::vector<int> chain{p};
-            const EdgeSplit& split = splits[found->second];
-            split.u == p ? chain.insert(chain.end(), split.inner.begin(), split.inner.end())
-                         : chain.insert(chain.end(), split.inner.rbegin(), split.inner.rend());
-            chain.push_back(q);
-            // A quad's diagonal (q, r) or (r, p) stays with the piece that holds it.
-            const int diagonal = b.diagonal[f] < 0 ? -1 : (b.diagonal[f] - e + 3) % 3;  // 1: (q, r), 2: (r, p)
-            b.triangles[f] = {chain[0], chain[1], r}, b.diagonal[f] = static_cast<std::int8_t>(diagonal == 2 ? 2 : -1);
-            for (std::size_t c = 1; c + 1 < chain.size(); ++c)
-                b.triangle(chain[c], chain[c + 1], r, c + 2 == chain.size() && diagonal == 1 ? 1 : -1),
-                    b.in_cap.push_back(b.in_cap[f]);
-            break;
+    std::unordered_map<std::uint64_t, std::array<int, 2>> faces;  // edge → its (at most two) triangles < end
+    const auto attach = [&](int f) {
+        for (int e = 0; e < 3; ++e) {
+            auto [it, added] = faces.try_emplace(edge_key(b.triangles[f][e], b.triangles[f][(e + 1) % 3]), std::array{f, -1});
+            if (!added) it->second[it->second[0] < 0 ? 0 : 1] = f;
         }
+    };
+    const auto detach = [&](int f) {
+        for (int e = 0; e < 3; ++e) {
+            const auto it = faces.find(edge_key(b.triangles[f][e], b.triangles[f][(e + 1) % 3]));
+            if (it == faces.end()) continue;
+            for (int& g : it->second) g = g == f ? -1 : g;
+        }
+    };
+    for (std::size_t f = 0; f < end; ++f) attach(static_cast<int>(f));
+    const auto place = [&](int f, std::array<int, 3> t, int diagonal_edge) {  // f < 0: a new triangle
+        if (f < 0) {
+            f = static_cast<int>(b.triangles.size());
+            b.triangles.push_back(t), b.diagonal.push_back(static_cast<std::int8_t>(diagonal_edge)), b.in_cap.push_back(0);
+        } else {
+            b.triangles[f] = t, b.diagonal[f] = static_cast<std::int8_t>(diagonal_edge);
+        }
+        attach(f);
+        return f;
+    };
+    for (std::size_t k = 0; k < splits.size(); ++k) {
+        const EdgeSplit split = splits[k];
+        const auto found = faces.find(edge_key(split.u, split.v));
+        if (found == faces.end()) continue;
+        const std::array<int, 2> holders = found->second;  // (attach may rehash the map)
+        for (const int f : holders) {
+            if (f < 0) continue;
+            int e = 0;
+            while (edge_key(b.triangles[f][e], b.triangles[f][(e + 1) % 3]) != edge_key(split.u, split.v)) ++e;
+            const int p = b.triangles[f][e], q = b.triangles[f][(e + 1) % 3], r = b.triangles[f][(e + 2) % 3];
+            std::vector<int> P{p};
+            split.u == p ? P.insert(P.end(), split.inner.begin(), split.inner.end())
+                         : P.insert(P.end(), split.inner.rbegin(), split.inner.rend());
+            P.push_back(q);
+            const int diagonal = b.diagonal[f] < 0 ? -1 : (b.diagonal[f] - e + 3) % 3;  // 1: (q, r), 2: (r, p)
+            const std::uint8_t cap = b.in_cap[f];
+            int g = -1, o = -1;  // the quad's other triangle and fourth corner
+            if (diagonal > 0) {
+                const auto across = faces.find(diagonal == 1 ? edge_key(q, r) : edge_key(r, p));
+                for (const int h : across->second)
+                    if (h >= 0 && h != f) g = h;
+                if (g >= 0)
+                    for (const int x : b.triangles[g])
+                        if (x != q && x != r && x != p) o = x;
+            }
+            detach(f);
+            if (g < 0 || o < 0) {  // a fan over the inserted vertices
+                place(f, {P[0], P[1], r}, diagonal == 2 ? 2 : -1);
+                for (std::size_t c = 1; c + 1 < P.size(); ++c)
+                    b.in_cap[place(-1, {P[c], P[c + 1], r}, c + 2 == P.size() && diagonal == 1 ? 1 : -1)] = cap;
+                continue;
+            }
+            detach(g);
+            // The opposite edge, from p's partner to q's, split at the same fractions.
+            const int from = diagonal == 1 ? r : o, to = diagonal == 1 ? o : r;
+            const double length = (b.positions[q] - b.positions[p]).norm();
+            std::vector<int> Q{from};
+            EdgeSplit passed{from, to, {}};
+            for (std::size_t c = 1; c + 1 < P.size(); ++c) {
+                const double fraction = length > 0.0 ? (b.positions[P[c]] - b.positions[p]).norm() / length : 0.5;
+                passed.inner.push_back(on_edge(b, from, to, fraction));
+                Q.push_back(passed.inner.back());
+            }
+            Q.push_back(to);
+            std::array<int, 2> reuse{f, g};
+            int used = 0;
+            const auto next = [&] { return used < 2 ? reuse[used++] : -1; };
+            for (std::size_t c = 0; c + 1 < P.size(); ++c) {
+                int x, y;
+                if (diagonal == 1) x = place(next(), {P[c], P[c + 1], Q[c]}, 1), y = place(next(), {P[c + 1], Q[c + 1], Q[c]}, 2);
+                else x = place(next(), {P[c], P[c + 1], Q[c + 1]}, 2), y = place(next(), {P[c], Q[c + 1], Q[c]}, 0);
+                b.in_cap[x] = b.in_cap[y] = cap;
+            }
+            splits.push_back(std::move(passed));
+        }
+    }
 }
 
 /// A strip between two closed sequences of the same orientation, lower (A) and upper (B), from their
 /// closest pair of vertices on (§2.1, Shinagawa et al.), rung by rung at common normalized arc
 /// length: each loop gets a vertex on its edge at every arc-length parameter of the other loop
-/// (unless one of its own lies within kMerge of that edge's length), so the rungs join A(u) to B(u)
-/// one to one and each quad between two rungs is two triangles; a slice is then the polyline of the
-/// points (1 − s) A(u) + s B(u), with no staircase of alternating steps along A and along B where the
-/// two loops are sampled differently. Edges of zero arc length (bridges) fan from one vertex. A and B
-/// come back with the inserted vertices; earlier triangles on their split edges become fans.
-void strip(Builder& b, std::vector<int>& A, std::vector<int>& B) {
-    constexpr double kMerge = 0.1;  // of an edge's arc length: a closer parameter reuses the vertex (no slivers)
+/// (unless the two parameters lie within kMerge of the shorter of their edges, with no other between
+/// them: one rung), so the rungs join A(u) to B(u) one to one and every piece between two rungs is a
+/// quad of two triangles (no fans, which the optimization would shear into a staircase); a slice is
+/// then the polyline of the points (1 − s) A(u) + s B(u), with no staircase of alternating steps along
+/// A and along B where the two loops are sampled differently. Edges of zero arc length (bridges) fan
+/// from one vertex. A and B come back with the inserted vertices; earlier triangles on their split
+/// edges are split along (split_earlier_triangles). aligned: A[i] and B[i] correspond already (a cap's
+/// ring), the strip starts at them.
+void strip(Builder& b, std::vector<int>& A, std::vector<int>& B, bool aligned = false) {
+    constexpr double kMerge = 0.45;  // of the shorter edge's arc length: a closer parameter reuses the vertex (no slivers)
     const int n = static_cast<int>(A.size()), m = static_cast<int>(B.size());
     int i0 = 0, j0 = 0;
     double best = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < n; ++i)
+    for (int i = 0; i < n && !aligned; ++i)
         for (int j = 0; j < m; ++j) {
             const double d = (b.xy(A[i]) - b.xy(B[j])).squaredNorm();
             if (d < best) best = d, i0 = i, j0 = j;
@@ -131,14 +197,16 @@ void strip(Builder& b, std::vector<int>& A, std::vector<int>& B) {
             add(ca, a(i + 1), cb), ca = a(++i), pa = na, refined_a.push_back(ca);
         } else if (j < m && (nb <= pb || i == n)) {
             add(ca, c(j + 1), cb), cb = c(++j), pb = nb, refined_b.push_back(cb);
-        } else if (na <= nb ? nb - na <= kMerge * eb : na - nb <= kMerge * ea) {  // matching vertices: a quad
+        } else if (std::abs(na - nb) <= kMerge * std::min(ea, eb) &&
+                   (na <= nb ? i + 1 == n || sa[i + 2] > nb : j + 1 == m || sb[j + 2] > na)) {
+            // matching vertices (no other parameter between them): a quad
             const int xa = a(i + 1), xb = c(j + 1);
             if ((b.xy(xa) - b.xy(cb)).squaredNorm() <= (b.xy(xb) - b.xy(ca)).squaredNorm()) add(ca, xa, cb, 1), add(xa, xb, cb, 2);
             else add(ca, xb, cb, 0), add(ca, xa, xb, 2);
             ca = xa, cb = xb, pa = na, pb = nb, ++i, ++j, refined_a.push_back(ca), refined_b.push_back(cb);
-        } else if (na < nb) {  // A's vertex first: B gets one at its parameter, unless B's current point is that close
+        } else if (na < nb) {  // A's vertex first: B gets one at its parameter (a fan only where none fits)
             const int xa = a(i + 1);
-            if (na - pb <= kMerge * eb) {
+            if (na <= pb) {
                 add(ca, xa, cb);
             } else {
                 const int previous = cb;
@@ -148,7 +216,7 @@ void strip(Builder& b, std::vector<int>& A, std::vector<int>& B) {
             ca = xa, pa = na, ++i, refined_a.push_back(ca);
         } else {
             const int xb = c(j + 1);
-            if (nb - pa <= kMerge * ea) {
+            if (nb <= pa) {
                 add(ca, xb, cb);
             } else {
                 const int previous = ca;
@@ -163,8 +231,11 @@ void strip(Builder& b, std::vector<int>& A, std::vector<int>& B) {
     split_earlier_triangles(b, splits, first_triangle);
 }
 
-/// The loop closes off at an apex above its area centroid at t_apex (a fan).
-void cap(Builder& b, const std::vector<int>& loop, double t_apex, bool upper) {
+/// The loop closes off at t_apex: a strip to a ring, the loop shrunk about its area centroid to
+/// kRing of its size at t_apex (rung by rung, so its slices are the loop shrinking, no staircase), and
+/// a flat fan from the ring to an apex at the centroid. Every vertex of a cap keeps its t (in_cap).
+void cap(Builder& b, std::vector<int>& loop, double t_apex, bool upper) {
+    constexpr double kRing = 0.02;  // the ring's size, of the loop's: its slices vanish at t_apex
     double area = 0.0;
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
     const std::size_t n = loop.size();
@@ -174,12 +245,20 @@ void cap(Builder& b, const std::vector<int>& loop, double t_apex, bool upper) {
         area += cross, centroid += cross * (p + q);
     }
     centroid /= 3.0 * area;
-    const int apex = b.add(Eigen::Vector3d(centroid.x(), centroid.y(), t_apex), -1, true);
-    for (std::size_t i = 0; i < n; ++i) {
-        const int u = loop[i], v = loop[(i + 1) % n];
-        upper ? b.triangle(v, u, apex) : b.triangle(u, v, apex);
-        b.in_cap.resize(b.triangles.size(), 0), b.in_cap.back() = 1;
+    const std::size_t first = b.triangles.size();
+    std::vector<int> ring;
+    for (const int v : loop) {
+        const Eigen::Vector2d p = centroid + kRing * (b.xy(v) - centroid);
+        ring.push_back(b.add(Eigen::Vector3d(p.x(), p.y(), t_apex), -1, true));
     }
+    upper ? strip(b, ring, loop, true) : strip(b, loop, ring, true);
+    const int apex = b.add(Eigen::Vector3d(centroid.x(), centroid.y(), t_apex), -1, true);
+    for (std::size_t i = 0; i < ring.size(); ++i) {
+        const int u = ring[i], v = ring[(i + 1) % ring.size()];
+        upper ? b.triangle(v, u, apex) : b.triangle(u, v, apex);
+    }
+    b.in_cap.resize(b.triangles.size(), 0);
+    std::fill(b.in_cap.begin() + static_cast<std::ptrdiff_t>(first), b.in_cap.end(), 1);
 }
 
 /// Several loops joined into one composite closed sequence by bridges at t_mid along the minimum

@@ -138,13 +138,15 @@ std::array<double, 4> warp_values(const Warp& warp, const Vector3& x) {
 SparseMatrix umbrella_operator(int vertex_count, const RowMatrixX3i& triangles,
                                const std::vector<std::array<int, 2>>& sharp_edges,
                                const std::vector<std::array<int, 2>>& ignored_edges) {
-    std::set<std::pair<int, int>> ignored;
-    for (const auto& e : ignored_edges) ignored.insert({std::min(e[0], e[1]), std::max(e[0], e[1])});
+    std::vector<std::pair<int, int>> ignored;  // sorted, for binary search
+    for (const auto& e : ignored_edges) ignored.push_back({std::min(e[0], e[1]), std::max(e[0], e[1])});
+    std::sort(ignored.begin(), ignored.end());
     std::vector<std::vector<int>> neighbours(static_cast<std::size_t>(vertex_count));
     for (Eigen::Index t = 0; t < triangles.rows(); ++t)
         for (int k = 0; k < 3; ++k) {
             const int a = triangles(t, k), b = triangles(t, (k + 1) % 3);
-            if (!ignored.empty() && ignored.count({std::min(a, b), std::max(a, b)})) continue;
+            if (!ignored.empty() && std::binary_search(ignored.begin(), ignored.end(), std::pair{std::min(a, b), std::max(a, b)}))
+                continue;
             neighbours[a].push_back(b), neighbours[b].push_back(a);
         }
     std::set<std::pair<int, int>> sharp;

@@ -3,6 +3,8 @@ split, join and close off, the straight and optimized scaled circle, sharp corne
 errors."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -22,6 +24,24 @@ def hausdorff(A, B):
     def one_way(X, Y):
         return max(np.min([point_to_loop(x, y) for y in Y], axis=0).max() for x in X)
     return max(one_way(A, B), one_way(B, A))
+
+
+def sharp_turns(loops, degrees=45.0):
+    """How many points of the closed polylines turn by more than `degrees`."""
+    count = 0
+    for p in loops:
+        e = np.roll(p, -1, axis=0) - p
+        e = e[np.linalg.norm(e, axis=1) > 0]
+        f = np.roll(e, -1, axis=0)
+        cos = (e * f).sum(1) / (np.linalg.norm(e, axis=1) * np.linalg.norm(f, axis=1))
+        count += int(np.count_nonzero(cos < np.cos(np.radians(degrees))))
+    return count
+
+
+def glyph_keys():
+    """Blender's built-in font's "8", "9" and "7" as the add-on reads them (data/write_glyph_contours.py)."""
+    data = np.load(Path(__file__).parent / "data" / "glyph_contours_897.npz")
+    return [[data[f"key{k}_loop{l}"] for l in range(3) if f"key{k}_loop{l}" in data.files] for k in range(3)]
 
 
 def area(loops):
@@ -66,6 +86,17 @@ def test_eight_into_seven_through_a_topological_key_shape():
     counts = [len(seq.slice(w)) for w in np.linspace(0, 1, 41)]
     assert counts[0] == 3 and counts[20] == 2 and counts[-1] == 1
     assert all(a >= b for a, b in zip(counts, counts[1:]))
+
+
+def test_glyph_in_betweens_are_as_smooth_as_the_keys():
+    """The README's Blender sheet (8 -> 9 -> 7, the 9 at t = 0.5): an in-between's outline turns sharply
+    (> 45 degrees) at hardly more points than the keys' do (their corners). The arc-length stitching's
+    staircase, alternating steps along either key, made 60-230 of about 1 700 points turn so."""
+    seq = shapeblend.blend_contours(glyph_keys(), key_times=[0, 0.5, 1])
+    at_keys = max(sharp_turns(seq.slice(t)) for t in (0.0, 0.5, 1.0))
+    assert at_keys <= 8
+    for w in np.linspace(0, 1, 17):
+        assert sharp_turns(seq.slice(w)) <= at_keys + 12, w
 
 
 def test_scaled_circle_straight_and_optimized():
