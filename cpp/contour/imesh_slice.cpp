@@ -59,24 +59,21 @@ std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::
         return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
     };
     // The crossing edges (sorted, each one point) and the triangles' segments between them.
-    std::vector<std::uint64_t> crossing;
+    std::vector<std::uint64_t> crossing, diagonals;  // diagonals: the crossing ones of the strips' quads (contour_imesh.h)
     std::vector<std::array<std::uint64_t, 2>> segments;
     for (Eigen::Index t = 0; t < mesh.triangles.rows(); ++t) {
         std::array<std::uint64_t, 2> ends{};
         int found = 0;
         for (int e = 0; e < 3; ++e) {
             const int a = mesh.triangles(t, e), b = mesh.triangles(t, (e + 1) % 3);
-            if (above[a] != above[b]) ends[found++ % 2] = edge_key(a, b);
+            if (above[a] == above[b]) continue;
+            ends[found++ % 2] = edge_key(a, b);
+            if (!mesh.diagonal.empty() && mesh.diagonal[static_cast<std::size_t>(t)] == e) diagonals.push_back(edge_key(a, b));
         }
         if (found == 2) segments.push_back(ends), crossing.push_back(ends[0]), crossing.push_back(ends[1]);
     }
     std::sort(crossing.begin(), crossing.end());
     crossing.erase(std::unique(crossing.begin(), crossing.end()), crossing.end());
-    std::vector<std::uint64_t> diagonals;  // the strips' quad diagonals (contour_imesh.h)
-    for (std::size_t t = 0; t < mesh.diagonal.size(); ++t)
-        if (const int e = mesh.diagonal[t]; e >= 0)
-            diagonals.push_back(edge_key(mesh.triangles(static_cast<Eigen::Index>(t), e),
-                                         mesh.triangles(static_cast<Eigen::Index>(t), (e + 1) % 3)));
     std::sort(diagonals.begin(), diagonals.end());
     std::vector<bool> skipped(crossing.size(), false);  // inside a diagonal: the quad's slice goes straight over it
     const auto point_of = [&](std::uint64_t key) {
