@@ -3,11 +3,14 @@
 ///
 /// Per span (keys k, k+1) and per group of related loops (loop_pairing.h):
 /// - 1 ↔ 1, a strip: the two loops are connected from their closest pair of vertices (Shinagawa
-///   et al.'s closest-vertex pairing) on, walking both by normalized arc length and adding the
-///   triangle whose next vertex comes first, so every vertex connects to the other loop.
-/// - 1 ↔ 0 (or 0 ↔ 1), a cap: the loop closes off at an apex above its area centroid, halfway
-///   between the keys, a fan; the apex's t stays there (the optimization moves x, y only), so the
-///   loop shrinks to a point at the span's middle.
+///   et al.'s closest-vertex pairing) on, rung by rung at common normalized arc length: each loop
+///   gets vertices at the other's parameters, so every piece between two rungs is a quad of two
+///   triangles with its diagonal flagged (ContourIMesh::diagonal), and a slice is the polyline of the
+///   rung points (1 − s) A(u) + s B(u). Earlier quads on a refined loop are split along, so a middle
+///   key's loop stays one to one with both spans (no fans, which the optimization shears).
+/// - 1 ↔ 0 (or 0 ↔ 1), a cap: the loop closes off halfway between the keys, a strip to a ring (the
+///   loop shrunk about its area centroid) and a flat fan in the ring; every cap vertex keeps its t
+///   (the optimization moves x, y only), so the loop shrinks to a point at the span's middle.
 /// - 1 ↔ q (a split; p ↔ 1, a join, is the same mirrored in t), the branching I-mesh: each of the
 ///   q loops is stitched to a copy of itself at the span's middle t_m (a plain strip above t_m),
 ///   and the q copies are joined into one composite loop by bridges along a minimum spanning tree
