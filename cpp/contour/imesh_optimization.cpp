@@ -164,6 +164,16 @@ void optimize_imesh(ContourIMesh& mesh, ContourOptimizationReport* report, const
     }
     std::vector<bool> fixed_xy(static_cast<std::size_t>(N)), fixed_t(static_cast<std::size_t>(N));
     for (int v = 0; v < N; ++v) fixed_xy[v] = mesh.key_of[v] >= 0, fixed_t[v] = fixed_xy[v] || mesh.t_fixed[v];
+    // A cap stays as built, the loop shrinking about its centroid to the ring (initial_imesh.h): the
+    // membrane would spread the ring's flat fan (the loop would stay large and vanish at once), and a
+    // fixed ring alone makes the shrinking loop scalloped.
+    {
+        std::vector<int> in_cap(static_cast<std::size_t>(N), 0), all(static_cast<std::size_t>(N), 0);
+        for (Eigen::Index f = 0; f < F; ++f)
+            for (int e = 0; e < 3; ++e) ++all[mesh.triangles(f, e)], in_cap[mesh.triangles(f, e)] += mesh.in_cap[f];
+        for (int v = 0; v < N; ++v)
+            if (all[v] > 0 && in_cap[v] == all[v]) fixed_xy[v] = fixed_t[v] = true;
+    }
     // x, y: every interior vertex's row (smooth across middle keys); t: only the rows of its unknowns,
     // so t is discrete-harmonic between the levels that hold it and stays within them.
     std::vector<int> rows_xy(static_cast<std::size_t>(N), -1), rows_t(static_cast<std::size_t>(N), -1);

@@ -97,6 +97,9 @@ def test_glyph_in_betweens_are_as_smooth_as_the_keys():
     assert at_keys <= 8
     for w in np.linspace(0, 1, 17):
         assert sharp_turns(seq.slice(w)) <= at_keys + 12, w
+    # the 8's lower hole shrinks to nothing by w = 1/4 (its cap), it does not stay large and vanish at once
+    hole = [min(abs(area([loop])) for loop in seq.slice(w)) for w in (0.0, 0.125, 0.24)]
+    assert hole[0] > hole[1] > hole[2] and hole[2] < 0.01 * hole[0]
 
 
 def test_scaled_circle_straight_and_optimized():
