@@ -31,9 +31,11 @@ struct ContourOptimizationReport {
 ///   E(X) = Σ_{v ∈ R} |(U X)_v|²,
 /// U the umbrella operator of smooth/interpolator.h (Taubin's local filter that Appendix A
 /// smooths with; on sharp edges the crease rows of §2.4.2), R every vertex off the I-mesh's
-/// boundary, with the key vertices held as point constraints (eq. 5). Vertices flagged t_fixed (a
-/// branch's level, caps) move in x, y only, so loops split and close off halfway between their
-/// keys instead of where the membrane would flatten them; t is solved on the rows of its unknowns
+/// boundary, with the key vertices held as point constraints (eq. 5); the quads' diagonals
+/// (ContourIMesh::diagonal) are no neighbours in U. A cap (vertices whose triangles are all in_cap)
+/// stays as built, the loop shrinking about its centroid. Vertices flagged t_fixed (a branch's level)
+/// move in x, y only, so loops split and close off halfway between their keys instead of where the
+/// membrane would flatten them; t is solved on the rows of its unknowns
 /// only (discrete-harmonic, so it stays between the levels that hold it). Between two keys R is exactly the free
 /// vertices and the minimum is U X = 0 there: the fixed point Appendix A's local smoothing
 /// converges to (a discrete membrane); the rows of middle keys' vertices keep the I-mesh smooth
