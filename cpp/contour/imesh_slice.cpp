@@ -59,19 +59,23 @@ std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::
         return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
     };
     // The crossing edges (sorted, each one point) and the triangles' segments between them.
-    std::vector<std::uint64_t> crossing;
+    std::vector<std::uint64_t> crossing, diagonals;  // diagonals: the crossing ones of the strips' quads (contour_imesh.h)
     std::vector<std::array<std::uint64_t, 2>> segments;
     for (Eigen::Index t = 0; t < mesh.triangles.rows(); ++t) {
         std::array<std::uint64_t, 2> ends{};
         int found = 0;
         for (int e = 0; e < 3; ++e) {
             const int a = mesh.triangles(t, e), b = mesh.triangles(t, (e + 1) % 3);
-            if (above[a] != above[b]) ends[found++ % 2] = edge_key(a, b);
+            if (above[a] == above[b]) continue;
+            ends[found++ % 2] = edge_key(a, b);
+            if (!mesh.diagonal.empty() && mesh.diagonal[static_cast<std::size_t>(t)] == e) diagonals.push_back(edge_key(a, b));
         }
         if (found == 2) segments.push_back(ends), crossing.push_back(ends[0]), crossing.push_back(ends[1]);
     }
     std::sort(crossing.begin(), crossing.end());
     crossing.erase(std::unique(crossing.begin(), crossing.end()), crossing.end());
+    std::sort(diagonals.begin(), diagonals.end());
+    std::vector<bool> skipped(crossing.size(), false);  // inside a diagonal: the quad's slice goes straight over it
     const auto point_of = [&](std::uint64_t key) {
         return static_cast<int>(std::lower_bound(crossing.begin(), crossing.end(), key) - crossing.begin());
     };
@@ -83,6 +87,7 @@ std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::
         double s = denominator > 0.0 ? std::clamp(-f[a] / denominator, 0.0, 1.0) : 0.0;
         if (s < kSnap) s = 0.0;  // at a vertex within rounding: one point for all its edges
         if (s > 1.0 - kSnap) s = 1.0;
+        skipped[i] = s > 0.0 && s < 1.0 && std::binary_search(diagonals.begin(), diagonals.end(), crossing[i]);
         points[i] = (1.0 - s) * mesh.vertices.row(a).head<2>().transpose() + s * mesh.vertices.row(b).head<2>().transpose();
     }
     std::vector<std::array<int, 2>> next(points.size(), {-1, -1});  // the two segments' other ends per point
@@ -106,7 +111,8 @@ std::vector<Contour> slice_imesh(const ContourIMesh& mesh, double T, const std::
         int previous = -1, current = static_cast<int>(start);
         while (current >= 0 && !visited[current]) {
             visited[current] = true;
-            if (chain.empty() || (points[current] - chain.back()).norm() > tolerance) chain.push_back(points[current]);
+            if (!skipped[current] && (chain.empty() || (points[current] - chain.back()).norm() > tolerance))
+                chain.push_back(points[current]);
             const int candidate = next[current][0] != previous ? next[current][0] : next[current][1];
             previous = current, current = candidate;
         }
