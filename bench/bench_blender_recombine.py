@@ -117,18 +117,24 @@ def analyze_models(models) -> dict:
     return out
 
 
-def recombine_runs(source, target, runs: int) -> tuple[dict, int]:
+def operator_runs(source, target, runs: int, method: str = 'RECOMBINE') -> tuple[dict, int]:
+    """The morph operator `runs` times on source → target (six keys; the result removed after each run):
+    median and min per stage, and the result's vertex count."""
     import bpy
     from bench_blender import Probe
-    analysis_cache, recombine_ops, shape_keys, live_preview = (addon(n) for n in ("analysis_cache", "recombine_ops",
-                                                                                   "shape_keys", "live_preview"))
+    analysis_cache, recombine_ops, shape_keys, live_preview, mesh_io, ops = (
+        addon(n) for n in ("analysis_cache", "recombine_ops", "shape_keys", "live_preview", "mesh_io", "ops"))
+    if method == 'RECOMBINE':
+        probes = [(analysis_cache, "look_up", "read"), (recombine_ops, "recombine_sequence", "morph"),
+                  (shape_keys, "write_recombined_object", "write"), (live_preview, "attach", "live")]
+    else:
+        probes = [(mesh_io, "read_model", "read"), (ops, "morph", "morph"), (shape_keys, "write_morph_object", "write")]
     records = []
     for _run in range(runs):
         before = set(bpy.data.objects)
-        with Probe([(analysis_cache, "look_up", "read"), (recombine_ops, "recombine_sequence", "morph"),
-                    (shape_keys, "write_recombined_object", "write"), (live_preview, "attach", "live")]) as probe:
+        with Probe(probes) as probe:
             start = time.perf_counter()
-            result = bpy.ops.shapeblend.morph(method='RECOMBINE', source=source.name, target=target.name, key_count=6)
+            result = bpy.ops.shapeblend.morph(method=method, source=source.name, target=target.name, key_count=6)
             operator = 1000.0 * (time.perf_counter() - start)
         if result != {'FINISHED'}:
             sys.exit(f"the operator returned {result}")
@@ -139,7 +145,7 @@ def recombine_runs(source, target, runs: int) -> tuple[dict, int]:
         mesh = created[0].data
         bpy.data.objects.remove(created[0])
         bpy.data.meshes.remove(mesh)
-    stages = ("read", "engine", "morph", "write", "live", "operator")
+    stages = [s for s in ("read", "engine", "morph", "write", "live", "operator") if s in records[0]]
     return {s: {"median": statistics.median(r[s] for r in records), "min": min(r[s] for r in records)}
             for s in stages}, vertices
 
@@ -217,8 +223,10 @@ def main():
     source, target = fleet(airliner, 204, "Airliners"), fleet(light_plane, 250, "LightPlanes")
     triangles = [int((samples_triangles(s)) * c) for s, c in ((airliner, 204), (light_plane, 250))]
     analysis = analyze_models((source, target))
-    summary, vertices = recombine_runs(source, target, runs)
+    summary, vertices = operator_runs(source, target, runs)
     live = live_latency()
+    blend_source, blend_target = (bpy.data.objects[n] for n in ("LiveAirliners", "LiveLightPlanes"))
+    blend, blend_vertices = operator_runs(blend_source, blend_target, runs, 'VERTEX_BLEND')
     print(f"\nBlender {bpy.app.version_string}: {triangles[0]} → {triangles[1]} triangles, {vertices} result vertices")
     for name, a in analysis.items():
         print(f"  Analyze {name:<12} operator {a['operator']:7.0f} ms   engine {a['engine']:7.0f} ms   "
@@ -227,11 +235,17 @@ def main():
     for s in ("read", "engine", "morph", "write", "live", "operator"):
         print(f"    {s:<9} {summary[s]['median']:8.0f} {summary[s]['min']:8.0f} ms")
     print(f"    operator / engine: {summary['operator']['median'] / summary['engine']['median']:.2f}")
+    print(f"  Vertex blend (6 keys) of the live preview's models ({blend_vertices} result vertices), median / min of",
+          runs, "runs:")
+    for s, times in blend.items():
+        print(f"    {s:<9} {times['median']:8.0f} {times['min']:8.0f} ms")
+    print(f"    operator / engine: {blend['operator']['median'] / blend['engine']['median']:.2f}")
     print_live(live)
     if out:
         with open(out, "w") as fh:
             json.dump({"blender": bpy.app.version_string, "triangles": triangles, "result_vertices": vertices,
                        "runs": runs, "analysis_ms": analysis, "times_ms": summary, "live_preview": live,
+                       "vertex_blend_ms": blend, "vertex_blend_vertices": blend_vertices,
                        "paper_ms": {"match": 720.0, "frame": 200.0, "analysis": 10000.0}}, fh, indent=1)
 
 

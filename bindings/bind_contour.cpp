@@ -113,6 +113,16 @@ void bind_contour(py::module_& m) {
         "(y) and sweep_strength in (-1, 1): the spatially non-uniform transition of §2.4.4 (eq. 9); pulls: (t, x, y, dx,\n"
         "dy, level) rows, the transiently exaggerated shapes of §2.4.3.");
     m.def(
+        "check_contours",
+        [](const std::vector<Contour2>& loops) {
+            ContourKey key;
+            for (std::size_t l = 0; l < loops.size(); ++l) key.loops.push_back(contour_of(loops[l], 0, l));
+            check_contour_key(key, 0);
+        },
+        py::arg("loops"),
+        "Raises InvalidInputError unless the closed (n, 2) loops form a valid key shape (seed 002 §2.1): each loop\n"
+        "simple (CGAL is_simple_2), of non-zero area, and no two loops crossing or touching.");
+    m.def(
         "sliceable_contour_imesh",
         [](RowMatrixX3d vertices, RowMatrixX3i triangles, std::vector<double> key_times, int sweep_axis,
            double sweep_strength, std::vector<std::int8_t> diagonals) {

@@ -159,6 +159,11 @@ def blend_contours(keys: Sequence[Sequence[npt.ArrayLike]], key_times: Sequence[
     """The I-mesh of a 2D contour blend (seed 002 §2.1); use shapeblend.blend_contours, which validates first."""
 
 
+def check_contours(loops: Sequence[npt.ArrayLike]) -> None:
+    """Raises InvalidInputError unless the closed (n, 2) loops form a valid key shape (simple loops of non-zero
+    area, no two crossing or touching)."""
+
+
 def sliceable_contour_imesh(vertices: npt.ArrayLike, triangles: npt.ArrayLike, key_times: Sequence[float], *,
                             sweep_axis: int = -1, sweep_strength: float = 0.0,
                             diagonals: Sequence[int] = []) -> ContourBlend:

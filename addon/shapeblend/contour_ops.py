@@ -122,6 +122,10 @@ def prepare_contour(operator, context, result_collection=None) -> Work:
                                   f"{' '.join(map(str, loops))}), I-mesh {report['vertices']} vertices, engine "
                                   f"{report['timings_ms']['total']:.0f} ms, total "
                                   f"{1000 * (time.perf_counter() - start):.0f} ms")
+        if report["invalid_slices"]:
+            operator.report({'WARNING'}, "the in-betweens at w = " + ", ".join(f"{w:g}" for w in report["invalid_slices"])
+                            + " cross themselves (outlines too different for the blend's correspondence): add a "
+                              "middle key curve (Targets) closer to both")
         return {'FINISHED'}
 
     return Work(f"Contour morph of {' → '.join(names)}", compute, finish)

@@ -24,7 +24,9 @@ class ContourSequence:
     vertices: (N, 3) float64 (x, y, t); triangles: (F, 3) int32; diagonals: (F,) int8 (per triangle its
     edge (e, e + 1) that is a strip quad's diagonal, which slices pass over, or -1); key_of: (N,) int32 (the key a vertex
     lies on, -1 if free); key_times; loop_pairs: per span the related loops; weights: (K,) and baked:
-    per weight the list of (n, 2) contours; report: sizes and timings.
+    per weight the list of (n, 2) contours; report: sizes and timings, and "invalid_slices": the weights
+    whose baked slice is not a valid key shape (a loop crossing itself or another: the limit of the
+    arc-length correspondence for very different outlines, README "Limits"), empty when all are valid.
     """
 
     def __init__(self, blend: _core.ContourBlend, weights: np.ndarray):
@@ -37,7 +39,8 @@ class ContourSequence:
         self.loop_pairs = [[tuple(p) for p in span] for span in blend.loop_pairs]
         self.weights = weights
         self.baked = [blend.slice(float(w)) for w in weights]
-        self.report = dict(blend.report, method="contour")
+        self.report = dict(blend.report, method="contour",
+                           invalid_slices=[float(w) for w, loops in zip(weights, self.baked) if not _valid(loops)])
 
     def slice(self, w: float) -> list[np.ndarray]:
         """The blended contours at w in [0, 1]: closed (n, 2) float64 loops (outer boundaries
@@ -53,6 +56,15 @@ class ContourSequence:
 
     def __getitem__(self, i: int) -> list[np.ndarray]:
         return self.baked[i]
+
+
+def _valid(loops: list) -> bool:
+    """Whether a slice is a valid key shape itself (the engine's key checks)."""
+    try:
+        _core.check_contours(loops)
+    except InvalidInputError:
+        return False
+    return True
 
 
 def _loop(value, k: int, l: int) -> np.ndarray:

@@ -160,11 +160,13 @@ def _shown(layer_collection, collection) -> bool:
 def group_names(report, source, target) -> str:
     """The groups of report["matching"]["pairs"] (pairs with several parts on a side) by part name, e.g.
     " as groups body → fuselage + wing + tail"; empty when every pair is one-to-one."""
-    def names(read, labels):
-        return " + ".join(read.part_names.get(label, str(label)) for label in labels)
+    def names(read, labels, shown=4):  # (a status line: at most `shown` names per side, 3 groups)
+        named = " + ".join(read.part_names.get(label, str(label)) for label in labels[:shown])
+        return named + (f" + {len(labels) - shown} more" if len(labels) > shown else "")
     groups = [f"{names(source, s)} → {names(target, t)}" for s, t, _ in report["matching"]["pairs"]
               if len(s) > 1 or len(t) > 1]
-    return f" as groups {'; '.join(groups)}" if groups else ""
+    more = f"; {len(groups) - 3} more groups" if len(groups) > 3 else ""
+    return f" as groups {'; '.join(groups[:3])}{more}" if groups else ""
 
 
 def summary(sequence, source, target, seconds: float) -> str:

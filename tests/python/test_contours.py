@@ -215,3 +215,27 @@ def test_a_pull_exaggerates_the_in_between_transiently():
         shapeblend.blend_contours(keys, pulls=[dict(t=0.5, point=(1, 0))])
     with pytest.raises(shapeblend.InvalidInputError, match="inside"):
         shapeblend.blend_contours(keys, pulls=[dict(t=0.0, point=(1, 0), offset=(0.4, 0))])
+
+
+def test_the_report_names_the_in_betweens_that_cross_themselves():
+    """report["invalid_slices"]: the baked weights whose slice is not a valid key shape (so the add-on can warn
+    instead of showing a crossed outline silently). Very wobbly random loops (radii ±35 %, bench/contour_fuzz.py)
+    give some; the glyphs give none."""
+    from shapeblend import _core
+    weights = np.linspace(0, 1, 21)
+    flagged = 0
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        keys = [[blob(rng, rng.integers(20, 60), size=1.2, noise=0.35)],
+                [blob(rng, rng.integers(8, 40), -0.7, 0, 0.5, 0.35), blob(rng, rng.integers(8, 40), 0.7, 0, 0.5, 0.35)]]
+        seq = shapeblend.blend_contours(keys, weights=weights)
+        bad = []
+        for w, loops in zip(seq.weights, seq.baked):
+            try:
+                _core.check_contours(loops)
+            except shapeblend.InvalidInputError:
+                bad.append(float(w))
+        assert seq.report["invalid_slices"] == bad
+        flagged += bool(bad)
+    assert flagged >= 1  # the fuzz's splits at ±35 % cross (6 of 10 there): the check must see them
+    assert shapeblend.blend_contours(glyph_keys(), weights=weights).report["invalid_slices"] == []
