@@ -261,5 +261,5 @@ case "${1:-}" in
   test-trixie) run_trixie_tests ;;
   bench) bench ;;
   setup) setup ;;
-  *) sed -n '2,19p' "$0"; exit 2 ;;
+  *) sed -n '2,17p' "$0"; exit 2 ;;
 esac
