@@ -145,7 +145,7 @@ run_tests() {
 }
 
 # The C++ tests under AddressSanitizer + UndefinedBehaviorSanitizer (-O1 -g1, asserts on). A command of
-# its own: a second compile of the engine, about 12 minutes from scratch, would take ./dev.sh test past
+# its own: a second compile of the engine, 9–12 minutes from scratch, took ./dev.sh test past
 # CI's 45 minutes on a fresh machine. Run it before merging engine changes.
 run_sanitized_tests() {
   timed "Debian packages" debian_packages g++ cmake ninja-build libcgal-dev libopenmesh-dev libeigen3-dev libgtest-dev
