@@ -19,7 +19,8 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 cd "$ROOT"
 
-BUILD_PACKAGES=(g++ cmake ninja-build libcgal-dev libopenmesh-dev libeigen3-dev python3 python3-venv python3-dev ca-certificates
+CXX_PACKAGES=(g++ cmake ninja-build libcgal-dev libopenmesh-dev libeigen3-dev)  # the engine's build
+BUILD_PACKAGES=("${CXX_PACKAGES[@]}" python3 python3-venv python3-dev ca-certificates
                 python3-numpy blender zip)  # Debian's blender does not pull in numpy
 TEST_PACKAGES=(libgtest-dev libbenchmark-dev python3-pytest xvfb xauth
                libxrender1 libxi6 libsm6 libxfixes3 libxxf86vm1 libgl1 libxkbcommon0)  # the last: headless bpy
@@ -148,7 +149,7 @@ run_tests() {
 # its own: a second compile of the engine, 9–12 minutes from scratch, took ./dev.sh test past
 # CI's 45 minutes on a fresh machine. Run it before merging engine changes.
 run_sanitized_tests() {
-  timed "Debian packages" debian_packages g++ cmake ninja-build libcgal-dev libopenmesh-dev libeigen3-dev libgtest-dev
+  timed "Debian packages" debian_packages "${CXX_PACKAGES[@]}" libgtest-dev
   mkdir -p build
   step "C++ tests (GoogleTest, AddressSanitizer + UndefinedBehaviorSanitizer)"
   timed "C++ build (ASan + UBSan)" cmake_asan

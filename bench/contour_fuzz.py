@@ -12,6 +12,7 @@ import sys
 import numpy as np
 
 import shapeblend
+from shapeblend import _core
 
 
 def blob(rng, n, cx=0.0, cy=0.0, size=1.0, noise=0.15):
@@ -34,7 +35,7 @@ def first_bad_slice(keys):
     for w in np.linspace(0, 1, 21):
         s = seq.slice(w)
         try:
-            shapeblend.blend_contours([s, s], subdivision=0)  # the engine's key checks
+            _core.check_contours(s)  # the engine's key checks
         except shapeblend.InvalidInputError as error:
             return w, str(error)
     return None

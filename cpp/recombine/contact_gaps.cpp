@@ -13,34 +13,18 @@
 namespace shapeblend {
 namespace {
 
-/// Shape s's polygons grouped by part: faces[part_face_begin[p] .. part_face_begin[p+1]) are part p's
-/// (a part owns the output vertices of its first corner). Built once per shape, so that each node's
-/// surface costs only its own polygons.
-struct PartFaces {
-    std::vector<int> begin;  ///< #P+1
-    std::vector<int> faces;  ///< #F, grouped by part
-};
-
+/// Shape s's polygons (of 3 or more corners) grouped by part, once per shape, so that each node's
+/// surface costs only its own polygons; a polygon's part is the one owning its first corner's output vertex.
 PartFaces part_faces(const ShapeLayout& layout, const Shape& shape) {
-    const std::size_t parts = layout.part_begin.size() - 1;
     std::vector<int> part(static_cast<std::size_t>(shape.face_count()), -1);
-    PartFaces result;
-    result.begin.assign(parts + 1, 0);
     for (int f = 0; f < shape.face_count(); ++f) {
         const int o = shape.face_offsets[static_cast<std::size_t>(f)];
         if (shape.face_offsets[static_cast<std::size_t>(f) + 1] - o < 3) continue;
         const int v = layout.corner[static_cast<std::size_t>(o)];
         part[static_cast<std::size_t>(f)] = static_cast<int>(
             std::upper_bound(layout.part_begin.begin(), layout.part_begin.end(), v) - layout.part_begin.begin() - 1);
-        ++result.begin[static_cast<std::size_t>(part[static_cast<std::size_t>(f)]) + 1];
     }
-    for (std::size_t p = 0; p < parts; ++p) result.begin[p + 1] += result.begin[p];
-    result.faces.resize(static_cast<std::size_t>(result.begin[parts]));
-    std::vector<int> next(result.begin.begin(), result.begin.end() - 1);
-    for (int f = 0; f < shape.face_count(); ++f)
-        if (part[static_cast<std::size_t>(f)] >= 0)
-            result.faces[static_cast<std::size_t>(next[static_cast<std::size_t>(part[static_cast<std::size_t>(f)])]++)] = f;
-    return result;
+    return faces_by_part(part, static_cast<int>(layout.part_begin.size()) - 1);
 }
 
 /// The rest surface of finest node j of shape s: its parts' polygons fanned into triangles over the

@@ -41,20 +41,34 @@ std::vector<PointMoments> placed_moments(const ShapeAnalysis& a, const RigidPlac
     return result;
 }
 
+}  // namespace
+
+PartFaces faces_by_part(std::span<const int> face_part, int part_count) {
+    PartFaces result;
+    result.begin.assign(static_cast<std::size_t>(part_count) + 1, 0);
+    for (const int p : face_part)
+        if (p >= 0) ++result.begin[static_cast<std::size_t>(p) + 1];
+    for (int p = 0; p < part_count; ++p) result.begin[static_cast<std::size_t>(p) + 1] += result.begin[static_cast<std::size_t>(p)];
+    result.faces.resize(static_cast<std::size_t>(result.begin.back()));
+    if (result.faces.size() == face_part.size() && std::is_sorted(face_part.begin(), face_part.end())) {
+        std::iota(result.faces.begin(), result.faces.end(), 0);  // (the labels already ascend)
+        return result;
+    }
+    std::vector<int> next(result.begin.begin(), result.begin.end() - 1);
+    for (std::size_t f = 0; f < face_part.size(); ++f)
+        if (face_part[f] >= 0) result.faces[static_cast<std::size_t>(next[static_cast<std::size_t>(face_part[f])]++)] = static_cast<int>(f);
+    return result;
+}
+
+namespace {
+
 ShapeLayout build_layout(const Shape& shape, const ShapeAnalysis& a, const RigidPlacement& x) {
     ShapeLayout layout;
     layout.placement = x;
-    const int P = a.part_count(), F = shape.face_count();
-    // Faces grouped by part (a counting sort, skipped when the labels already ascend).
-    std::vector<int> face_begin(static_cast<std::size_t>(P) + 1, 0), faces(static_cast<std::size_t>(F));
-    for (const int p : a.face_parts) ++face_begin[static_cast<std::size_t>(p) + 1];
-    for (int p = 0; p < P; ++p) face_begin[static_cast<std::size_t>(p) + 1] += face_begin[static_cast<std::size_t>(p)];
-    if (std::is_sorted(a.face_parts.begin(), a.face_parts.end())) {
-        std::iota(faces.begin(), faces.end(), 0);
-    } else {
-        std::vector<int> fill(face_begin.begin(), face_begin.end() - 1);
-        for (int f = 0; f < F; ++f) faces[static_cast<std::size_t>(fill[static_cast<std::size_t>(a.face_parts[static_cast<std::size_t>(f)])]++)] = f;
-    }
+    const int P = a.part_count();
+    const PartFaces grouped = faces_by_part(a.face_parts, P);  // faces grouped by part
+    const std::vector<int>& face_begin = grouped.begin;
+    const std::vector<int>& faces = grouped.faces;
     // Per input vertex: the last part that used it and its output id there.
     struct Stamp {
         int part = -1, id = -1;

@@ -11,6 +11,7 @@
 #include <array>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "analysis/shape_analysis.h"
@@ -52,6 +53,15 @@ struct RigidPlacement {
     Vector3 translation = Vector3::Zero();
     Vector3 apply(const Vector3& x) const { return rotation * x + translation; }
 };
+
+/// Faces grouped by part: faces[begin[p] .. begin[p+1]) are part p's, ascending (a counting sort).
+struct PartFaces {
+    std::vector<int> begin;  ///< #P+1
+    std::vector<int> faces;  ///< the faces with a part, grouped by part
+};
+
+/// face_part: #F labels in 0..part_count-1, or -1 for a face left out.
+PartFaces faces_by_part(std::span<const int> face_part, int part_count);
 
 /// The output vertices of one shape: one copy per (part, vertex) — a vertex shared by faces of two
 /// parts is split, so that each part moves and collapses on its own — grouped by part. Vertices no

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import shapeblend
+from shapeblend import _core
 from shapeblend.contour_samples import circle, eight, eight_to_seven_middle, polygon, seven, square, star
 from shapeblend.contours import corner_flags, sliceable_imesh
 
@@ -177,7 +178,7 @@ def test_random_blends_have_simple_in_betweens(seed):
         seq = shapeblend.blend_contours(keys)
         for w in np.linspace(0, 1, 21):
             s = seq.slice(w)
-            shapeblend.blend_contours([s, s], subdivision=0)  # raises InvalidInputError for a bad slice
+            _core.check_contours(s)  # raises InvalidInputError for a bad slice
 
 
 @pytest.mark.parametrize("sweep", [None, ("y", -0.5)])
@@ -221,7 +222,6 @@ def test_the_report_names_the_in_betweens_that_cross_themselves():
     """report["invalid_slices"]: the baked weights whose slice is not a valid key shape (so the add-on can warn
     instead of showing a crossed outline silently). Very wobbly random loops (radii ±35 %, bench/contour_fuzz.py)
     give some; the glyphs give none."""
-    from shapeblend import _core
     weights = np.linspace(0, 1, 21)
     flagged = 0
     for seed in range(10):
